@@ -1,0 +1,173 @@
+//! The library's typed errors.
+//!
+//! Every variant names what it concerns (the body, the joint, the frame, the value), so that a
+//! command-line front end can print it as one line.
+
+use thiserror::Error;
+
+/// Everything that can go wrong while building a tree, compiling a model or querying it.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A joint axis of zero length (or containing NaN/inf) was given.
+    #[error("joint '{joint}': the axis [{x}, {y}, {z}] is not a non-zero finite vector")]
+    ZeroAxis {
+        /// Joint name.
+        joint: String,
+        /// Axis x component.
+        x: f64,
+        /// Axis y component.
+        y: f64,
+        /// Axis z component.
+        z: f64,
+    },
+    /// An axis was set on a fixed joint.
+    #[error("joint '{joint}' is fixed: it has no axis")]
+    AxisOnFixedJoint {
+        /// Joint name.
+        joint: String,
+    },
+    /// Limits were set on a fixed joint.
+    #[error("joint '{joint}' is fixed: its position limits are [0, 0] and cannot be set")]
+    LimitsOnFixedJoint {
+        /// Joint name.
+        joint: String,
+    },
+    /// Position limits with lower above upper, or NaN.
+    #[error("joint '{joint}': position limits [{lower}, {upper}] must be non-decreasing numbers")]
+    BadLimits {
+        /// Joint name.
+        joint: String,
+        /// Lower bound given.
+        lower: f64,
+        /// Upper bound given.
+        upper: f64,
+    },
+    /// A home position outside the joint's limits.
+    #[error("joint '{joint}': home position {home} is outside the limits [{lower}, {upper}]")]
+    HomeOutsideLimits {
+        /// Joint name.
+        joint: String,
+        /// The rejected home position.
+        home: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// A name that is empty.
+    #[error("a {what} name must not be empty")]
+    EmptyName {
+        /// "body", "joint" or "base".
+        what: &'static str,
+    },
+    /// A 4x4 matrix that is not a rigid transform (bottom row, orthonormal rotation, finite).
+    #[error("{context}: not a rigid transform ({reason})")]
+    NotRigid {
+        /// What the transform was for (a joint name, "target", ...).
+        context: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A body name already used in the tree.
+    #[error("a body named '{0}' is already in the tree")]
+    DuplicateBody(String),
+    /// A joint name already used in the tree.
+    #[error("a joint named '{joint}' is already in the tree (on body '{body}')")]
+    DuplicateJoint {
+        /// Joint name.
+        joint: String,
+        /// Body that already carries it.
+        body: String,
+    },
+    /// A body (or frame) name not in the tree.
+    #[error("no body or frame named '{name}' (known: {known})")]
+    UnknownBody {
+        /// The name asked for.
+        name: String,
+        /// The names that exist, comma separated.
+        known: String,
+    },
+    /// A joint name not in the model.
+    #[error("no joint named '{name}' (known: {known})")]
+    UnknownJoint {
+        /// The name asked for.
+        name: String,
+        /// The names that exist, comma separated.
+        known: String,
+    },
+    /// The base was used where a body is needed.
+    #[error("'{0}' is the base of the tree, not a body: {1}")]
+    BaseNotABody(String, &'static str),
+    /// A configuration of the wrong length.
+    #[error("configuration has {got} values but the robot has {expected} moving joints")]
+    ConfigLength {
+        /// Number of moving joints.
+        expected: usize,
+        /// Number of values given.
+        got: usize,
+    },
+    /// A NaN or infinite joint value.
+    #[error("joint '{joint}' has the non-finite value {value}")]
+    NonFiniteConfig {
+        /// Joint name.
+        joint: String,
+        /// The value.
+        value: f64,
+    },
+    /// A mimic joint that refers to a joint that does not exist or does not move.
+    #[error("joint '{joint}' mimics '{target}', which {reason}")]
+    BadMimic {
+        /// The mimicking joint.
+        joint: String,
+        /// The joint it mimics.
+        target: String,
+        /// Why it cannot.
+        reason: String,
+    },
+    /// A non-finite or negative physical property.
+    #[error("body '{body}': {what} must be finite{extra}")]
+    BadInertial {
+        /// Body name.
+        body: String,
+        /// Which property.
+        what: &'static str,
+        /// Additional constraint.
+        extra: &'static str,
+    },
+    /// Geometry with a non-positive or non-finite dimension.
+    #[error("body '{body}': {reason}")]
+    BadGeometry {
+        /// Body name.
+        body: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A non-finite number where a finite one is needed.
+    #[error("{what} must be finite, got {value}")]
+    NonFinite {
+        /// What the number is.
+        what: String,
+        /// The value.
+        value: f64,
+    },
+    /// A string that is not a known Euler sequence.
+    #[error("unknown Euler sequence '{0}' (expected one of ZYX ZYZ ZXY ZXZ YXY YZX YXZ YZY XYX XYZ XZX XZY)")]
+    UnknownEulerSequence(String),
+    /// A tree with no moving joints where one is needed, or another structural problem.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Short for `Result<T, armlab::Error>`.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Join names for an error message, truncated after a dozen.
+pub(crate) fn join_names<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let v: Vec<&str> = names.collect();
+    if v.len() > 12 {
+        format!("{}, ... ({} in all)", v[..12].join(", "), v.len())
+    } else {
+        v.join(", ")
+    }
+}

@@ -1,0 +1,1 @@
+//! Closed-form inverse kinematics (in progress).

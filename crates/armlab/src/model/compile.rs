@@ -1,0 +1,164 @@
+//! Compiling a tree into flat arrays.
+
+use super::Model;
+use crate::error::{join_names, Error, Result};
+use crate::spatial::Pose;
+use crate::tree::{JointType, RigidBodyTree};
+use nalgebra::Vector3;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+/// A revolute joint's axis: principal axes get a fast path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Axis {
+    /// `sign * e_i`, i = 0, 1, 2.
+    Principal(usize, f64),
+    /// Any other unit axis.
+    General(Vector3<f64>),
+}
+
+impl Axis {
+    fn from_unit(v: Vector3<f64>) -> Axis {
+        for i in 0..3 {
+            let others = (0..3).filter(|&j| j != i).all(|j| v[j] == 0.0);
+            if others && v[i].abs() == 1.0 {
+                return Axis::Principal(i, v[i]);
+            }
+        }
+        Axis::General(v)
+    }
+
+    pub(crate) fn vector(self) -> Vector3<f64> {
+        match self {
+            Axis::Principal(i, s) => {
+                let mut v = Vector3::zeros();
+                v[i] = s;
+                v
+            }
+            Axis::General(v) => v,
+        }
+    }
+}
+
+/// How a body moves relative to its joint frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Motion {
+    Fixed,
+    Revolute(Axis),
+    Prismatic(Vector3<f64>),
+}
+
+/// Where a joint's value comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum QSource {
+    /// Fixed joint (or the base).
+    None,
+    /// Configuration entry `k`.
+    Index(usize),
+    /// `mult * q[index] + offset`.
+    Mimic {
+        index: usize,
+        mult: f64,
+        offset: f64,
+    },
+}
+
+pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
+    let n = tree.num_bodies() + 1;
+    let mut m = Model {
+        id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+        desc: tree.clone(),
+        names: Vec::with_capacity(n),
+        parent: Vec::with_capacity(n),
+        joint_names: Vec::with_capacity(n),
+        joint_types: Vec::with_capacity(n),
+        jtp: Vec::with_capacity(n),
+        ctj: Vec::with_capacity(n),
+        ctj_identity: Vec::with_capacity(n),
+        motion: Vec::with_capacity(n),
+        qsrc: Vec::with_capacity(n),
+        q_frame: Vec::new(),
+        lower: Vec::new(),
+        upper: Vec::new(),
+        home: Vec::new(),
+        max_velocity: Vec::new(),
+    };
+    m.names.push(tree.base_name().to_string());
+    m.parent.push(0);
+    m.joint_names.push(String::new());
+    m.joint_types.push(JointType::Fixed);
+    m.jtp.push(Pose::identity());
+    m.ctj.push(Pose::identity());
+    m.ctj_identity.push(true);
+    m.motion.push(Motion::Fixed);
+    m.qsrc.push(QSource::None);
+
+    for (i, body) in tree.bodies().iter().enumerate() {
+        let j = body.joint();
+        let parent = tree.parent_index(i).map_or(0, |p| p + 1);
+        debug_assert!(parent <= i, "tree order puts parents first");
+        m.names.push(body.name().to_string());
+        m.parent.push(parent);
+        m.joint_names.push(j.name().to_string());
+        m.joint_types.push(j.joint_type());
+        m.jtp.push(*j.joint_to_parent());
+        m.ctj.push(*j.child_to_joint());
+        m.ctj_identity.push(*j.child_to_joint() == Pose::identity());
+        m.motion.push(match j.joint_type() {
+            JointType::Fixed => Motion::Fixed,
+            JointType::Revolute => Motion::Revolute(Axis::from_unit(j.axis().expect("moving"))),
+            JointType::Prismatic => Motion::Prismatic(j.axis().expect("moving")),
+        });
+        if j.is_moving() {
+            let k = m.q_frame.len();
+            m.q_frame.push(i + 1);
+            let [lo, hi] = j.position_limits();
+            m.lower.push(lo);
+            m.upper.push(hi);
+            m.home.push(j.home_position());
+            m.max_velocity.push(j.max_velocity);
+            m.qsrc.push(QSource::Index(k));
+        } else {
+            m.qsrc.push(QSource::None);
+        }
+    }
+    // Mimic joints refer to moving joints by name; resolve them now that every index is known.
+    for (i, body) in tree.bodies().iter().enumerate() {
+        let j = body.joint();
+        if let Some(mim) = j.mimic() {
+            if j.joint_type() == JointType::Fixed {
+                continue;
+            }
+            let target = m
+                .q_frame
+                .iter()
+                .position(|&f| m.joint_names[f] == mim.joint)
+                .ok_or_else(|| Error::BadMimic {
+                    joint: j.name().to_string(),
+                    target: mim.joint.clone(),
+                    reason: if tree.joint_names().contains(&mim.joint.as_str()) {
+                        "is fixed or itself a mimic joint".to_string()
+                    } else {
+                        format!(
+                            "is not a joint of this tree (joints: {})",
+                            join_names(tree.joint_names().into_iter())
+                        )
+                    },
+                })?;
+            if !(mim.multiplier.is_finite() && mim.offset.is_finite()) {
+                return Err(Error::BadMimic {
+                    joint: j.name().to_string(),
+                    target: mim.joint.clone(),
+                    reason: "has a non-finite multiplier or offset".into(),
+                });
+            }
+            m.qsrc[i + 1] = QSource::Mimic {
+                index: target,
+                mult: mim.multiplier,
+                offset: mim.offset,
+            };
+        }
+    }
+    Ok(m)
+}

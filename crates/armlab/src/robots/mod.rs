@@ -1,0 +1,30 @@
+//! Built-in robots.
+//!
+//! | name | what |
+//! |---|---|
+//! | `mover6` | the CPR Mover6 of the lab: the lab URDF's geometry with the real arm's driver limits |
+//! | `lab-task1` | the lab's Task 1 four-joint planar arm plus a fixed end effector |
+
+mod lab_task1;
+mod mover6;
+
+pub use lab_task1::lab_task1;
+pub use mover6::{mover6, mover6_description, MOVER6_LIMITS_DEG, MOVER6_MAX_VELOCITY_DEG_S};
+
+use crate::error::{Error, Result};
+use crate::tree::RigidBodyTree;
+
+/// The names [`builtin`] accepts.
+pub const BUILTIN_NAMES: [&str; 2] = ["mover6", "lab-task1"];
+
+/// A built-in robot's tree by name.
+pub fn builtin(name: &str) -> Result<RigidBodyTree> {
+    match name {
+        "mover6" => mover6(),
+        "lab-task1" => lab_task1(),
+        _ => Err(Error::Invalid(format!(
+            "unknown robot '{name}' (built-in robots: {})",
+            BUILTIN_NAMES.join(", ")
+        ))),
+    }
+}

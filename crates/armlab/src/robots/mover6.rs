@@ -1,0 +1,136 @@
+//! The CPR Mover6.
+//!
+//! **Geometry** from the lab's `CPRMover6.urdf` (bodies `link1`..`link6` under `base_link`, joints
+//! `joint1`..`joint6`):
+//!
+//! | joint | parent -> child | axis | origin xyz (m) | origin rpy (rad) |
+//! |---|---|---|---|---|
+//! | joint1 | base_link -> link1 | 0 0 -1 | 0 0 0.130 | 0 0 0 |
+//! | joint2 | link1 -> link2 | 0 1 0 | 0 0 0.0625 | 0 0 0 |
+//! | joint3 | link2 -> link3 | 0 1 0 | 0 0 0.190 | 0 1.57079632679 0 |
+//! | joint4 | link3 -> link4 | 0 0 1 | -0.06 0 0 | 0 0 0 |
+//! | joint5 | link4 -> link5 | 0 1 0 | 0 0 0.290 | 0 0 0 |
+//! | joint6 | link5 -> link6 | 0 0 1 | 0 0 0.055 | 0 0 0 |
+//!
+//! **Limits**: the URDF has continuous joints; the real arm's limits are enforced by CPR's driver
+//! (`src/CPRMover6.cpp` of the public `cpr_robot` ROS package, commit 48f6c25), and this model
+//! carries them: see [`MOVER6_LIMITS_DEG`] and [`MOVER6_MAX_VELOCITY_DEG_S`]. For the URDF
+//! exactly as the lab has it (unbounded joints), import `robots/mover6.urdf`.
+//!
+//! The lab URDF gives no inertial data that the lab uses; bodies have mass 0 and zero inertia
+//! (what the toolbox's `importrobot` gives a link without `<inertial>`).
+
+use crate::error::Result;
+use crate::spatial::pose_from_xyz_rpy;
+use crate::tree::{Joint, RigidBody, RigidBodyTree};
+
+/// Joint limits `[lower, upper]` in degrees, joint1..joint6, from CPR's driver.
+pub const MOVER6_LIMITS_DEG: [[f64; 2]; 6] = [
+    [-130.0, 130.0],
+    [-50.0, 60.0],
+    [-110.0, 75.0],
+    [-140.0, 140.0],
+    [-70.0, 60.0],
+    [-120.0, 120.0],
+];
+
+/// Maximum joint speeds in degrees per second, joint1..joint6, from CPR's driver.
+pub const MOVER6_MAX_VELOCITY_DEG_S: [f64; 6] = [30.0, 30.0, 30.0, 30.0, 40.0, 100.0];
+
+/// `(joint, parent, child, axis, xyz, rpy)` rows of the lab URDF.
+type Row = (
+    &'static str,
+    &'static str,
+    &'static str,
+    [f64; 3],
+    [f64; 3],
+    [f64; 3],
+);
+
+const GEOMETRY: [Row; 6] = [
+    (
+        "joint1",
+        "base_link",
+        "link1",
+        [0.0, 0.0, -1.0],
+        [0.0, 0.0, 0.130],
+        [0.0; 3],
+    ),
+    (
+        "joint2",
+        "link1",
+        "link2",
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0625],
+        [0.0; 3],
+    ),
+    (
+        "joint3",
+        "link2",
+        "link3",
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.190],
+        [0.0, 1.57079632679, 0.0],
+    ),
+    (
+        "joint4",
+        "link3",
+        "link4",
+        [0.0, 0.0, 1.0],
+        [-0.06, 0.0, 0.0],
+        [0.0; 3],
+    ),
+    (
+        "joint5",
+        "link4",
+        "link5",
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.290],
+        [0.0; 3],
+    ),
+    (
+        "joint6",
+        "link5",
+        "link6",
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, 0.055],
+        [0.0; 3],
+    ),
+];
+
+/// The Mover6 with the lab URDF's geometry and continuous (unbounded) joints, exactly as the
+/// URDF describes it (max velocity 30 rad/s, effort 100 as the URDF's `<limit>` says).
+pub fn mover6_description() -> Result<RigidBodyTree> {
+    let mut tree = RigidBodyTree::new("base_link")?;
+    for (jname, parent, child, axis, xyz, rpy) in GEOMETRY {
+        let mut body = RigidBody::new(child)?;
+        body.set_mass(0.0)?;
+        body.set_inertia([0.0; 6])?;
+        let mut j = Joint::revolute(jname, axis)?;
+        j.set_unbounded()?;
+        j.set_transforms(
+            pose_from_xyz_rpy(xyz, rpy),
+            crate::spatial::Pose::identity(),
+        );
+        j.max_velocity = Some(30.0);
+        j.max_effort = Some(100.0);
+        body.set_joint(j);
+        tree.add_body(body, parent)?;
+    }
+    Ok(tree)
+}
+
+/// The built-in `mover6`: the lab geometry with the driver's joint limits and speeds.
+pub fn mover6() -> Result<RigidBodyTree> {
+    let mut tree = mover6_description()?;
+    for (k, (jname, _, child, ..)) in GEOMETRY.iter().enumerate() {
+        let mut j = tree.body(child)?.joint().clone();
+        debug_assert_eq!(j.name(), *jname);
+        let [lo, hi] = MOVER6_LIMITS_DEG[k];
+        j.set_position_limits(lo.to_radians(), hi.to_radians())?;
+        j.max_velocity = Some(MOVER6_MAX_VELOCITY_DEG_S[k].to_radians());
+        j.max_effort = None;
+        tree.replace_joint(child, j)?;
+    }
+    Ok(tree)
+}
