@@ -1,1 +1,50 @@
-fn main() {}
+//! `armlab`: robot manipulator kinematics from the terminal.
+//!
+//! Every command prints human-readable text by default and a stable JSON document with `--json`
+//! (schemas in `docs/cli-json.md`). Errors print one line on stderr and exit with status 1 (2 for
+//! usage errors).
+
+mod commands;
+mod common;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Robot manipulator kinematics: rigid body trees, FK, Jacobians, IK.
+#[derive(Debug, Parser)]
+#[command(name = "armlab", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print the tree's details table (the toolbox's `showdetails`).
+    Details(commands::details::Args),
+    /// Forward kinematics: the pose of a body, optionally relative to another frame.
+    Fk(commands::fk::Args),
+    /// The geometric Jacobian of a body (6 x n, angular rows first, base frame).
+    Jacobian(commands::jacobian::Args),
+    /// A random configuration within the joint limits (seeded, reproducible).
+    Random(commands::random::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Details(a) => commands::details::run(a),
+        Command::Fk(a) => commands::fk::run(a),
+        Command::Jacobian(a) => commands::jacobian::run(a),
+        Command::Random(a) => commands::random::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line, the whole cause chain, no backtrace.
+            let msg = format!("{e:#}").replace('\n', " ");
+            eprintln!("error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}

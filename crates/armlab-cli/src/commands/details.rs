@@ -1,0 +1,29 @@
+//! `armlab details ROBOT`.
+
+use crate::common;
+use anyhow::Result;
+
+/// Arguments of `armlab details`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A built-in robot name (mover6, lab-task1) or a URDF file.
+    pub robot: String,
+    /// Print JSON: `{"base": .., "num_bodies": .., "rows": [{"index", "body", "joint",
+    /// "joint_type", "parent", "parent_index", "children": [[name, index], ..]}, ..]}`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    let tree = common::load_tree(&a.robot)?;
+    let d = tree.details();
+    if a.json {
+        let mut v = serde_json::to_value(&d)?;
+        v["base"] = tree.base_name().into();
+        common::print_json(&v)
+    } else {
+        print!("{d}");
+        Ok(())
+    }
+}

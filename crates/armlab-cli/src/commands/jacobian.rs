@@ -1,0 +1,70 @@
+//! `armlab jacobian ROBOT [--config ..] [--body B]`.
+
+use crate::common;
+use anyhow::{Context, Result};
+
+/// Arguments of `armlab jacobian`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A built-in robot name (mover6, lab-task1) or a URDF file.
+    pub robot: String,
+    /// Joint values q1,...,qn (radians unless --degrees), or `home` (the default).
+    #[arg(long, allow_hyphen_values = true)]
+    pub config: Option<String>,
+    /// Read --config in degrees.
+    #[arg(long)]
+    pub degrees: bool,
+    /// The body (default: the last body).
+    #[arg(long)]
+    pub body: Option<String>,
+    /// Express the Jacobian in the body's frame instead of the base frame.
+    #[arg(long)]
+    pub body_frame: bool,
+    /// Print JSON: `{"robot", "body", "frame": "base"|"body", "config": [..], "joints": [names],
+    /// "jacobian": [[n numbers] x 6]}` (rows: wx wy wz vx vy vz).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    let model = common::load_model(&a.robot)?;
+    let q = common::parse_config(&model, a.config.as_deref(), a.degrees)?;
+    let body = match &a.body {
+        Some(b) => b.clone(),
+        None => model
+            .last_body()
+            .map(|f| model.frame_name(f).to_string())
+            .context("the robot has no bodies")?,
+    };
+    let f = model.body_frame(&body, "it has no Jacobian")?;
+    let frame = if a.body_frame {
+        armlab::JacobianFrame::Body
+    } else {
+        armlab::JacobianFrame::Base
+    };
+    let mut ws = model.workspace();
+    let mut kin = model.forward_kinematics(&mut ws, &q)?;
+    let j = kin.jacobian(f, frame).clone();
+    if a.json {
+        let rows: Vec<Vec<f64>> = (0..6)
+            .map(|r| (0..j.ncols()).map(|c| j[(r, c)]).collect())
+            .collect();
+        common::print_json(&serde_json::json!({
+            "robot": a.robot,
+            "body": body,
+            "frame": if a.body_frame { "body" } else { "base" },
+            "config": q,
+            "joints": model.config_joint_names(),
+            "jacobian": rows,
+        }))
+    } else {
+        println!(
+            "Jacobian of '{body}' ({} frame), rows wx wy wz vx vy vz, columns {}:",
+            if a.body_frame { "body" } else { "base" },
+            model.config_joint_names().join(" ")
+        );
+        common::print_matrix(&j);
+        Ok(())
+    }
+}

@@ -1,0 +1,6 @@
+//! One module per subcommand: each has `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
+
+pub mod details;
+pub mod fk;
+pub mod jacobian;
+pub mod random;

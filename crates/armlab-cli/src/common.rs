@@ -1,0 +1,84 @@
+//! Helpers shared by the commands: loading a robot, parsing configurations, printing.
+
+use anyhow::{bail, Context, Result};
+use armlab::{Model, RigidBodyTree};
+
+/// Loads ROBOT: a built-in name (`mover6`, `lab-task1`). URDF paths are added by the URDF crate.
+pub fn load_tree(robot: &str) -> Result<RigidBodyTree> {
+    Ok(armlab::robots::builtin(robot)?)
+}
+
+/// Loads and compiles ROBOT.
+pub fn load_model(robot: &str) -> Result<Model> {
+    let tree = load_tree(robot)?;
+    tree.compile()
+        .with_context(|| format!("robot '{robot}' does not compile"))
+}
+
+/// Parses `--config`: `home` or comma-separated numbers (radians, or degrees with `degrees`).
+/// Checks the length and finiteness, and warns on stderr for values outside the limits.
+pub fn parse_config(model: &Model, text: Option<&str>, degrees: bool) -> Result<Vec<f64>> {
+    let q = match text.map(str::trim) {
+        None | Some("home") => model.home_configuration(),
+        Some(s) => {
+            let mut v = parse_numbers(s, "--config")?;
+            if degrees {
+                v.iter_mut().for_each(|x| *x = x.to_radians());
+            }
+            v
+        }
+    };
+    model.check_config(&q)?;
+    for w in model.limit_violations(&q) {
+        eprintln!("warning: {w}");
+    }
+    Ok(q)
+}
+
+/// Parses comma-separated numbers, naming the option and the bad item in the error.
+pub fn parse_numbers(s: &str, what: &str) -> Result<Vec<f64>> {
+    if s.trim().is_empty() {
+        bail!("{what}: no numbers given");
+    }
+    s.split(',')
+        .map(|item| {
+            let t = item.trim();
+            let v: f64 = t
+                .parse()
+                .map_err(|_| anyhow::anyhow!("{what}: '{t}' is not a number"))?;
+            if !v.is_finite() {
+                bail!("{what}: '{t}' is not a finite number");
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+/// A 4x4 matrix as 4 rows of 4 numbers (the JSON `tform` layout).
+pub fn tform_rows(t: &nalgebra::Matrix4<f64>) -> Vec<Vec<f64>> {
+    (0..4)
+        .map(|r| (0..4).map(|c| t[(r, c)]).collect())
+        .collect()
+}
+
+/// Prints a matrix with aligned columns.
+pub fn print_matrix<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) {
+    for r in 0..m.nrows() {
+        let row: Vec<String> = (0..m.ncols())
+            .map(|c| {
+                let v = m[(r, c)];
+                let v = if v.abs() < 5e-16 { 0.0 } else { v };
+                format!("{v:>10.6}")
+            })
+            .collect();
+        println!("{}", row.join(" "));
+    }
+}
+
+/// Prints a JSON value on stdout.
+pub fn print_json(v: &serde_json::Value) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(v)?);
+    Ok(())
+}
