@@ -1,0 +1,602 @@
+//! The driver: moves the arm safely over any [`Transport`].
+//!
+//! # Safety rules
+//!
+//! - **Refuse before sending.** Every motion is planned in full, as the tick setpoints of every
+//!   cycle, and checked before its first frame: each setpoint inside the joint limits
+//!   ([`RobotError::OutOfLimits`]) and each step between cycles within the rated velocity
+//!   ([`RobotError::TooFast`]). Requests that ask for more (a target out of limits, a jog
+//!   faster than the maximum, a trajectory segment too fast) are refused with nothing sent.
+//! - **Never faster than rated, even after rounding.** Setpoints are rounded to encoder ticks
+//!   such that no step exceeds `floor(v_max * cycle)` ticks; `move_to` plans at
+//!   `min(speed_fraction * v_max, v_max - one tick per cycle)`, so the rounding never has to
+//!   hold back (the wrist's 1024-tick encoders make one tick per 20 ms worth 17.6 deg/s).
+//! - **Hold first.** A motion starts with one cycle that commands the current position, so
+//!   the joint modules know the command period before the first step.
+//! - **Feed the watchdog.** While moving, every joint gets a position command every
+//!   [`DriverConfig::cycle`] (20 ms by default: CPR's driver commands each joint every 50 ms,
+//!   right at the modules' ~50 ms watchdog; armlab keeps a margin for a late cycle).
+//! - **Stop means stopped.** [`Driver::stop`] commands every joint to hold where it is. A
+//!   driver that stops sending (it returned, it was killed) leaves the joints to their
+//!   watchdog: they stop at their last setpoint, at most one cycle ahead, and latch error 0x08
+//!   until the next [`Driver::reset_and_enable`].
+//! - **Faults stop the motion.** A reply with a fault bit ends the motion with
+//!   [`RobotError::JointFault`] after commanding a hold.
+//!
+//! # Motion profiles
+//!
+//! `move_to` moves all joints on one synchronised trapezoidal profile in joint space: ramp
+//! time `t_a = min(ramp, T / 2)`, duration `T = ramp + max_i |dq_i| / v_i`, which keeps every
+//! joint's peak speed `|dq_i| / (T - t_a)` at or below its `v_i`. `jog` ramps each joint to
+//! its velocity and back within the given duration. `follow` interpolates a timed joint
+//! trajectory linearly at the cycle.
+
+mod plan;
+
+pub use plan::{Plan, TrajectoryPoint};
+
+use crate::clock::Clock;
+use crate::error::{Result, RobotError};
+use crate::protocol::{
+    ids, Command, ErrorBits, JointReply, JointScaling, Reply, MOVER6_SCALING, NUM_JOINTS,
+};
+use crate::transport::Transport;
+use armlab::robots::{MOVER6_LIMITS_DEG, MOVER6_MAX_VELOCITY_DEG_S};
+use std::time::Duration;
+
+/// Joint values, one per joint, radians (or rad/s).
+pub type Joints = [f64; NUM_JOINTS];
+
+/// The driver's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriverConfig {
+    /// The control cycle: every joint gets a position command this often (20 ms).
+    pub cycle: Duration,
+    /// How long to wait for a joint's reply (100 ms).
+    pub reply_timeout: Duration,
+    /// Joint limits `[lower, upper]`, radians.
+    pub limits_rad: [[f64; 2]; NUM_JOINTS],
+    /// Rated maximum speeds, rad/s.
+    pub max_velocity_rad_s: Joints,
+    /// Fraction of the maximum speed that `move_to` plans for (0 < f <= 1; 0.5).
+    pub speed_fraction: f64,
+    /// Ramp (acceleration) time of motion profiles (0.25 s).
+    pub ramp: Duration,
+    /// Radians <-> ticks.
+    pub scaling: [JointScaling; NUM_JOINTS],
+    /// How long referencing may take (120 s).
+    pub reference_timeout: Duration,
+    /// After a motion, hold cycles until every joint is within one tick (at most 25).
+    pub settle_cycles: usize,
+}
+
+impl DriverConfig {
+    /// The Mover6: lab.md's limits and speeds, CPR's scaling.
+    pub fn mover6() -> Self {
+        DriverConfig {
+            cycle: Duration::from_millis(20),
+            reply_timeout: Duration::from_millis(100),
+            limits_rad: std::array::from_fn(|i| {
+                [
+                    MOVER6_LIMITS_DEG[i][0].to_radians(),
+                    MOVER6_LIMITS_DEG[i][1].to_radians(),
+                ]
+            }),
+            max_velocity_rad_s: std::array::from_fn(|i| MOVER6_MAX_VELOCITY_DEG_S[i].to_radians()),
+            speed_fraction: 0.5,
+            ramp: Duration::from_millis(250),
+            scaling: MOVER6_SCALING,
+            reference_timeout: Duration::from_secs(120),
+            settle_cycles: 25,
+        }
+    }
+}
+
+impl Default for DriverConfig {
+    fn default() -> Self {
+        Self::mover6()
+    }
+}
+
+/// One joint's state as its reply reports it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct JointStatus {
+    /// Joint number 1..6.
+    pub joint: usize,
+    /// Position, radians.
+    pub position_rad: f64,
+    /// The raw position field (ticks, offset included).
+    pub raw_ticks: i32,
+    /// ERR bits.
+    pub errors: ErrorBits,
+    /// DIN bit 7.
+    pub referenced: bool,
+    /// Digital inputs (DIN bits 0..6).
+    pub inputs: u8,
+}
+
+impl JointStatus {
+    /// Enabled: bit 0x04 (motor not enabled) clear.
+    pub fn enabled(&self) -> bool {
+        !self.errors.contains(ErrorBits::MOTOR_NOT_ENABLED)
+    }
+}
+
+/// The whole arm's state.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ArmStatus {
+    /// The joints, 1..6.
+    pub joints: Vec<JointStatus>,
+}
+
+impl ArmStatus {
+    /// Positions, radians.
+    pub fn positions(&self) -> Joints {
+        std::array::from_fn(|i| self.joints[i].position_rad)
+    }
+
+    /// Every joint referenced.
+    pub fn all_referenced(&self) -> bool {
+        self.joints.iter().all(|j| j.referenced)
+    }
+
+    /// Every joint enabled.
+    pub fn all_enabled(&self) -> bool {
+        self.joints.iter().all(|j| j.enabled())
+    }
+
+    /// Joints with fault bits (anything but "not enabled").
+    pub fn faults(&self) -> Vec<(usize, ErrorBits)> {
+        self.joints
+            .iter()
+            .filter(|j| !j.errors.faults().is_clear())
+            .map(|j| (j.joint, j.errors.faults()))
+            .collect()
+    }
+
+    /// CPR's `/robot_state` StatusFlags: low byte the OR of every joint's error bits, bit
+    /// `16 + i` joint `i` (0-based) referenced.
+    pub fn status_flags(&self) -> u32 {
+        let mut f = 0u32;
+        for (i, j) in self.joints.iter().enumerate() {
+            f |= u32::from(j.errors.0);
+            if j.referenced {
+                f |= 1 << (16 + i);
+            }
+        }
+        f
+    }
+}
+
+/// One control cycle of a motion, as the driver saw it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Sample {
+    /// Time since the motion started, seconds.
+    pub t_s: f64,
+    /// The setpoints sent this cycle, radians (after rounding to ticks).
+    pub commanded: Joints,
+    /// The positions the joints replied with, radians.
+    pub measured: Joints,
+}
+
+/// Progress of a running motion, passed to the callback every cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress<'a> {
+    /// Fraction of the planned cycles done, 0..1.
+    pub fraction: f64,
+    /// Planned duration, seconds.
+    pub total_s: f64,
+    /// This cycle.
+    pub sample: &'a Sample,
+}
+
+/// The record of a finished motion.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MotionReport {
+    /// Every cycle, in order.
+    pub samples: Vec<Sample>,
+    /// The positions at the end, radians.
+    pub final_position: Joints,
+    /// Planned duration, seconds.
+    pub planned_s: f64,
+    /// Highest speed of each joint between consecutive measured samples, rad/s.
+    pub peak_measured_speed_rad_s: Joints,
+}
+
+/// The driver.
+pub struct Driver<T: Transport, C: Clock> {
+    transport: T,
+    clock: C,
+    config: DriverConfig,
+    counter: u8,
+    dout: u8,
+    skipped: u64,
+    last_skip: Option<String>,
+}
+
+impl<T: Transport, C: Clock> Driver<T, C> {
+    /// Connects: checks the configuration and that all six joints answer a ping.
+    pub fn connect(transport: T, clock: C, config: DriverConfig) -> Result<Self> {
+        if !(config.speed_fraction > 0.0 && config.speed_fraction <= 1.0) {
+            return Err(RobotError::InvalidRequest(format!(
+                "speed fraction {} is not in (0, 1]",
+                config.speed_fraction
+            )));
+        }
+        if config.cycle.is_zero() || config.cycle > Duration::from_millis(50) {
+            return Err(RobotError::InvalidRequest(format!(
+                "cycle {:?} must be in (0, 50 ms] to feed the ~50 ms watchdog",
+                config.cycle
+            )));
+        }
+        let mut d = Driver {
+            transport,
+            clock,
+            config,
+            counter: 0,
+            dout: 0,
+            skipped: 0,
+            last_skip: None,
+        };
+        d.status()?;
+        Ok(d)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DriverConfig {
+        &self.config
+    }
+
+    /// The transport (e.g. to inspect a [`SimLink`](crate::sim::SimLink)).
+    pub fn transport(&self) -> &T {
+        &self.transport
+    }
+
+    /// Frames received and skipped as malformed or unexpected, and the last reason.
+    pub fn skipped_frames(&self) -> (u64, Option<&str>) {
+        (self.skipped, self.last_skip.as_deref())
+    }
+
+    /// Sends `cmd` to `joint` and waits for its reply on `(joint << 4) + 1`, skipping (and
+    /// counting) acknowledgements, status frames, other nodes' frames and malformed frames.
+    fn exchange(&mut self, joint: usize, cmd: Command) -> Result<JointReply> {
+        self.transport.send(&cmd.to_frame(joint))?;
+        let start = self.clock.now();
+        let deadline = start + self.config.reply_timeout;
+        loop {
+            let now = self.clock.now();
+            if now >= deadline {
+                return Err(RobotError::Timeout {
+                    joint,
+                    timeout: self.config.reply_timeout,
+                });
+            }
+            // Poll in slices: with a real clock the transport waits; with a manual one the
+            // link lets that time pass.
+            let slice = (deadline - now).min(Duration::from_millis(10));
+            let frame = match self.transport.recv(slice) {
+                Ok(Some(f)) => f,
+                Ok(None) => continue,
+                Err(e @ RobotError::Closed(_)) => return Err(e),
+                Err(e @ RobotError::Io { .. }) => return Err(e),
+                Err(e) => {
+                    self.note_skip(e.to_string());
+                    continue;
+                }
+            };
+            if frame.id() != ids::reply(joint) {
+                continue; // acks, status frames, other joints
+            }
+            match Reply::from_frame(&frame) {
+                Ok((_, Reply::Joint(r))) => return Ok(r),
+                Ok(_) => continue,
+                Err(e) => self.note_skip(e.to_string()),
+            }
+        }
+    }
+
+    fn note_skip(&mut self, msg: String) {
+        self.skipped += 1;
+        self.last_skip = Some(msg);
+    }
+
+    fn joint_status(&self, joint: usize, r: &JointReply) -> JointStatus {
+        JointStatus {
+            joint,
+            position_rad: self.config.scaling[joint - 1].to_rad(r.position),
+            raw_ticks: r.position,
+            errors: r.errors,
+            referenced: r.referenced(),
+            inputs: r.inputs(),
+        }
+    }
+
+    fn broadcast(&mut self, cmd: Command) -> Result<ArmStatus> {
+        let mut joints = Vec::with_capacity(NUM_JOINTS);
+        for j in 1..=NUM_JOINTS {
+            let r = self.exchange(j, cmd)?;
+            joints.push(self.joint_status(j, &r));
+        }
+        Ok(ArmStatus { joints })
+    }
+
+    /// Reads every joint's status and position (a ping to each).
+    pub fn status(&mut self) -> Result<ArmStatus> {
+        self.broadcast(Command::Ping)
+    }
+
+    /// Joint positions, radians.
+    pub fn positions(&mut self) -> Result<Joints> {
+        Ok(self.status()?.positions())
+    }
+
+    /// Clears the error bits of every joint (the motors are then not enabled).
+    pub fn reset(&mut self) -> Result<ArmStatus> {
+        self.broadcast(Command::ResetError)
+    }
+
+    /// Reset, then enable twice 20 ms apart (as CPR's driver does). Fails, naming the joints,
+    /// if a joint is still faulted or not enabled.
+    pub fn reset_and_enable(&mut self) -> Result<ArmStatus> {
+        self.reset()?;
+        self.pause(Duration::from_millis(20));
+        self.broadcast(Command::Enable)?;
+        self.pause(Duration::from_millis(20));
+        let s = self.broadcast(Command::Enable)?;
+        let bad: Vec<String> = s
+            .joints
+            .iter()
+            .filter(|j| !j.errors.is_clear())
+            .map(|j| format!("joint {}: {}", j.joint, j.errors))
+            .collect();
+        if !bad.is_empty() {
+            return Err(RobotError::NotReady(format!(
+                "not enabled after reset and enable ({})",
+                bad.join("; ")
+            )));
+        }
+        Ok(s)
+    }
+
+    /// Disables every motor.
+    pub fn disable(&mut self) -> Result<ArmStatus> {
+        self.broadcast(Command::Disable)
+    }
+
+    /// References every joint: enables, sends `start referencing` twice and waits (polling each
+    /// cycle) until every joint reports referenced or [`DriverConfig::reference_timeout`].
+    pub fn reference(&mut self, progress: &mut dyn FnMut(&ArmStatus)) -> Result<ArmStatus> {
+        self.reset_and_enable()?;
+        self.broadcast(Command::StartReferencing)?;
+        self.pause(Duration::from_millis(20));
+        self.broadcast(Command::StartReferencing)?;
+        let t0 = self.clock.now();
+        loop {
+            let s = self.status()?;
+            progress(&s);
+            if let Some((j, bits)) = s.faults().first() {
+                return Err(fault(*j, *bits));
+            }
+            if s.all_referenced() {
+                return Ok(s);
+            }
+            if self.clock.now() - t0 > self.config.reference_timeout {
+                return Err(RobotError::NotReady(format!(
+                    "referencing did not finish within {:?}",
+                    self.config.reference_timeout
+                )));
+            }
+            self.pause(self.config.cycle);
+        }
+    }
+
+    /// Sets the current position of every joint as its zero (sent twice).
+    pub fn set_zero(&mut self) -> Result<ArmStatus> {
+        self.broadcast(Command::SetZero)?;
+        self.broadcast(Command::SetZero)
+    }
+
+    /// Sets digital output `channel` of joint `joint` (1..6).
+    pub fn set_output(&mut self, joint: usize, channel: u8, on: bool) -> Result<JointStatus> {
+        if !(1..=NUM_JOINTS).contains(&joint) || channel > 15 {
+            return Err(RobotError::InvalidRequest(format!(
+                "joint {joint} channel {channel}: joints are 1..6, channels 0..15"
+            )));
+        }
+        let r = self.exchange(joint, Command::DigitalOutput { channel, on })?;
+        Ok(self.joint_status(joint, &r))
+    }
+
+    fn pause(&self, d: Duration) {
+        let t = self.clock.now() + d;
+        self.clock.sleep_until(t);
+    }
+
+    /// Checks that the arm can move: referenced, enabled, no faults.
+    fn ready(&mut self) -> Result<ArmStatus> {
+        let s = self.status()?;
+        if let Some((j, bits)) = s.faults().first() {
+            return Err(RobotError::NotReady(format!(
+                "joint {j} has error bits 0x{:02X} ({bits}); reset and enable first",
+                bits.0
+            )));
+        }
+        if !s.all_referenced() {
+            let js: Vec<String> = s
+                .joints
+                .iter()
+                .filter(|j| !j.referenced)
+                .map(|j| j.joint.to_string())
+                .collect();
+            return Err(RobotError::NotReady(format!(
+                "joints {} are not referenced; reference the arm first",
+                js.join(", ")
+            )));
+        }
+        if !s.all_enabled() {
+            return Err(RobotError::NotReady("motors not enabled".into()));
+        }
+        Ok(s)
+    }
+
+    /// Commands every joint to hold where it is now, for `cycles` cycles (at least one).
+    pub fn stop(&mut self) -> Result<ArmStatus> {
+        self.hold(1)
+    }
+
+    /// Holds the current position for `cycles` control cycles, feeding the watchdog.
+    pub fn hold(&mut self, cycles: usize) -> Result<ArmStatus> {
+        let here = self.status()?;
+        let ticks: [i32; NUM_JOINTS] = std::array::from_fn(|i| here.joints[i].raw_ticks);
+        let mut last = here;
+        for k in 0..cycles.max(1) {
+            if k > 0 {
+                self.pause(self.config.cycle);
+            }
+            last = self.send_setpoints(&ticks)?;
+        }
+        Ok(last)
+    }
+
+    fn send_setpoints(&mut self, ticks: &[i32; NUM_JOINTS]) -> Result<ArmStatus> {
+        self.counter = self.counter.wrapping_add(1);
+        let mut joints = Vec::with_capacity(NUM_JOINTS);
+        for j in 1..=NUM_JOINTS {
+            let cmd = Command::SetPosition {
+                ticks: ticks[j - 1],
+                counter: self.counter,
+                dout: self.dout,
+            };
+            let r = self.exchange(j, cmd)?;
+            joints.push(self.joint_status(j, &r));
+        }
+        Ok(ArmStatus { joints })
+    }
+
+    /// Moves to `target` (radians) on a synchronised trapezoidal profile at
+    /// [`DriverConfig::speed_fraction`] of the rated speeds. Refused, with nothing sent, if the
+    /// target is outside the limits; fails if the arm is not referenced and enabled.
+    pub fn move_to(
+        &mut self,
+        target: &[f64],
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<MotionReport> {
+        let target = plan::check_config(&self.config, target, "target")?;
+        let start = self.ready()?.positions();
+        let plan = Plan::move_to(&self.config, &start, &target)?;
+        self.execute(&plan, progress)
+    }
+
+    /// Jogs with joint velocities `velocity` (rad/s) for `duration` (ramping up and down
+    /// within it). Refused if a velocity exceeds its joint's maximum or the jog would leave
+    /// the limits.
+    pub fn jog(
+        &mut self,
+        velocity: &[f64],
+        duration: Duration,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<MotionReport> {
+        let v = plan::check_velocity(&self.config, velocity)?;
+        let start = self.ready()?.positions();
+        let plan = Plan::jog(&self.config, &start, &v, duration)?;
+        self.execute(&plan, progress)
+    }
+
+    /// Follows a timed joint trajectory (times from now, seconds). A first point at time 0
+    /// must be within 0.5 degrees of the current position; otherwise the segment from the
+    /// current position to the first point is checked like the others. Refused if a point
+    /// is outside the limits or a segment is faster than the maximum speed.
+    pub fn follow(
+        &mut self,
+        trajectory: &[TrajectoryPoint],
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<MotionReport> {
+        plan::check_trajectory_shape(&self.config, trajectory)?;
+        let start = self.ready()?.positions();
+        let plan = Plan::follow(&self.config, &start, trajectory)?;
+        self.execute(&plan, progress)
+    }
+
+    /// Sends a validated plan cycle by cycle.
+    pub fn execute(
+        &mut self,
+        plan: &Plan,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<MotionReport> {
+        plan.validate(&self.config)?;
+        let cycle = self.config.cycle;
+        let t0 = self.clock.now();
+        let n = plan.setpoints.len();
+        let total = plan.planned_s;
+        let mut samples: Vec<Sample> = Vec::with_capacity(n + self.config.settle_cycles);
+        let last = plan.setpoints[n - 1];
+        let mut k = 0usize;
+        let mut settle = 0usize;
+        // Cycle 0 holds the start; setpoint k - 1 goes out at cycle k.
+        let n = n + 1;
+        loop {
+            let ticks = match k {
+                0 => plan.start_ticks,
+                k if k < n => plan.setpoints[k - 1],
+                _ => last,
+            };
+            self.clock.sleep_until(t0 + cycle * k as u32);
+            let t_s = (self.clock.now() - t0).as_secs_f64();
+            let status = match self.send_setpoints(&ticks) {
+                Ok(s) => s,
+                Err(e) => return Err(e),
+            };
+            let sample = Sample {
+                t_s,
+                commanded: std::array::from_fn(|i| self.config.scaling[i].to_rad(ticks[i])),
+                measured: status.positions(),
+            };
+            if let Some((j, bits)) = status.faults().first().copied() {
+                let _ = self.stop();
+                return Err(fault(j, bits));
+            }
+            progress(&Progress {
+                fraction: ((k + 1) as f64 / n as f64).min(1.0),
+                total_s: total,
+                sample: &sample,
+            });
+            samples.push(sample);
+            k += 1;
+            if k >= n {
+                let arrived = status
+                    .joints
+                    .iter()
+                    .zip(last)
+                    .all(|(j, t)| (j.raw_ticks - t).abs() <= 1);
+                if arrived || settle >= self.config.settle_cycles {
+                    break;
+                }
+                settle += 1;
+            }
+        }
+        let final_position = samples[samples.len() - 1].measured;
+        let mut peak = [0.0; NUM_JOINTS];
+        for w in samples.windows(2) {
+            let dt = w[1].t_s - w[0].t_s;
+            if dt > 0.0 {
+                for i in 0..NUM_JOINTS {
+                    peak[i] = f64::max(peak[i], (w[1].measured[i] - w[0].measured[i]).abs() / dt);
+                }
+            }
+        }
+        Ok(MotionReport {
+            samples,
+            final_position,
+            planned_s: total,
+            peak_measured_speed_rad_s: peak,
+        })
+    }
+}
+
+fn fault(joint: usize, bits: ErrorBits) -> RobotError {
+    RobotError::JointFault {
+        joint,
+        bits: bits.0,
+        names: bits.to_string(),
+    }
+}

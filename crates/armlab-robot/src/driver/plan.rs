@@ -1,0 +1,401 @@
+//! Motion plans: every cycle's tick setpoints, built and checked before anything is sent.
+
+use super::{DriverConfig, Joints};
+use crate::error::{Result, RobotError};
+use crate::protocol::NUM_JOINTS;
+
+/// A point of a timed joint trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrajectoryPoint {
+    /// Time from the start of the motion, seconds.
+    pub time_s: f64,
+    /// Joint values, radians.
+    pub q: Joints,
+}
+
+/// A motion as tick setpoints, one row per control cycle (the first row is sent one cycle
+/// after the start position `start_ticks`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The joints' ticks at the start.
+    pub start_ticks: [i32; NUM_JOINTS],
+    /// Setpoints per cycle (ticks, offset included).
+    pub setpoints: Vec<[i32; NUM_JOINTS]>,
+    /// The planned duration, seconds.
+    pub planned_s: f64,
+}
+
+fn deg(x: f64) -> f64 {
+    x.to_degrees()
+}
+
+fn limits_err(c: &DriverConfig, i: usize, v: f64) -> RobotError {
+    RobotError::OutOfLimits {
+        joint: i + 1,
+        value_deg: deg(v),
+        lower_deg: (deg(c.limits_rad[i][0]) * 1e6).round() / 1e6,
+        upper_deg: (deg(c.limits_rad[i][1]) * 1e6).round() / 1e6,
+    }
+}
+
+/// Six finite values inside the limits.
+pub(crate) fn check_config(c: &DriverConfig, q: &[f64], what: &str) -> Result<Joints> {
+    if q.len() != NUM_JOINTS {
+        return Err(RobotError::InvalidRequest(format!(
+            "{what} has {} values; the Mover6 has {NUM_JOINTS} joints",
+            q.len()
+        )));
+    }
+    for (i, &v) in q.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(RobotError::InvalidRequest(format!(
+                "{what}: joint {} is not a finite number",
+                i + 1
+            )));
+        }
+        let [lo, hi] = c.limits_rad[i];
+        if v < lo - 1e-9 || v > hi + 1e-9 {
+            return Err(limits_err(c, i, v));
+        }
+    }
+    Ok(std::array::from_fn(|i| q[i]))
+}
+
+/// Six finite velocities within the maxima.
+pub(crate) fn check_velocity(c: &DriverConfig, v: &[f64]) -> Result<Joints> {
+    if v.len() != NUM_JOINTS {
+        return Err(RobotError::InvalidRequest(format!(
+            "jog velocity has {} values; the Mover6 has {NUM_JOINTS} joints",
+            v.len()
+        )));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(RobotError::InvalidRequest(format!(
+                "jog velocity of joint {} is not a finite number",
+                i + 1
+            )));
+        }
+        if x.abs() > c.max_velocity_rad_s[i] * (1.0 + 1e-12) {
+            return Err(RobotError::TooFast {
+                joint: i + 1,
+                speed_deg_s: deg(x.abs()),
+                max_deg_s: (deg(c.max_velocity_rad_s[i]) * 1e6).round() / 1e6,
+                context: "(jog)".into(),
+            });
+        }
+    }
+    Ok(std::array::from_fn(|i| v[i]))
+}
+
+/// Points in order, finite, inside the limits.
+pub(crate) fn check_trajectory_shape(c: &DriverConfig, traj: &[TrajectoryPoint]) -> Result<()> {
+    if traj.is_empty() {
+        return Err(RobotError::InvalidRequest("empty trajectory".into()));
+    }
+    let mut prev = -1.0;
+    for (k, p) in traj.iter().enumerate() {
+        if !p.time_s.is_finite() || p.time_s < 0.0 || p.time_s <= prev {
+            return Err(RobotError::InvalidRequest(format!(
+                "trajectory point {k}: time {} s is not after the previous point's ({} s)",
+                p.time_s,
+                prev.max(0.0)
+            )));
+        }
+        prev = p.time_s;
+        check_config(c, &p.q, &format!("trajectory point {k}"))?;
+    }
+    Ok(())
+}
+
+/// The normalised trapezoid: position `s(t)` in `[0, 1]` over duration `t_total` with ramp
+/// `ta <= t_total / 2`; peak speed `1 / (t_total - ta)`.
+fn trapezoid(t: f64, t_total: f64, ta: f64) -> f64 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    if t >= t_total {
+        return 1.0;
+    }
+    let vp = 1.0 / (t_total - ta);
+    if ta <= 0.0 {
+        return (t * vp).min(1.0);
+    }
+    if t < ta {
+        0.5 * vp * t * t / ta
+    } else if t <= t_total - ta {
+        vp * (ta / 2.0 + (t - ta))
+    } else {
+        1.0 - 0.5 * vp * (t_total - t) * (t_total - t) / ta
+    }
+}
+
+impl Plan {
+    fn max_step(c: &DriverConfig, i: usize) -> i32 {
+        let ticks_per_cycle =
+            c.max_velocity_rad_s[i] * c.cycle.as_secs_f64() * c.scaling[i].ticks_per_rad().abs();
+        (ticks_per_cycle + 1e-9).floor() as i32
+    }
+
+    /// Rounds a path (one configuration per cycle) to ticks so that no step exceeds the rated
+    /// speed, then adds cycles until the final configuration's ticks are reached.
+    fn quantize(c: &DriverConfig, start: &Joints, path: &[Joints], planned_s: f64) -> Result<Self> {
+        let start_ticks = ticks_of(c, start)?;
+        let max_step: [i32; NUM_JOINTS] = std::array::from_fn(|i| Self::max_step(c, i));
+        let mut prev = start_ticks;
+        let mut setpoints = Vec::with_capacity(path.len() + 4);
+        let step_to = |prev: &[i32; NUM_JOINTS], want: &[i32; NUM_JOINTS]| {
+            std::array::from_fn(|i| want[i].clamp(prev[i] - max_step[i], prev[i] + max_step[i]))
+        };
+        for q in path {
+            let want = ticks_of(c, q)?;
+            let next: [i32; NUM_JOINTS] = step_to(&prev, &want);
+            setpoints.push(next);
+            prev = next;
+        }
+        let goal = match path.last() {
+            Some(q) => ticks_of(c, q)?,
+            None => start_ticks,
+        };
+        let mut guard = 0;
+        while prev != goal {
+            let next = step_to(&prev, &goal);
+            setpoints.push(next);
+            prev = next;
+            guard += 1;
+            if guard > 1_000_000 {
+                return Err(RobotError::InvalidRequest("plan does not converge".into()));
+            }
+        }
+        if setpoints.is_empty() {
+            setpoints.push(start_ticks);
+        }
+        Ok(Plan {
+            start_ticks,
+            setpoints,
+            planned_s,
+        })
+    }
+
+    /// A synchronised trapezoidal move from `start` to `target` (see the module docs).
+    pub fn move_to(c: &DriverConfig, start: &Joints, target: &Joints) -> Result<Self> {
+        let cycle = c.cycle.as_secs_f64();
+        let mut t_move: f64 = 0.0;
+        for i in 0..NUM_JOINTS {
+            let vmax = c.max_velocity_rad_s[i];
+            let v = (c.speed_fraction * vmax).min(vmax - c.scaling[i].resolution_rad() / cycle);
+            if v <= 0.0 {
+                return Err(RobotError::InvalidRequest(format!(
+                    "joint {}: one encoder tick per {:?} cycle is already its maximum speed",
+                    i + 1,
+                    c.cycle
+                )));
+            }
+            t_move = t_move.max((target[i] - start[i]).abs() / v);
+        }
+        if t_move == 0.0 {
+            return Self::quantize(c, start, &[], 0.0);
+        }
+        let ramp = c.ramp.as_secs_f64();
+        let t_total = ramp + t_move;
+        let ta = ramp.min(t_total / 2.0);
+        let n = (t_total / cycle).ceil() as usize;
+        let path: Vec<Joints> = (1..=n)
+            .map(|k| {
+                let s = trapezoid(k as f64 * cycle, t_total, ta);
+                std::array::from_fn(|i| start[i] + (target[i] - start[i]) * s)
+            })
+            .collect();
+        Self::quantize(c, start, &path, t_total)
+    }
+
+    /// A jog at `velocity` (rad/s) for `duration`, ramping within it.
+    pub fn jog(
+        c: &DriverConfig,
+        start: &Joints,
+        velocity: &Joints,
+        duration: std::time::Duration,
+    ) -> Result<Self> {
+        let d = duration.as_secs_f64();
+        if !(d > 0.0 && d.is_finite()) || d > 3600.0 {
+            return Err(RobotError::InvalidRequest(format!(
+                "jog duration {d} s must be in (0, 3600]"
+            )));
+        }
+        let ta = c.ramp.as_secs_f64().min(d / 2.0);
+        let reach = d - ta;
+        for i in 0..NUM_JOINTS {
+            let end = start[i] + velocity[i] * reach;
+            let [lo, hi] = c.limits_rad[i];
+            if end < lo - 1e-9 || end > hi + 1e-9 {
+                return Err(limits_err(c, i, end));
+            }
+        }
+        let cycle = c.cycle.as_secs_f64();
+        let n = (d / cycle).ceil() as usize;
+        let path: Vec<Joints> = (1..=n)
+            .map(|k| {
+                let s = trapezoid(k as f64 * cycle, d, ta);
+                std::array::from_fn(|i| start[i] + velocity[i] * reach * s)
+            })
+            .collect();
+        Self::quantize(c, start, &path, d)
+    }
+
+    /// A timed trajectory, interpolated linearly at the cycle.
+    pub fn follow(c: &DriverConfig, start: &Joints, traj: &[TrajectoryPoint]) -> Result<Self> {
+        check_trajectory_shape(c, traj)?;
+        let mut pts: Vec<(f64, Joints, String)> = Vec::with_capacity(traj.len() + 1);
+        if traj[0].time_s == 0.0 {
+            for i in 0..NUM_JOINTS {
+                if (traj[0].q[i] - start[i]).abs() > 0.5f64.to_radians() {
+                    return Err(RobotError::InvalidRequest(format!(
+                        "trajectory point 0 at time 0 has joint {} at {:.3} deg, the arm is at {:.3} deg",
+                        i + 1,
+                        deg(traj[0].q[i]),
+                        deg(start[i])
+                    )));
+                }
+            }
+        } else {
+            pts.push((0.0, *start, "the current position".into()));
+        }
+        for (k, p) in traj.iter().enumerate() {
+            pts.push((p.time_s, p.q, format!("point {k}")));
+        }
+        for w in pts.windows(2) {
+            let dt = w[1].0 - w[0].0;
+            for i in 0..NUM_JOINTS {
+                let v = (w[1].1[i] - w[0].1[i]).abs() / dt;
+                if v > c.max_velocity_rad_s[i] * (1.0 + 1e-12) {
+                    return Err(RobotError::TooFast {
+                        joint: i + 1,
+                        speed_deg_s: deg(v),
+                        max_deg_s: (deg(c.max_velocity_rad_s[i]) * 1e6).round() / 1e6,
+                        context: format!("between trajectory {} and {}", w[0].2, w[1].2),
+                    });
+                }
+            }
+        }
+        let cycle = c.cycle.as_secs_f64();
+        let t_end = pts[pts.len() - 1].0;
+        let n = (t_end / cycle).ceil() as usize;
+        let mut seg = 0usize;
+        let path: Vec<Joints> = (1..=n)
+            .map(|k| {
+                let t = (k as f64 * cycle).min(t_end);
+                while seg + 1 < pts.len() - 1 && pts[seg + 1].0 < t {
+                    seg += 1;
+                }
+                if pts.len() == 1 {
+                    return pts[0].1;
+                }
+                let (t0, q0, _) = &pts[seg];
+                let (t1, q1, _) = &pts[seg + 1];
+                let a = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+                std::array::from_fn(|i| q0[i] + (q1[i] - q0[i]) * a)
+            })
+            .collect();
+        Self::quantize(c, start, &path, t_end)
+    }
+
+    /// Checks every setpoint against the limits (one tick of slack for rounding) and every
+    /// step against the rated speed: the last gate before anything is sent.
+    pub fn validate(&self, c: &DriverConfig) -> Result<()> {
+        if self.setpoints.is_empty() {
+            return Err(RobotError::InvalidRequest("empty plan".into()));
+        }
+        let mut prev = self.start_ticks;
+        for (k, sp) in self.setpoints.iter().enumerate() {
+            for i in 0..NUM_JOINTS {
+                let s = c.scaling[i];
+                let q = s.to_rad(sp[i]);
+                let [lo, hi] = c.limits_rad[i];
+                let slack = s.resolution_rad();
+                if q < lo - slack || q > hi + slack {
+                    return Err(limits_err(c, i, q));
+                }
+                let step = f64::from((sp[i] - prev[i]).abs()) * s.resolution_rad();
+                let v = step / c.cycle.as_secs_f64();
+                if v > c.max_velocity_rad_s[i] * (1.0 + 1e-9) {
+                    return Err(RobotError::TooFast {
+                        joint: i + 1,
+                        speed_deg_s: deg(v),
+                        max_deg_s: (deg(c.max_velocity_rad_s[i]) * 1e6).round() / 1e6,
+                        context: format!("at cycle {k} of the plan"),
+                    });
+                }
+            }
+            prev = *sp;
+        }
+        Ok(())
+    }
+}
+
+fn ticks_of(c: &DriverConfig, q: &Joints) -> Result<[i32; NUM_JOINTS]> {
+    let mut t = [0i32; NUM_JOINTS];
+    for i in 0..NUM_JOINTS {
+        t[i] = c.scaling[i].to_ticks(q[i])?;
+    }
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trapezoid_shape() {
+        // T = 2, ta = 0.5: peak 1 / 1.5; s(0.5) = 0.5 * (2/3) * 0.5 = 1/6; s(1) = 1/2 by symmetry.
+        assert!((trapezoid(0.5, 2.0, 0.5) - 1.0 / 6.0).abs() < 1e-12);
+        assert!((trapezoid(1.0, 2.0, 0.5) - 0.5).abs() < 1e-12);
+        assert!((trapezoid(1.5, 2.0, 0.5) - 5.0 / 6.0).abs() < 1e-12);
+        assert_eq!(trapezoid(3.0, 2.0, 0.5), 1.0);
+    }
+
+    #[test]
+    fn plans_respect_rated_steps_and_end_on_target() {
+        let c = DriverConfig {
+            speed_fraction: 1.0,
+            ..DriverConfig::mover6()
+        };
+        let start = [0.0; NUM_JOINTS];
+        let target = [1.0, -0.5, 0.8, -1.2, 0.9, 2.0];
+        let p = Plan::move_to(&c, &start, &target).unwrap();
+        p.validate(&c).unwrap();
+        let last = p.setpoints.last().unwrap();
+        for i in 0..NUM_JOINTS {
+            assert!(
+                (c.scaling[i].to_rad(last[i]) - target[i]).abs() <= c.scaling[i].resolution_rad()
+            );
+        }
+        // Joint 5 is the slowest: 0.9 rad at 40 deg/s less one tick (2 pi / 1024) per 20 ms,
+        // 0.6981 - 0.3068 = 0.3913 rad/s, so T = 0.25 + 0.9 / 0.3913 = 2.55 s.
+        assert!(p.planned_s > 2.5 && p.planned_s < 2.6, "{}", p.planned_s);
+        // A jog beyond the limit is refused.
+        let e = Plan::jog(
+            &c,
+            &start,
+            &[0.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+            std::time::Duration::from_secs(10),
+        )
+        .unwrap_err();
+        assert!(matches!(e, RobotError::OutOfLimits { joint: 1, .. }), "{e}");
+    }
+
+    #[test]
+    fn validate_catches_a_hand_made_jump() {
+        let c = DriverConfig::mover6();
+        // Joint 1 may step floor(0.5236 * 0.02 * 121054.3) = 1267 ticks per cycle.
+        assert_eq!(Plan::max_step(&c, 0), 1267);
+        let mut p = Plan {
+            start_ticks: [0, 0, 0, 0, 500, 509],
+            setpoints: vec![[1267, 0, 0, 0, 500, 509]],
+            planned_s: 0.02,
+        };
+        p.validate(&c).unwrap();
+        p.setpoints[0][0] = 1268;
+        let e = p.validate(&c).unwrap_err();
+        assert!(matches!(e, RobotError::TooFast { joint: 1, .. }), "{e}");
+    }
+}
