@@ -76,6 +76,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         jtp: Vec::with_capacity(n),
         ctj: Vec::with_capacity(n),
         ctj_identity: Vec::with_capacity(n),
+        jtp_pure_translation: Vec::with_capacity(n),
         motion: Vec::with_capacity(n),
         qsrc: Vec::with_capacity(n),
         q_frame: Vec::new(),
@@ -91,6 +92,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
     m.jtp.push(Pose::identity());
     m.ctj.push(Pose::identity());
     m.ctj_identity.push(true);
+    m.jtp_pure_translation.push(true);
     m.motion.push(Motion::Fixed);
     m.qsrc.push(QSource::None);
 
@@ -105,6 +107,8 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         m.jtp.push(*j.joint_to_parent());
         m.ctj.push(*j.child_to_joint());
         m.ctj_identity.push(*j.child_to_joint() == Pose::identity());
+        m.jtp_pure_translation
+            .push(j.joint_to_parent().rotation == nalgebra::Rotation3::identity());
         m.motion.push(match j.joint_type() {
             JointType::Fixed => Motion::Fixed,
             JointType::Revolute => Motion::Revolute(Axis::from_unit(j.axis().expect("moving"))),

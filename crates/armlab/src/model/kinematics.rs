@@ -56,7 +56,19 @@ impl Model {
             let p = self.parent[i];
             // `p < i`: split the slice to read the parent while writing the child.
             let (done, rest) = ws.poses.split_at_mut(i);
-            let mut x = done[p] * self.jtp[i];
+            let parent = &done[p];
+            let jtp = &self.jtp[i];
+            // Most joint placements are pure translations: skip the rotation product then.
+            let mut x = if p == 0 {
+                *jtp
+            } else if self.jtp_pure_translation[i] {
+                Pose::from_parts(
+                    (parent.translation.vector + parent.rotation * jtp.translation.vector).into(),
+                    parent.rotation,
+                )
+            } else {
+                parent * jtp
+            };
             match self.motion[i] {
                 Motion::Fixed => {}
                 Motion::Revolute(axis) => {

@@ -47,6 +47,10 @@ type Row = (
     [f64; 3],
 );
 
+/// The URDF writes joint3's pitch as this literal, not as pi/2; keep it exactly.
+#[allow(clippy::approx_constant)]
+const URDF_PITCH: f64 = 1.57079632679;
+
 const GEOMETRY: [Row; 6] = [
     (
         "joint1",
@@ -70,7 +74,7 @@ const GEOMETRY: [Row; 6] = [
         "link3",
         [0.0, 1.0, 0.0],
         [0.0, 0.0, 0.190],
-        [0.0, 1.57079632679, 0.0],
+        [0.0, URDF_PITCH, 0.0],
     ),
     (
         "joint4",
