@@ -3,6 +3,9 @@
 //! Groups `fk` and `jacobian`, functions `armlab` and `k`. armlab's FK computes every frame; k's
 //! computes the end link only (`end_transform`), which favours k.
 
+// criterion's macros generate undocumented items.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 #[path = "peers/k_mover6.rs"]

@@ -3,9 +3,12 @@
 
 use k::nalgebra as kna;
 
+/// `(name, axis, xyz, rpy)` of one joint.
+type Row = (&'static str, [f64; 3], [f64; 3], [f64; 3]);
+
+/// The joints as lab.md tabulates them.
 #[allow(clippy::approx_constant)]
-/// `(name, axis, xyz, rpy)` per joint, as lab.md tabulates.
-const ROWS: [(&str, [f64; 3], [f64; 3], [f64; 3]); 6] = [
+const ROWS: [Row; 6] = [
     ("joint1", [0.0, 0.0, -1.0], [0.0, 0.0, 0.130], [0.0; 3]),
     ("joint2", [0.0, 1.0, 0.0], [0.0, 0.0, 0.0625], [0.0; 3]),
     (
