@@ -37,6 +37,9 @@
 //! }
 //! ```
 
+// Joint-indexed parallel arrays (limits, speeds, scaling) read best with an index.
+#![allow(clippy::needless_range_loop)]
+
 pub mod clock;
 pub mod driver;
 mod error;

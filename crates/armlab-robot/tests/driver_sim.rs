@@ -290,11 +290,10 @@ fn a_driver_that_stops_sending_mid_move_leaves_the_arm_stopped_by_its_watchdog()
         ..full.clone()
     };
     let mut last_t = Duration::ZERO;
-    let mut n = 0;
     let t0 = clock.now();
     // Run the half plan without the settling cycles: feed cycles by hand.
-    for sp in &half.setpoints {
-        clock.sleep_until(t0 + c.cycle * n);
+    for (n, sp) in half.setpoints.iter().enumerate() {
+        clock.sleep_until(t0 + c.cycle * n as u32);
         let mut a = arm.lock().unwrap();
         a.advance(clock.now());
         for j in 1..=6 {
@@ -308,7 +307,6 @@ fn a_driver_that_stops_sending_mid_move_leaves_the_arm_stopped_by_its_watchdog()
             );
         }
         last_t = clock.now();
-        n += 1;
     }
     drop(d);
     let last_sp = MOVER6_SCALING[0].to_rad(half.setpoints.last().unwrap()[0]);
@@ -336,7 +334,7 @@ struct Noisy<T: Transport> {
 impl<T: Transport> Transport for Noisy<T> {
     fn send(&mut self, f: &CanFrame) -> armlab_robot::Result<()> {
         // A truncated reply on the joint's reply id and a reply with a bad status layout.
-        let joint = (f.id() >> 4) as u16;
+        let joint = f.id() >> 4;
         self.pending
             .push(CanFrame::new((joint << 4) + 1, &[0x00, 0x01]).unwrap());
         self.pending

@@ -542,10 +542,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             };
             self.clock.sleep_until(t0 + cycle * k as u32);
             let t_s = (self.clock.now() - t0).as_secs_f64();
-            let status = match self.send_setpoints(&ticks) {
-                Ok(s) => s,
-                Err(e) => return Err(e),
-            };
+            let status = self.send_setpoints(&ticks)?;
             let sample = Sample {
                 t_s,
                 commanded: std::array::from_fn(|i| self.config.scaling[i].to_rad(ticks[i])),
