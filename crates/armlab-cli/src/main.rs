@@ -28,6 +28,10 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
+    /// Drive the Mover6 (or a simulated one): status, enable, reference, jog, move.
+    Robot(commands::robot::Args),
+    /// A simulated Mover6 served over socketcand (TCP) for `armlab robot`.
+    Sim(commands::sim::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +41,8 @@ fn main() -> ExitCode {
         Command::Fk(a) => commands::fk::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
+        Command::Robot(a) => commands::robot::run(a),
+        Command::Sim(a) => commands::sim::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -417,3 +417,19 @@ fn real_time_over_the_virtual_bus_with_a_sim_thread() {
     let a = arm.lock().unwrap();
     assert_eq!(a.joint(1).errors, 0, "{}", a.dump());
 }
+
+#[test]
+fn windowed_peak_speed_by_hand() {
+    use armlab_robot::driver::{windowed_peak_speed, Sample};
+    // Joint 1 at 0, 0, 1, 3 rad at t = 0, 0.1, 0.2, 0.3 s; window 0.2 s: pairs (0, 0.2) ->
+    // 5 rad/s and (0.1, 0.3) -> 15 rad/s.
+    let s = |t: f64, q: f64| Sample {
+        t_s: t,
+        commanded: [0.0; 6],
+        measured: [q, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
+    let samples = [s(0.0, 0.0), s(0.1, 0.0), s(0.2, 1.0), s(0.3, 3.0)];
+    let p = windowed_peak_speed(&samples, 0.2);
+    assert!((p[0] - 15.0).abs() < 1e-9, "{p:?}");
+    assert_eq!(p[1], 0.0);
+}

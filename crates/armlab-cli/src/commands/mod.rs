@@ -4,3 +4,5 @@ pub mod details;
 pub mod fk;
 pub mod jacobian;
 pub mod random;
+pub mod robot;
+pub mod sim;

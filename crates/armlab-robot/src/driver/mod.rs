@@ -11,6 +11,8 @@
 //!   such that no step exceeds `floor(v_max * cycle)` ticks; `move_to` plans at
 //!   `min(speed_fraction * v_max, v_max - one tick per cycle)`, so the rounding never has to
 //!   hold back (the wrist's 1024-tick encoders make one tick per 20 ms worth 17.6 deg/s).
+//! - **Late is slower, never faster.** A cycle that starts late (the process was descheduled)
+//!   shifts the rest of the plan; the driver never sends two setpoints less than a cycle apart.
 //! - **Hold first.** A motion starts with one cycle that commands the current position, so
 //!   the joint modules know the command period before the first step.
 //! - **Feed the watchdog.** While moving, every joint gets a position command every
@@ -199,7 +201,9 @@ pub struct MotionReport {
     pub final_position: Joints,
     /// Planned duration, seconds.
     pub planned_s: f64,
-    /// Highest speed of each joint between consecutive measured samples, rad/s.
+    /// Highest speed of each joint between measured samples at least [`PEAK_WINDOW_S`] apart,
+    /// rad/s (a window long enough that one encoder tick of rounding and a late cycle barely
+    /// show; for the exact per-cycle record use `samples`).
     pub peak_measured_speed_rad_s: Joints,
 }
 
@@ -532,6 +536,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         let last = plan.setpoints[n - 1];
         let mut k = 0usize;
         let mut settle = 0usize;
+        let mut last_sent: Option<Duration> = None;
         // Cycle 0 holds the start; setpoint k - 1 goes out at cycle k.
         let n = n + 1;
         loop {
@@ -540,7 +545,14 @@ impl<T: Transport, C: Clock> Driver<T, C> {
                 k if k < n => plan.setpoints[k - 1],
                 _ => last,
             };
-            self.clock.sleep_until(t0 + cycle * k as u32);
+            // Never catch up after a late cycle: sending setpoints closer together than the
+            // cycle would ask the joints for more speed. A late cycle slows the motion down.
+            let due = match last_sent {
+                Some(t) => (t0 + cycle * k as u32).max(t + cycle),
+                None => t0,
+            };
+            self.clock.sleep_until(due);
+            last_sent = Some(self.clock.now());
             let t_s = (self.clock.now() - t0).as_secs_f64();
             let status = self.send_setpoints(&ticks)?;
             let sample = Sample {
@@ -572,15 +584,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             }
         }
         let final_position = samples[samples.len() - 1].measured;
-        let mut peak = [0.0; NUM_JOINTS];
-        for w in samples.windows(2) {
-            let dt = w[1].t_s - w[0].t_s;
-            if dt > 0.0 {
-                for i in 0..NUM_JOINTS {
-                    peak[i] = f64::max(peak[i], (w[1].measured[i] - w[0].measured[i]).abs() / dt);
-                }
-            }
-        }
+        let peak = windowed_peak_speed(&samples, PEAK_WINDOW_S);
         Ok(MotionReport {
             samples,
             final_position,
@@ -588,6 +592,28 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             peak_measured_speed_rad_s: peak,
         })
     }
+}
+
+/// The window of [`MotionReport::peak_measured_speed_rad_s`], seconds.
+pub const PEAK_WINDOW_S: f64 = 0.2;
+
+/// The highest `|q(t_j) - q(t_i)| / (t_j - t_i)` per joint over pairs of samples where `t_j` is
+/// the first sample at least `window` seconds after `t_i`.
+pub fn windowed_peak_speed(samples: &[Sample], window: f64) -> Joints {
+    let mut peak = [0.0; NUM_JOINTS];
+    let mut j = 0;
+    for (i, a) in samples.iter().enumerate() {
+        j = j.max(i + 1);
+        while j < samples.len() && samples[j].t_s - a.t_s < window - 1e-9 {
+            j += 1;
+        }
+        let Some(b) = samples.get(j) else { break };
+        let dt = b.t_s - a.t_s;
+        for k in 0..NUM_JOINTS {
+            peak[k] = f64::max(peak[k], (b.measured[k] - a.measured[k]).abs() / dt);
+        }
+    }
+    peak
 }
 
 fn fault(joint: usize, bits: ErrorBits) -> RobotError {

@@ -1,0 +1,378 @@
+//! `armlab robot [--transport ..] status|enable|disable|reference|jog|move`: drive the Mover6.
+
+use crate::common;
+use anyhow::{bail, Context, Result};
+use armlab_robot::clock::{Clock, ManualClock, RealClock};
+use armlab_robot::driver::{ArmStatus, Driver, DriverConfig, MotionReport, Progress};
+use armlab_robot::sim::{SimArm, SimLink};
+use armlab_robot::transport::socketcand::SocketcandClient;
+use armlab_robot::transport::Transport;
+use std::io::Write;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Arguments of `armlab robot`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// `sim` (an in-process simulated arm, referenced at home), `socketcan:IFACE` (Linux
+    /// SocketCAN, e.g. `socketcan:can0`) or `socketcand:HOST:PORT` (e.g. an `armlab sim`).
+    #[arg(long, default_value = "sim", global = true)]
+    pub transport: String,
+    /// The socketcand bus name.
+    #[arg(long, default_value = "can0", global = true)]
+    pub channel: String,
+    /// With `--transport sim`: run on a virtual clock (as fast as possible, no real time).
+    #[arg(long, global = true)]
+    pub virtual_time: bool,
+    /// Control cycle, milliseconds (1..50).
+    #[arg(long, default_value_t = 20, global = true)]
+    pub cycle_ms: u64,
+    /// Fraction of the maximum joint speeds for `move` (0 < f <= 1).
+    #[arg(long, default_value_t = 0.5, global = true)]
+    pub speed: f64,
+    /// Reply timeout, milliseconds.
+    #[arg(long, default_value_t = 200, global = true)]
+    pub timeout_ms: u64,
+    /// Print JSON (schemas in `docs/robot.md`).
+    #[arg(long, global = true)]
+    pub json: bool,
+    /// What to do.
+    #[command(subcommand)]
+    pub action: Action,
+}
+
+/// `armlab robot` sub-commands.
+#[derive(Debug, clap::Subcommand)]
+pub enum Action {
+    /// Read every joint's position, error bits and referenced flag.
+    Status,
+    /// Reset errors and enable the motors.
+    Enable,
+    /// Disable the motors.
+    Disable,
+    /// Reference every joint (drives each to its reference mark).
+    Reference,
+    /// Jog by joint velocities for a time, ramping up and down.
+    Jog {
+        /// Joint velocities v1,...,v6 (rad/s unless --degrees).
+        #[arg(long, allow_hyphen_values = true)]
+        velocity: String,
+        /// Seconds.
+        #[arg(long)]
+        duration: f64,
+        /// Read --velocity in deg/s.
+        #[arg(long)]
+        degrees: bool,
+    },
+    /// Move to a configuration (--config) or to a flange pose solved by IK (--target).
+    Move {
+        /// Joint values q1,...,q6 (radians unless --degrees), or `home`.
+        #[arg(long, allow_hyphen_values = true, conflicts_with = "target")]
+        config: Option<String>,
+        /// Flange (link6) pose `x,y,z` or `x,y,z,roll,pitch,yaw` in metres and radians (angles
+        /// in degrees with --degrees), in base_link.
+        #[arg(long, allow_hyphen_values = true)]
+        target: Option<String>,
+        /// Read angles in degrees.
+        #[arg(long)]
+        degrees: bool,
+    },
+}
+
+type Dyn = Driver<Box<dyn Transport>, Arc<dyn Clock>>;
+
+fn open(a: &Args) -> Result<Dyn> {
+    let config = DriverConfig {
+        cycle: Duration::from_millis(a.cycle_ms),
+        speed_fraction: a.speed,
+        reply_timeout: Duration::from_millis(a.timeout_ms),
+        ..DriverConfig::mover6()
+    };
+    let t = a.transport.as_str();
+    let (transport, clock): (Box<dyn Transport>, Arc<dyn Clock>) = if t == "sim" {
+        let arm = SimArm::referenced_at([0.0; 6]);
+        if a.virtual_time {
+            let c = ManualClock::new();
+            (Box::new(SimLink::new(arm, c.clone())), Arc::new(c))
+        } else {
+            let c = RealClock::new();
+            (Box::new(SimLink::new(arm, c)), Arc::new(c))
+        }
+    } else if let Some(addr) = t.strip_prefix("socketcand:") {
+        let c = SocketcandClient::connect(addr, &a.channel, Duration::from_secs(3))
+            .with_context(|| format!("connecting to socketcand at {addr}"))?;
+        (Box::new(c), Arc::new(RealClock::new()))
+    } else if let Some(iface) = t.strip_prefix("socketcan:") {
+        open_socketcan(iface)?
+    } else {
+        bail!("--transport '{t}': expected sim, socketcan:IFACE or socketcand:HOST:PORT");
+    };
+    if a.virtual_time && t != "sim" {
+        bail!("--virtual-time only applies to --transport sim");
+    }
+    let desc = transport.describe();
+    Driver::connect(transport, clock, config).with_context(|| format!("connecting to {desc}"))
+}
+
+#[cfg(target_os = "linux")]
+fn open_socketcan(iface: &str) -> Result<(Box<dyn Transport>, Arc<dyn Clock>)> {
+    let s = armlab_robot::transport::socketcan::SocketCan::open(iface)?;
+    Ok((Box::new(s), Arc::new(RealClock::new())))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn open_socketcan(_iface: &str) -> Result<(Box<dyn Transport>, Arc<dyn Clock>)> {
+    bail!("SocketCAN exists on Linux only")
+}
+
+fn status_json(s: &ArmStatus) -> serde_json::Value {
+    serde_json::json!({
+        "joints": s.joints.iter().map(|j| serde_json::json!({
+            "joint": j.joint,
+            "position_rad": j.position_rad,
+            "position_deg": j.position_rad.to_degrees(),
+            "raw_ticks": j.raw_ticks,
+            "errors": j.errors.0,
+            "error_names": j.errors.names(),
+            "referenced": j.referenced,
+            "enabled": j.enabled(),
+            "inputs": j.inputs,
+        })).collect::<Vec<_>>(),
+        "status_flags": s.status_flags(),
+    })
+}
+
+fn print_status(a: &Args, s: &ArmStatus) -> Result<()> {
+    if a.json {
+        let mut v = status_json(s);
+        v["transport"] = a.transport.clone().into();
+        return common::print_json(&v);
+    }
+    println!("joint  position(deg)  raw ticks  enabled  referenced  errors");
+    for j in &s.joints {
+        println!(
+            "{:>5}  {:>13.3}  {:>9}  {:>7}  {:>10}  0x{:02X} {}",
+            j.joint,
+            j.position_rad.to_degrees(),
+            j.raw_ticks,
+            j.enabled(),
+            j.referenced,
+            j.errors.0,
+            j.errors
+        );
+    }
+    Ok(())
+}
+
+/// Resets and enables when a joint is faulted (a watchdog left by the previous session) or
+/// not enabled, saying so on stderr.
+fn prepare(d: &mut Dyn) -> Result<()> {
+    let s = d.status()?;
+    let faults = s.faults();
+    if !faults.is_empty() {
+        let list: Vec<String> = faults
+            .iter()
+            .map(|(j, b)| format!("joint {j}: {b}"))
+            .collect();
+        eprintln!(
+            "note: resetting error bits left from before ({})",
+            list.join("; ")
+        );
+    }
+    if !faults.is_empty() || !s.all_enabled() {
+        d.reset_and_enable()?;
+    }
+    Ok(())
+}
+
+fn progress_printer() -> impl FnMut(&Progress) {
+    let mut last_print = -1.0f64;
+    move |p: &Progress| {
+        let t = p.sample.t_s;
+        if t - last_print >= 0.1 || p.fraction >= 1.0 && last_print < p.total_s {
+            last_print = if p.fraction >= 1.0 { f64::INFINITY } else { t };
+            let q: Vec<String> = p
+                .sample
+                .measured
+                .iter()
+                .map(|x| format!("{:.2}", x.to_degrees()))
+                .collect();
+            let mut e = std::io::stderr().lock();
+            let _ = writeln!(
+                e,
+                "progress {:5.1}%  t={:.2}s/{:.2}s  q=[{}] deg",
+                100.0 * p.fraction,
+                t,
+                p.total_s,
+                q.join(", ")
+            );
+        }
+    }
+}
+
+fn flange(q: &[f64; 6]) -> Result<[f64; 3]> {
+    let model = armlab::robots::mover6()?.compile()?;
+    let mut ws = model.workspace();
+    let t = model.get_transform(&mut ws, q, "link6", None)?;
+    Ok([t[(0, 3)], t[(1, 3)], t[(2, 3)]])
+}
+
+fn print_motion(a: &Args, target: &[f64; 6], r: &MotionReport) -> Result<()> {
+    let p = flange(&r.final_position)?;
+    let max_err = r
+        .final_position
+        .iter()
+        .zip(target)
+        .map(|(q, t)| (q - t).abs())
+        .fold(0.0, f64::max);
+    let duration = r.samples.last().map(|s| s.t_s).unwrap_or(0.0);
+    if a.json {
+        return common::print_json(&serde_json::json!({
+            "transport": a.transport,
+            "target_config": target,
+            "final_config": r.final_position.map(|x| x + 0.0),
+            "final_config_deg": r.final_position.map(|x| x.to_degrees() + 0.0),
+            "max_joint_error_rad": max_err,
+            "planned_s": r.planned_s,
+            "duration_s": duration,
+            "cycles": r.samples.len(),
+            "peak_speed_deg_s": r.peak_measured_speed_rad_s.map(f64::to_degrees),
+            "flange_position": p,
+        }));
+    }
+    let q: Vec<String> = r
+        .final_position
+        .iter()
+        .map(|x| format!("{:.3}", x.to_degrees()))
+        .collect();
+    println!(
+        "arrived after {duration:.2} s ({} cycles); q = [{}] deg; largest joint error {:.4} deg",
+        r.samples.len(),
+        q.join(", "),
+        max_err.to_degrees()
+    );
+    println!(
+        "flange (link6) at [{:.4}, {:.4}, {:.4}] m",
+        p[0], p[1], p[2]
+    );
+    Ok(())
+}
+
+/// Solves IK for a flange pose (numeric IK from `armlab::ik::numeric`).
+fn solve_target(_pose: &armlab::spatial::Pose, _seed: &[f64; 6]) -> Result<[f64; 6]> {
+    bail!(
+        "IK not available: this build has no numeric IK yet (armlab::ik::numeric); \
+         use `move --config`"
+    )
+}
+
+fn parse_pose(s: &str, degrees: bool) -> Result<armlab::spatial::Pose> {
+    let v = common::parse_numbers(s, "--target")?;
+    let (xyz, mut rpy) = match v.len() {
+        3 => ([v[0], v[1], v[2]], [0.0; 3]),
+        6 => ([v[0], v[1], v[2]], [v[3], v[4], v[5]]),
+        n => bail!("--target: expected x,y,z or x,y,z,roll,pitch,yaw, got {n} numbers"),
+    };
+    if degrees {
+        rpy.iter_mut().for_each(|x| *x = x.to_radians());
+    }
+    Ok(armlab::spatial::pose_from_xyz_rpy(xyz, rpy))
+}
+
+fn six(v: Vec<f64>, what: &str) -> Result<[f64; 6]> {
+    v.try_into().map_err(|v: Vec<f64>| {
+        anyhow::anyhow!("{what}: the Mover6 has 6 joints, got {} values", v.len())
+    })
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    // Parse everything before touching the arm.
+    enum Plan {
+        Status,
+        Enable,
+        Disable,
+        Reference,
+        Jog([f64; 6], f64),
+        MoveConfig([f64; 6]),
+        MoveTarget(armlab::spatial::Pose),
+    }
+    let plan = match &a.action {
+        Action::Status => Plan::Status,
+        Action::Enable => Plan::Enable,
+        Action::Disable => Plan::Disable,
+        Action::Reference => Plan::Reference,
+        Action::Jog {
+            velocity,
+            duration,
+            degrees,
+        } => {
+            let mut v = six(common::parse_numbers(velocity, "--velocity")?, "--velocity")?;
+            if *degrees {
+                v.iter_mut().for_each(|x| *x = x.to_radians());
+            }
+            if !(duration.is_finite() && *duration > 0.0) {
+                bail!("--duration: {duration} is not a positive number of seconds");
+            }
+            Plan::Jog(v, *duration)
+        }
+        Action::Move {
+            config,
+            target,
+            degrees,
+        } => match (config, target) {
+            (Some(c), None) => {
+                let q = if c.trim() == "home" {
+                    vec![0.0; 6]
+                } else {
+                    let mut v = common::parse_numbers(c, "--config")?;
+                    if *degrees {
+                        v.iter_mut().for_each(|x| *x = x.to_radians());
+                    }
+                    v
+                };
+                Plan::MoveConfig(six(q, "--config")?)
+            }
+            (None, Some(t)) => Plan::MoveTarget(parse_pose(t, *degrees)?),
+            _ => bail!("move: give --config or --target"),
+        },
+    };
+    let mut d = open(&a)?;
+    match plan {
+        Plan::Status => print_status(&a, &d.status()?),
+        Plan::Enable => print_status(&a, &d.reset_and_enable()?),
+        Plan::Disable => print_status(&a, &d.disable()?),
+        Plan::Reference => {
+            let mut last = 0usize;
+            let s = d.reference(&mut |s| {
+                let n = s.joints.iter().filter(|j| j.referenced).count();
+                if n != last {
+                    last = n;
+                    eprintln!("referencing: {n}/6 joints referenced");
+                }
+            })?;
+            print_status(&a, &s)
+        }
+        Plan::Jog(v, secs) => {
+            prepare(&mut d)?;
+            let start = d.positions()?;
+            let r = d.jog(&v, Duration::from_secs_f64(secs), &mut progress_printer())?;
+            // The jog's own end point: start + v * (duration - ramp).
+            let ramp = d.config().ramp.as_secs_f64().min(secs / 2.0);
+            let end: [f64; 6] = std::array::from_fn(|i| start[i] + v[i] * (secs - ramp));
+            print_motion(&a, &end, &r)
+        }
+        Plan::MoveConfig(q) => {
+            prepare(&mut d)?;
+            let r = d.move_to(&q, &mut progress_printer())?;
+            print_motion(&a, &q, &r)
+        }
+        Plan::MoveTarget(pose) => {
+            let seed = d.positions()?;
+            let q = solve_target(&pose, &seed)?;
+            prepare(&mut d)?;
+            let r = d.move_to(&q, &mut progress_printer())?;
+            print_motion(&a, &q, &r)
+        }
+    }
+}

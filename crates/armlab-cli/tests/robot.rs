@@ -1,0 +1,303 @@
+//! `armlab sim` and `armlab robot` as two processes over socketcand on 127.0.0.1.
+
+use serde_json::Value;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::process::{Child, ChildStderr, ChildStdout, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_armlab");
+
+/// A running `armlab sim`, killed on drop.
+struct Sim {
+    child: Child,
+    addr: String,
+    stdout: BufReader<ChildStdout>,
+}
+
+impl Sim {
+    fn start() -> Sim {
+        // The 50 ms watchdog itself is tested on a virtual clock (driver_sim.rs); between two
+        // processes on a shared, loaded 2-core machine a 50 ms scheduling stall is common, so
+        // these tests give the watchdog 250 ms.
+        let mut child = Command::new(BIN)
+            .args([
+                "sim",
+                "--listen",
+                "127.0.0.1:0",
+                "--json",
+                "--watchdog-ms",
+                "250",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        stdout.read_line(&mut line).unwrap();
+        let v: Value = serde_json::from_str(&line).unwrap();
+        let addr = v["listening"].as_str().unwrap().to_string();
+        Sim {
+            child,
+            addr,
+            stdout,
+        }
+    }
+
+    /// The state the sim prints when a client disconnects.
+    fn next_state(&mut self) -> Value {
+        let mut line = String::new();
+        self.stdout.read_line(&mut line).unwrap();
+        serde_json::from_str(&line).unwrap()
+    }
+
+    fn transport(&self) -> String {
+        format!("socketcand:{}", self.addr)
+    }
+}
+
+impl Drop for Sim {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn robot(sim: &Sim, args: &[&str]) -> Value {
+    let out = Command::new(BIN)
+        .args(["robot", "--transport", &sim.transport(), "--json"])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn flange(q: &[f64]) -> nalgebra::Vector3<f64> {
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let t = model
+        .get_transform(&mut model.workspace(), q, "link6", None)
+        .unwrap();
+    nalgebra::Vector3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)])
+}
+
+fn f64s(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+const MAX_DEG_S: [f64; 6] = [30.0, 30.0, 30.0, 30.0, 40.0, 100.0];
+
+#[test]
+fn move_across_two_processes_then_kill_the_driver_mid_move() {
+    let sim = Sim::start();
+    let s = robot(&sim, &["status"]);
+    assert_eq!(s["joints"].as_array().unwrap().len(), 6);
+    assert_eq!(s["joints"][0]["errors"], 4, "not enabled at start");
+
+    // A move at full speed across processes: ends within a tick, never faster than rated.
+    let target_deg = [12.0, -8.0, 10.0, 15.0, -10.0, 25.0];
+    let cfg = target_deg.map(|d: f64| d.to_string()).join(",");
+    let m = robot(
+        &sim,
+        &["--speed", "1", "move", "--config", &cfg, "--degrees"],
+    );
+    let q = f64s(&m["final_config"]);
+    let target: Vec<f64> = target_deg.iter().map(|d| d.to_radians()).collect();
+    for i in 0..6 {
+        // Joints 5 and 6 have 1024 ticks per turn: 0.35 deg.
+        assert!(
+            (q[i] - target[i]).abs() < 0.4f64.to_radians(),
+            "joint {}",
+            i + 1
+        );
+    }
+    let dp = (flange(&q) - flange(&target)).norm();
+    assert!(dp < 1e-3, "flange error {dp} m");
+    // Measured speeds over 200 ms windows: one tick of rounding (1.8 deg/s on the 1024-tick
+    // wrist joints) and the timing jitter of two processes on a loaded machine (10 %) on top
+    // of the rated maximum. The exact per-cycle check runs in-process (driver_sim.rs).
+    let peak = f64s(&m["peak_speed_deg_s"]);
+    for i in 0..6 {
+        let tick = if i >= 4 { 360.0 / 1024.0 } else { 0.0005 };
+        assert!(
+            peak[i] <= MAX_DEG_S[i] * 1.1 + tick / 0.2,
+            "joint {} peaked at {} deg/s",
+            i + 1,
+            peak[i]
+        );
+    }
+    // Joint 4 (15 deg, the longest at 30 deg/s) did get near its maximum.
+    assert!(peak[3] > 20.0, "{peak:?}");
+
+    // A long move of joint 1 (100 deg at 15 deg/s: ~7 s), killed after 20 %.
+    let mut child = Command::new(BIN)
+        .args(["robot", "--transport", &sim.transport()])
+        .args(["move", "--config", "100,0,0,0,0,0", "--degrees"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr: ChildStderr = child.stderr.take().unwrap();
+    let mut lines = BufReader::new(stderr).lines();
+    let t0 = Instant::now();
+    let mut seen = Vec::new();
+    loop {
+        let line = match lines.next() {
+            Some(l) => l.unwrap(),
+            None => panic!("driver ended early: {seen:?}"),
+        };
+        seen.push(line.clone());
+        if let Some(p) = line.strip_prefix("progress") {
+            let pct: f64 = p.trim().split('%').next().unwrap().trim().parse().unwrap();
+            if pct >= 20.0 {
+                break;
+            }
+        }
+        assert!(t0.elapsed() < Duration::from_secs(20), "no progress");
+    }
+    child.kill().unwrap(); // SIGKILL: no goodbye, the sockets just close
+    child.wait().unwrap();
+    // Past the 250 ms watchdog.
+    std::thread::sleep(Duration::from_millis(400));
+    let s1 = robot(&sim, &["status"]);
+    let j1 = &s1["joints"][0];
+    let p1 = j1["position_deg"].as_f64().unwrap();
+    assert!(p1 > 15.0 && p1 < 60.0, "stopped mid-way, at {p1} deg");
+    for j in s1["joints"].as_array().unwrap() {
+        assert_eq!(
+            j["errors"].as_u64().unwrap() & 0x08,
+            0x08,
+            "watchdog on joint {}",
+            j["joint"]
+        );
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let s2 = robot(&sim, &["status"]);
+    assert_eq!(
+        s1["joints"][0]["raw_ticks"], s2["joints"][0]["raw_ticks"],
+        "the arm does not drift"
+    );
+
+    // The next move resets the watchdog error and completes.
+    let m = robot(&sim, &["--speed", "1", "move", "--config", "0,0,0,0,0,0"]);
+    assert!(f64s(&m["final_config"]).iter().all(|q| q.abs() < 0.01));
+}
+
+fn read_element(s: &mut TcpStream) -> String {
+    let mut out = Vec::new();
+    let mut b = [0u8; 1];
+    while !out.ends_with(b">") {
+        s.read_exact(&mut b).unwrap();
+        out.push(b[0]);
+    }
+    String::from_utf8(out).unwrap().trim().to_string()
+}
+
+#[test]
+fn garbage_over_tcp_does_not_crash_the_sim() {
+    let mut sim = Sim::start();
+    let mut s = TcpStream::connect(&sim.addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    assert_eq!(read_element(&mut s), "< hi >");
+    s.write_all(b"< open can0 >").unwrap();
+    assert_eq!(read_element(&mut s), "< ok >");
+    s.write_all(b"< rawmode >").unwrap();
+    assert_eq!(read_element(&mut s), "< ok >");
+    // Truncated frames (CAN and socketcand), unknown commands, nonsense.
+    s.write_all(b"< send 010 3 14 00 >< send 010 2 14 00 >< send 010 1 01 >")
+        .unwrap();
+    s.write_all(b"< send 010 2 01 77 >\x00\xff garbage < send 999 1 00 >")
+        .unwrap();
+    s.write_all(b"< send 010 2 01 CC >").unwrap();
+    let reply = read_element(&mut s);
+    // < frame 011 SECONDS.MICROS 04 00000000 TS 00 80 >: not enabled, 0 ticks, referenced.
+    let toks: Vec<&str> = reply.split_whitespace().collect();
+    assert_eq!(toks[..3], ["<", "frame", "011"], "{reply}");
+    assert!(
+        toks[4].starts_with("0400000000") && toks[4].ends_with("0080"),
+        "{reply}"
+    );
+    drop(s);
+    // The sim counted and named every bad frame: 3 truncated or bad DLC, 1 unknown code,
+    // 1 garbage, 1 extended id.
+    let state = sim.next_state();
+    assert_eq!(state["frames_rejected"], 6, "{state}");
+    let why = state["recent_rejections"].to_string();
+    for w in [
+        "DLC 3 but 2",
+        "set joint position",
+        "truncated control command",
+        "01 77",
+        "garbage",
+        "extended",
+    ] {
+        assert!(why.contains(w), "{w}: {why}");
+    }
+    // The sim still serves a proper client, which sees a healthy arm.
+    let st = robot(&sim, &["status"]);
+    assert_eq!(st["joints"][0]["errors"], 4);
+}
+
+#[test]
+fn bad_transports_are_one_line_errors() {
+    for (t, want) in [
+        ("socketcand:127.0.0.1:1", "connecting to socketcand"),
+        (
+            "bogus",
+            "expected sim, socketcan:IFACE or socketcand:HOST:PORT",
+        ),
+        ("socketcan:nosuchcan0", "nosuchcan0"),
+    ] {
+        let out = Command::new(BIN)
+            .args(["robot", "--transport", t, "status"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{t}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{t}: {err}");
+    }
+}
+
+#[test]
+fn virtual_time_sim_moves_and_refuses() {
+    let out = Command::new(BIN)
+        .args(["robot", "--virtual-time", "--json", "move", "--config"])
+        .args(["20,10,-10,30,15,-40", "--degrees"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let q = f64s(&v["final_config_deg"]);
+    assert!(
+        (q[0] - 20.0).abs() < 0.01 && (q[5] + 40.0).abs() < 0.4,
+        "{q:?}"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("progress 100.0%"));
+    let out = Command::new(BIN)
+        .args([
+            "robot",
+            "--virtual-time",
+            "move",
+            "--config",
+            "0,70,0,0,0,0",
+            "--degrees",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("joint 2 to 70.000 deg is outside its limits [-50, 60]"),
+        "{err}"
+    );
+}
