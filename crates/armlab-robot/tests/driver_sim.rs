@@ -398,7 +398,13 @@ fn real_time_over_the_virtual_bus_with_a_sim_thread() {
     let bus = VirtualBus::new();
     let mut sim_end = bus.endpoint();
     let drv_end = bus.endpoint();
-    let arm = Arc::new(Mutex::new(SimArm::referenced_at([0.0; 6])));
+    // Real threads on a shared 2-core machine can stall past 50 ms; the watchdog's timing is
+    // tested on the virtual clock above, so here it gets 250 ms.
+    let config = SimConfig {
+        watchdog: Duration::from_millis(250),
+        ..SimConfig::mover6()
+    };
+    let arm = Arc::new(Mutex::new(SimArm::referenced_with([0.0; 6], config)));
     let stop = Arc::new(AtomicBool::new(false));
     let clock = RealClock::new();
     let t = {
