@@ -49,6 +49,18 @@ pub(crate) enum Motion {
     Prismatic(Vector3<f64>),
 }
 
+/// Everything forward kinematics needs of one frame, packed together.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Step {
+    pub(crate) parent: usize,
+    pub(crate) jtp: Pose,
+    pub(crate) motion: Motion,
+    pub(crate) q: QSource,
+    /// The placement's rotation is the identity.
+    pub(crate) pure_translation: bool,
+    pub(crate) ctj_identity: bool,
+}
+
 /// Where a joint's value comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum QSource {
@@ -76,7 +88,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         jtp: Vec::with_capacity(n),
         ctj: Vec::with_capacity(n),
         ctj_identity: Vec::with_capacity(n),
-        jtp_pure_translation: Vec::with_capacity(n),
+        steps: Vec::with_capacity(n),
         motion: Vec::with_capacity(n),
         qsrc: Vec::with_capacity(n),
         q_frame: Vec::new(),
@@ -92,7 +104,6 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
     m.jtp.push(Pose::identity());
     m.ctj.push(Pose::identity());
     m.ctj_identity.push(true);
-    m.jtp_pure_translation.push(true);
     m.motion.push(Motion::Fixed);
     m.qsrc.push(QSource::None);
 
@@ -107,8 +118,6 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         m.jtp.push(*j.joint_to_parent());
         m.ctj.push(*j.child_to_joint());
         m.ctj_identity.push(*j.child_to_joint() == Pose::identity());
-        m.jtp_pure_translation
-            .push(j.joint_to_parent().rotation == nalgebra::Rotation3::identity());
         m.motion.push(match j.joint_type() {
             JointType::Fixed => Motion::Fixed,
             JointType::Revolute => Motion::Revolute(Axis::from_unit(j.axis().expect("moving"))),
@@ -164,5 +173,15 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
             };
         }
     }
+    m.steps = (0..n)
+        .map(|i| Step {
+            parent: m.parent[i],
+            jtp: m.jtp[i],
+            motion: m.motion[i],
+            q: m.qsrc[i],
+            pure_translation: m.jtp[i].rotation == nalgebra::Rotation3::identity(),
+            ctj_identity: m.ctj_identity[i],
+        })
+        .collect();
     Ok(m)
 }

@@ -1,6 +1,7 @@
 //! Forward kinematics and Jacobians.
 
 use super::{Axis, FrameId, Model, Motion, QSource, Workspace};
+use crate::spatial::trig::sin_cos;
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 
@@ -15,12 +16,11 @@ pub enum JacobianFrame {
     Body,
 }
 
-/// Right-multiplies `r` by the rotation of `q` about principal axis `i`, in place.
+/// Right-multiplies `r` by the rotation of angle `(s, c)` about principal axis `I`, in place:
+/// `R * Rx(q)` mixes columns y and z, `R * Ry(q)` columns z and x, `R * Rz(q)` columns x and y.
 #[inline(always)]
-fn rotate_columns(r: &mut Matrix3<f64>, i: usize, q: f64) {
-    let (s, c) = q.sin_cos();
-    // R * Rx(q): columns y, z mix; R * Ry(q): columns z, x; R * Rz(q): columns x, y.
-    let (u, v) = match i {
+fn rotate_columns<const I: usize>(r: &mut Matrix3<f64>, s: f64, c: f64) {
+    let (u, v) = match I {
         0 => (1, 2),
         1 => (2, 0),
         _ => (0, 1),
@@ -34,71 +34,61 @@ fn rotate_columns(r: &mut Matrix3<f64>, i: usize, q: f64) {
 }
 
 impl Model {
-    /// The value of frame `i`'s joint at `q`.
-    #[inline(always)]
-    pub(crate) fn joint_value(&self, i: usize, q: &[f64]) -> f64 {
-        match self.qsrc[i] {
-            QSource::None => 0.0,
-            QSource::Index(k) => q[k],
-            QSource::Mimic {
-                index,
-                mult,
-                offset,
-            } => mult * q[index] + offset,
-        }
-    }
-
     /// Forward kinematics of every frame into `ws`; `q` must already be checked.
     pub(crate) fn fk_unchecked(&self, ws: &mut Workspace, q: &[f64]) {
-        let n = self.names.len();
-        ws.poses[0] = Pose::identity();
-        for i in 1..n {
-            let p = self.parent[i];
-            // `p < i`: split the slice to read the parent while writing the child.
-            let (done, rest) = ws.poses.split_at_mut(i);
-            let parent = &done[p];
-            let jtp = &self.jtp[i];
+        let poses = &mut ws.poses[..self.steps.len()];
+        let joints = &mut ws.joint_w[..self.steps.len()];
+        poses[0] = Pose::identity();
+        for (i, st) in self.steps.iter().enumerate().skip(1) {
+            // `parent < i`: split the slice to read the parent while writing the child.
+            let (done, rest) = poses.split_at_mut(i);
+            let parent = &done[st.parent];
             // Most joint placements are pure translations: skip the rotation product then.
-            let mut x = if p == 0 {
-                *jtp
-            } else if self.jtp_pure_translation[i] {
+            let mut x = if st.parent == 0 {
+                st.jtp
+            } else if st.pure_translation {
                 Pose::from_parts(
-                    (parent.translation.vector + parent.rotation * jtp.translation.vector).into(),
+                    (parent.translation.vector + parent.rotation * st.jtp.translation.vector)
+                        .into(),
                     parent.rotation,
                 )
             } else {
-                parent * jtp
+                parent * st.jtp
             };
-            match self.motion[i] {
+            let qi = match st.q {
+                QSource::None => 0.0,
+                QSource::Index(k) => q[k],
+                QSource::Mimic {
+                    index,
+                    mult,
+                    offset,
+                } => mult * q[index] + offset,
+            };
+            match st.motion {
                 Motion::Fixed => {}
-                Motion::Revolute(axis) => {
-                    let qi = self.joint_value(i, q);
-                    ws.origin_w[i] = x.translation.vector;
-                    match axis {
-                        Axis::Principal(k, sign) => {
-                            ws.axis_w[i] = x.rotation.matrix().column(k) * sign;
-                            let r = x.rotation.matrix_mut_unchecked();
-                            rotate_columns(r, k, sign * qi);
-                        }
-                        Axis::General(a) => {
-                            ws.axis_w[i] = x.rotation * a;
-                            let rot = nalgebra::Rotation3::from_axis_angle(
-                                &nalgebra::Unit::new_unchecked(a),
-                                qi,
-                            );
-                            x.rotation *= rot;
-                        }
+                Motion::Revolute(Axis::Principal(k, sign)) => {
+                    joints[i] = [x.rotation.matrix().column(k) * sign, x.translation.vector];
+                    let (s, c) = sin_cos(sign * qi);
+                    let r = x.rotation.matrix_mut_unchecked();
+                    match k {
+                        0 => rotate_columns::<0>(r, s, c),
+                        1 => rotate_columns::<1>(r, s, c),
+                        _ => rotate_columns::<2>(r, s, c),
                     }
                 }
+                Motion::Revolute(Axis::General(a)) => {
+                    joints[i] = [x.rotation * a, x.translation.vector];
+                    let rot =
+                        nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(a), qi);
+                    x.rotation *= rot;
+                }
                 Motion::Prismatic(a) => {
-                    let qi = self.joint_value(i, q);
                     let aw = x.rotation * a;
-                    ws.axis_w[i] = aw;
                     x.translation.vector += aw * qi;
-                    ws.origin_w[i] = x.translation.vector;
+                    joints[i] = [aw, x.translation.vector];
                 }
             }
-            if !self.ctj_identity[i] {
+            if !st.ctj_identity {
                 x *= self.ctj[i];
             }
             rest[0] = x;
@@ -109,8 +99,7 @@ impl Model {
     pub(crate) fn jacobian_unchecked(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
         let Workspace {
             poses,
-            axis_w,
-            origin_w,
+            joint_w,
             jac,
             ..
         } = ws;
@@ -126,9 +115,9 @@ impl Model {
                 QSource::Index(k) => (k, 1.0),
                 QSource::Mimic { index, mult, .. } => (index, mult),
             };
-            let w = axis_w[i];
+            let [w, origin] = joint_w[i];
             let (ang, lin) = match self.motion[i] {
-                Motion::Revolute(_) => (w, w.cross(&(pb - origin_w[i]))),
+                Motion::Revolute(_) => (w, w.cross(&(pb - origin))),
                 Motion::Prismatic(_) => (Vector3::zeros(), w),
                 Motion::Fixed => unreachable!("fixed joints have no configuration entry"),
             };
@@ -188,7 +177,7 @@ impl<'a> Kinematics<'a> {
     /// The joint axis of frame `f`'s joint in the base frame and the joint frame's origin
     /// (meaningful for moving joints only).
     pub fn joint_axis_world(&self, f: FrameId) -> (Vector3<f64>, Vector3<f64>) {
-        (self.ws.axis_w[f.0], self.ws.origin_w[f.0])
+        (self.ws.joint_w[f.0][0], self.ws.joint_w[f.0][1])
     }
 
     /// The geometric Jacobian (6 x nq, angular rows first) of body `body`'s origin. Columns of

@@ -76,7 +76,7 @@ pub struct Model {
     pub(crate) jtp: Vec<Pose>,
     pub(crate) ctj: Vec<Pose>,
     pub(crate) ctj_identity: Vec<bool>,
-    pub(crate) jtp_pure_translation: Vec<bool>,
+    pub(crate) steps: Vec<compile::Step>,
     pub(crate) motion: Vec<Motion>,
     pub(crate) qsrc: Vec<QSource>,
     // Per configuration index.

@@ -13,10 +13,8 @@ pub struct Workspace {
     pub(crate) model_id: u64,
     /// World pose of every frame (`x_base_frame`).
     pub(crate) poses: Vec<Pose>,
-    /// Joint axis of every frame's joint, in the base frame.
-    pub(crate) axis_w: Vec<Vector3<f64>>,
-    /// Joint frame origin of every frame's joint, in the base frame.
-    pub(crate) origin_w: Vec<Vector3<f64>>,
+    /// Joint axis and joint frame origin of every frame's joint, in the base frame.
+    pub(crate) joint_w: Vec<[Vector3<f64>; 2]>,
     /// Jacobian buffer, 6 x nq.
     pub(crate) jac: Matrix6xX<f64>,
 }
@@ -28,8 +26,7 @@ impl Workspace {
         Workspace {
             model_id: model.id,
             poses: vec![Pose::identity(); n],
-            axis_w: vec![Vector3::zeros(); n],
-            origin_w: vec![Vector3::zeros(); n],
+            joint_w: vec![[Vector3::zeros(); 2]; n],
             jac: Matrix6xX::zeros(model.nq()),
         }
     }

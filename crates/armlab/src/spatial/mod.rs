@@ -36,6 +36,7 @@
 //! ```
 
 mod euler;
+pub(crate) mod trig;
 
 pub use euler::EulerSequence;
 

@@ -1,0 +1,93 @@
+//! A fast, accurate `sin_cos` for joint angles.
+//!
+//! Forward kinematics spends most of its time in `sin_cos`. This version reduces the argument by
+//! multiples of pi/2 with a three-part Cody-Waite split (each product exact for |k| < 2^20) and
+//! evaluates Taylor polynomials on [-pi/4, pi/4], where their truncation error is below 5e-17.
+//! Arguments beyond 1e5 rad fall back to the standard library. The unit test bounds the error
+//! against `f64::sin_cos` over many arguments.
+
+const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00; // first 33 bits of pi/2
+const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11; // next 33 bits
+const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21; // next 33 bits
+const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
+
+#[inline(always)]
+fn kernel(r: f64) -> (f64, f64) {
+    let z = r * r;
+    // sin r = r + r z (-1/3! + z (1/5! - z (1/7! ...)))
+    let s = r + r
+        * z
+        * (-1.0 / 6.0
+            + z * (1.0 / 120.0
+                + z * (-1.0 / 5040.0
+                    + z * (1.0 / 362_880.0
+                        + z * (-1.0 / 39_916_800.0
+                            + z * (1.0 / 6_227_020_800.0 + z * (-1.0 / 1_307_674_368_000.0)))))));
+    // cos r = 1 - z/2 + z^2 (1/4! - z (1/6! ...))
+    let c = 1.0 - 0.5 * z
+        + z * z
+            * (1.0 / 24.0
+                + z * (-1.0 / 720.0
+                    + z * (1.0 / 40_320.0
+                        + z * (-1.0 / 3_628_800.0
+                            + z * (1.0 / 479_001_600.0
+                                + z * (-1.0 / 87_178_291_200.0
+                                    + z * (1.0 / 20_922_789_888_000.0)))))));
+    (s, c)
+}
+
+/// `(sin x, cos x)`, within a few units in the last place of `f64::sin_cos`.
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() < 1e5) {
+        return x.sin_cos();
+    }
+    // Round to nearest with the 1.5 * 2^52 trick (exact for |x * 2/pi| < 2^51); `f64::round` is
+    // a library call on baseline x86_64.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let k = (x * TWO_OVER_PI + SHIFTER) - SHIFTER;
+    let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+    let (s, c) = kernel(r);
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn agrees_with_the_standard_library() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let mut worst: f64 = 0.0;
+        let mut check = |x: f64| {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        };
+        for _ in 0..200_000 {
+            check(rng.random_range(-7.0..7.0));
+        }
+        for _ in 0..20_000 {
+            check(rng.random_range(-1e5..1e5));
+        }
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            std::f64::consts::FRAC_PI_4,
+            std::f64::consts::PI,
+            1e5,
+            1e9,
+        ] {
+            check(x);
+        }
+        assert!(worst < 4e-16, "worst |error| {worst:e}");
+        assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+}
