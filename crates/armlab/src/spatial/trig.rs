@@ -6,8 +6,11 @@
 //! Arguments beyond 1e5 rad fall back to the standard library. The unit test bounds the error
 //! against `f64::sin_cos` over many arguments.
 
+#[allow(clippy::excessive_precision)]
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00; // first 33 bits of pi/2
+#[allow(clippy::excessive_precision)]
 const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11; // next 33 bits
+#[allow(clippy::excessive_precision)]
 const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21; // next 33 bits
 const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 
@@ -39,7 +42,7 @@ fn kernel(r: f64) -> (f64, f64) {
 /// `(sin x, cos x)`, within a few units in the last place of `f64::sin_cos`.
 #[inline(always)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < 1e5) {
+    if x.abs() >= 1e5 || x.is_nan() {
         return x.sin_cos();
     }
     // Round to nearest with the 1.5 * 2^52 trick (exact for |x * 2/pi| < 2^51); `f64::round` is
