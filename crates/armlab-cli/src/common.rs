@@ -3,8 +3,23 @@
 use anyhow::{bail, Context, Result};
 use armlab::{Model, RigidBodyTree};
 
-/// Loads ROBOT: a built-in name (`mover6`, `lab-task1`). URDF paths are added by the URDF crate.
+/// Whether ROBOT names a URDF file rather than a built-in robot: it contains `/` or ends in
+/// `.urdf`.
+pub fn is_urdf_path(robot: &str) -> bool {
+    robot.contains('/') || robot.ends_with(".urdf")
+}
+
+/// Loads ROBOT: a built-in name (`mover6`, `lab-task1`) or a URDF file (see [`is_urdf_path`]),
+/// whose `package://` meshes are looked up along `ROS_PACKAGE_PATH`. The importer's warnings are
+/// printed on stderr, one line each.
 pub fn load_tree(robot: &str) -> Result<RigidBodyTree> {
+    if is_urdf_path(robot) {
+        let imp = armlab_urdf::import_file(robot, &armlab_urdf::ImportOptions::from_env())?;
+        for w in &imp.warnings {
+            eprintln!("warning: {robot}:{w}");
+        }
+        return Ok(imp.tree);
+    }
     Ok(armlab::robots::builtin(robot)?)
 }
 

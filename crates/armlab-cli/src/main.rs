@@ -22,6 +22,10 @@ struct Cli {
 enum Command {
     /// Print the tree's details table (the toolbox's `showdetails`).
     Details(commands::details::Args),
+    /// Write a robot as URDF (the toolbox's `exportrobot`).
+    Export(commands::export::Args),
+    /// Validate a URDF file and print its details, warnings or errors (the toolbox's `importrobot`).
+    Import(commands::import::Args),
     /// Forward kinematics: the pose of a body, optionally relative to another frame.
     Fk(commands::fk::Args),
     /// The geometric Jacobian of a body (6 x n, angular rows first, base frame).
@@ -34,6 +38,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Details(a) => commands::details::run(a),
+        Command::Export(a) => commands::export::run(a),
+        Command::Import(a) => commands::import::run(a),
         Command::Fk(a) => commands::fk::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),

@@ -1,6 +1,8 @@
 //! One module per subcommand: each has `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 
 pub mod details;
+pub mod export;
 pub mod fk;
+pub mod import;
 pub mod jacobian;
 pub mod random;

@@ -1,0 +1,240 @@
+//! Errors and warnings, each with the file, line, column and element it concerns.
+
+use std::fmt;
+
+/// A position in the URDF text: 1-based line and column (columns count characters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, serde::Serialize)]
+pub struct Pos {
+    /// Line, from 1.
+    pub line: u32,
+    /// Column, from 1.
+    pub column: u32,
+}
+
+impl fmt::Display for Pos {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.line, self.column)
+    }
+}
+
+/// What went wrong. Every variant is reported inside an [`UrdfError`], which adds the file,
+/// line, column and element.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// The file could not be read.
+    #[error("cannot read the file: {0}")]
+    Io(String),
+    /// The text is not well-formed XML.
+    #[error("not well-formed XML: {0}")]
+    Xml(String),
+    /// The document's root element is not `<robot>`.
+    #[error("the root element is <{0}>, expected <robot>")]
+    NotARobot(String),
+    /// A xacro element or expression: the file is a xacro template.
+    #[error("{0} is a xacro construct, and xacro is not expanded: run `xacro` on the file first and import its output")]
+    Xacro(String),
+    /// A required attribute is missing.
+    #[error("missing required attribute '{0}'")]
+    MissingAttribute(&'static str),
+    /// A required child element is missing.
+    #[error("missing required element <{0}>")]
+    MissingElement(&'static str),
+    /// An attribute is not a number (or not the right count of numbers).
+    #[error("attribute '{attribute}' = \"{value}\" is not {expected}")]
+    NotANumber {
+        /// The attribute.
+        attribute: &'static str,
+        /// Its text.
+        value: String,
+        /// What was expected, e.g. `a number` or `3 numbers`.
+        expected: &'static str,
+    },
+    /// A number is out of its range (a negative mass, a zero radius, a non-finite value).
+    #[error("attribute '{attribute}' = {value} {reason}")]
+    BadValue {
+        /// The attribute.
+        attribute: &'static str,
+        /// The value.
+        value: f64,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// An unknown joint type.
+    #[error("unknown joint type '{0}' (URDF has revolute, continuous, prismatic, fixed, floating, planar)")]
+    UnknownJointType(String),
+    /// A joint type armlab has no model for.
+    #[error("joint '{joint}' is {kind}: armlab has only 1-DOF joints (revolute, continuous, prismatic) and fixed joints, so a {kind} joint cannot be imported (it is refused, not changed into another type)")]
+    UnsupportedJointType {
+        /// The joint.
+        joint: String,
+        /// `floating` or `planar`.
+        kind: String,
+    },
+    /// A joint's parent or child link does not exist.
+    #[error("joint '{joint}' names {role} link '{link}', which is not defined")]
+    UnknownLink {
+        /// The joint.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The missing link.
+        link: String,
+    },
+    /// Two links or two joints share a name.
+    #[error("duplicate {what} name '{name}' (first defined at line {first_line})")]
+    Duplicate {
+        /// `link` or `joint`.
+        what: &'static str,
+        /// The name.
+        name: String,
+        /// Line of the first definition.
+        first_line: u32,
+    },
+    /// A link is the child of two joints.
+    #[error("link '{link}' has two parents: it is the child of joint '{first}' (line {first_line}) and of joint '{second}'")]
+    TwoParents {
+        /// The link.
+        link: String,
+        /// The first joint.
+        first: String,
+        /// Line of the first joint.
+        first_line: u32,
+        /// The second joint (reported at this error's position).
+        second: String,
+    },
+    /// The joints form a cycle.
+    #[error("the joints form a cycle through links {0}")]
+    Cycle(String),
+    /// More than one link has no parent.
+    #[error("several root links (links without a parent joint): {0}; a URDF tree has exactly one")]
+    SeveralRoots(String),
+    /// The robot has no links.
+    #[error("the robot has no links")]
+    NoLinks,
+    /// A joint axis of zero length.
+    #[error("joint '{0}' has a zero axis")]
+    ZeroAxis(String),
+    /// A lower limit above the upper limit.
+    #[error("joint '{joint}' has lower limit {lower} above upper limit {upper}")]
+    LowerAboveUpper {
+        /// The joint.
+        joint: String,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+    /// A mimic joint that cannot be honoured.
+    #[error("joint '{joint}' mimics '{target}', which {reason}")]
+    BadMimic {
+        /// The mimicking joint.
+        joint: String,
+        /// The mimicked joint.
+        target: String,
+        /// Why.
+        reason: &'static str,
+    },
+    /// The armlab core refused a value (the message says which).
+    #[error("{0}")]
+    Core(String),
+}
+
+/// An import error: the file, the position, the element and what went wrong.
+///
+/// Displays as `FILE:LINE:COLUMN: <ELEMENT>: MESSAGE`, on one line (`FILE: MESSAGE` when there
+/// is no position, e.g. a file that cannot be read).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UrdfError {
+    pub(crate) file: String,
+    pub(crate) pos: Pos,
+    pub(crate) element: String,
+    pub(crate) kind: ErrorKind,
+}
+
+impl UrdfError {
+    pub(crate) fn new(file: &str, pos: Pos, element: impl Into<String>, kind: ErrorKind) -> Self {
+        UrdfError {
+            file: file.to_string(),
+            pos,
+            element: element.into(),
+            kind,
+        }
+    }
+
+    /// The file (or the name given to a string source, `<string>` by default).
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// Line, from 1 (0 when the error concerns no position, e.g. a file that cannot be read).
+    pub fn line(&self) -> u32 {
+        self.pos.line
+    }
+
+    /// Column, from 1.
+    pub fn column(&self) -> u32 {
+        self.pos.column
+    }
+
+    /// The position.
+    pub fn pos(&self) -> Pos {
+        self.pos
+    }
+
+    /// The element's tag, e.g. `joint`, `axis`, `limit`.
+    pub fn element(&self) -> &str {
+        &self.element
+    }
+
+    /// What went wrong.
+    pub fn kind(&self) -> &ErrorKind {
+        &self.kind
+    }
+
+    /// The message without the position prefix.
+    pub fn message(&self) -> String {
+        self.kind.to_string()
+    }
+}
+
+impl fmt::Display for UrdfError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.pos.line == 0 {
+            write!(f, "{}: {}", self.file, self.kind)
+        } else if self.element.is_empty() {
+            write!(f, "{}:{}: {}", self.file, self.pos, self.kind)
+        } else {
+            write!(
+                f,
+                "{}:{}: <{}>: {}",
+                self.file, self.pos, self.element, self.kind
+            )
+        }
+    }
+}
+
+/// The kind is already part of the message, so there is no `source`: a cause chain printed by
+/// `anyhow` stays one clean line.
+impl std::error::Error for UrdfError {}
+
+/// Something the importer accepted but a user should know about (for example a revolute joint
+/// without `<limit>`, imported as unbounded).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Warning {
+    /// Position of the element.
+    pub pos: Pos,
+    /// The element's tag.
+    pub element: String,
+    /// What happened.
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: <{}>: {}", self.pos, self.element, self.message)
+    }
+}
+
+/// Result with an [`UrdfError`].
+pub type Result<T> = std::result::Result<T, UrdfError>;

@@ -1,0 +1,130 @@
+//! # armlab-urdf
+//!
+//! URDF import and export for [`armlab`] (the toolbox's `importrobot` and `exportrobot`).
+//!
+//! ## Layout
+//!
+//! The importer works in three stages, each a module:
+//!
+//! 1. [`parse`]: XML text to the faithful description [`desc::Robot`]: every element as the file
+//!    writes it (a missing `<limit>` is `None`, `continuous` stays `continuous`), each with its
+//!    line and column. Element-local checks happen here (required attributes, numbers, zero
+//!    axis, lower above upper, xacro constructs).
+//! 2. [`validate`]: whole-robot checks (unique names, known links, one parent per link, no
+//!    cycle, one root), giving the [`validate::Topology`].
+//! 3. [`convert`]: the description to an [`armlab::RigidBodyTree`] (the core's editable
+//!    description, which compiles to an [`armlab::Model`]); its module docs tabulate the mapping.
+//!
+//! [`export`] writes a tree back to URDF; [`resolve`] finds `package://` and relative mesh files
+//! along a `ROS_PACKAGE_PATH`-style [`SearchPath`]; [`mesh`] loads STL, OBJ and DAE meshes for
+//! drawing.
+//!
+//! ## Errors and warnings
+//!
+//! Every error is an [`UrdfError`] naming the file, line, column and element, printed on one line
+//! as `FILE:LINE:COLUMN: <ELEMENT>: MESSAGE`; [`UrdfError::kind`] tells which check failed.
+//! Warnings (a revolute joint without `<limit>`, a mesh that is not found, ...) come back in
+//! [`Import::warnings`]; none is printed or swallowed by the library.
+//!
+//! ```
+//! use armlab_urdf::{import_str, ImportOptions};
+//! let urdf = r#"<robot name="r">
+//!   <link name="base"/>
+//!   <link name="arm"/>
+//!   <joint name="j" type="continuous">
+//!     <parent link="base"/><child link="arm"/>
+//!     <origin xyz="0 0 0.5"/><axis xyz="0 0 2"/>
+//!   </joint>
+//! </robot>"#;
+//! let imp = import_str(urdf, &ImportOptions::default()).unwrap();
+//! let model = imp.tree.compile().unwrap();
+//! assert_eq!(model.upper_limits()[0], f64::INFINITY);
+//! // The axis is normalised.
+//! assert_eq!(imp.tree.body("arm").unwrap().joint().axis().unwrap().z, 1.0);
+//!
+//! let err = import_str("<robot name=\"r\">\n  <link/>\n</robot>", &ImportOptions::default())
+//!     .unwrap_err();
+//! assert_eq!((err.line(), err.column()), (2, 3));
+//! assert_eq!(err.to_string(), "<string>:2:3: <link>: missing required attribute 'name'");
+//! ```
+
+pub mod convert;
+pub mod desc;
+pub mod error;
+pub mod export;
+pub mod mesh;
+pub mod parse;
+pub mod resolve;
+pub mod validate;
+
+pub use error::{ErrorKind, Pos, Result, UrdfError, Warning};
+pub use export::{to_urdf_string, Exported};
+pub use mesh::{load_mesh, load_shape, MeshError, TriMesh};
+pub use parse::parse_str;
+pub use resolve::SearchPath;
+
+use armlab::RigidBodyTree;
+use std::path::Path;
+
+/// Import options.
+#[derive(Debug, Clone, Default)]
+pub struct ImportOptions {
+    /// Where `package://` meshes are looked for. [`import_file`] sets
+    /// [`SearchPath::base_dir`] to the file's directory when it is `None`.
+    pub search_path: SearchPath,
+    /// The name used for the source in errors of [`import_str`] (default `<string>`).
+    pub source_name: Option<String>,
+}
+
+impl ImportOptions {
+    /// Options whose search path is `ROS_PACKAGE_PATH`.
+    pub fn from_env() -> Self {
+        ImportOptions {
+            search_path: SearchPath::from_env(),
+            source_name: None,
+        }
+    }
+}
+
+/// A successful import.
+#[derive(Debug, Clone)]
+pub struct Import {
+    /// The faithful description.
+    pub robot: desc::Robot,
+    /// The tree (its base is the URDF's root link).
+    pub tree: RigidBodyTree,
+    /// What the importer accepted but you should know, in file order of the parse, then the
+    /// conversion.
+    pub warnings: Vec<Warning>,
+}
+
+fn import_named(text: &str, file: &str, search: &SearchPath) -> Result<Import> {
+    let (robot, mut warnings) = parse::parse_str(text, file)?;
+    let topo = validate::validate(&robot, file)?;
+    let tree = convert::to_tree(&robot, &topo, file, search, &mut warnings)?;
+    Ok(Import {
+        robot,
+        tree,
+        warnings,
+    })
+}
+
+/// Imports URDF text: parse, validate, convert.
+pub fn import_str(text: &str, opts: &ImportOptions) -> Result<Import> {
+    let name = opts.source_name.as_deref().unwrap_or("<string>");
+    import_named(text, name, &opts.search_path)
+}
+
+/// Imports a URDF file. Relative mesh paths resolve against the file's directory unless the
+/// options give another base directory.
+pub fn import_file(path: impl AsRef<Path>, opts: &ImportOptions) -> Result<Import> {
+    let path = path.as_ref();
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| UrdfError::new(&file, Pos::default(), "", ErrorKind::Io(e.to_string())))?;
+    let mut search = opts.search_path.clone();
+    if search.base_dir.is_none() {
+        search.base_dir = path.parent().map(Path::to_path_buf);
+    }
+    import_named(&text, &file, &search)
+}
