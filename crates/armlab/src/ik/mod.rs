@@ -17,6 +17,8 @@
 pub mod analytic;
 pub mod numeric;
 
+pub use numeric::IkSolver;
+
 use crate::error::{Error, Result};
 use crate::spatial::{rotm2axang, Pose};
 use std::time::Duration;
@@ -182,6 +184,36 @@ pub struct IkSolution {
     pub config: Vec<f64>,
     /// How the solver got there.
     pub report: IkReport,
+}
+
+/// Something a solver did to its input that the caller should know about (the toolbox warns).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum IkWarning {
+    /// The initial guess of configuration entry `index` was outside the joint's limits and was
+    /// clamped into them.
+    InitialGuessClamped {
+        /// Configuration index (see [`crate::Model::config_joint_names`]).
+        index: usize,
+        /// The value given.
+        given: f64,
+        /// The value used.
+        clamped: f64,
+    },
+}
+
+impl std::fmt::Display for IkWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            IkWarning::InitialGuessClamped {
+                index,
+                given,
+                clamped,
+            } => write!(
+                f,
+                "initial guess of joint #{index} ({given}) is outside its limits; clamped to {clamped}"
+            ),
+        }
+    }
 }
 
 /// The six weights `[orientation x y z, position x y z]`, non-negative and not all zero.

@@ -1,1 +1,510 @@
-//! Numeric inverse kinematics (in progress).
+//! Numeric inverse kinematics: the toolbox's `inverseKinematics` with BFGS gradient projection
+//! (the default) and error-damped Levenberg-Marquardt.
+//!
+//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (a [`Workspace`], the
+//! inverse Hessian, the Jacobians, the random-restart generator), so that
+//! [`IkSolver::solve_into`] allocates nothing. Six-joint robots run on stack-allocated 6x6
+//! matrices; other sizes on matrices allocated once in [`IkSolver::new`].
+//!
+//! # What a solve does
+//!
+//! 1. Checks the input: the body (not the base, of this model), the target (finite, rigid),
+//!    the weights (finite, non-negative, not all zero) and the initial guess (length, finite).
+//! 2. Clamps an initial guess outside the limits into them when `enforce_joint_limits` is set,
+//!    and says so in [`IkSolver::warnings`].
+//! 3. Runs the algorithm from the initial guess. Only joints on the path from the body to the
+//!    base move; every other joint keeps its initial value.
+//! 4. While the best `PoseErrorNorm` is not below `SolutionTolerance` and restarts are allowed,
+//!    restarts from a random configuration: uniform within finite limits; for a joint with an
+//!    infinite limit, uniform in a window of width `2 pi` centred on the initial guess (shifted
+//!    against a finite bound), so continuous joints never overflow. The stream is ChaCha8 seeded
+//!    by `params.seed` at the start of every solve: the same inputs give the same answer.
+//!    Restarts share `max_iterations` and `max_time`; a run that hits either limit ends the solve.
+//! 5. Returns the best configuration seen, with `status` `success` only if its
+//!    `PoseErrorNorm < SolutionTolerance`.
+//!
+//! The pose error, cost and gradient are in [`cost`](self) (`e = [log(R_d R^T); p_d - p]`, the
+//! exact gradient through the inverse right Jacobian of SO(3)); the algorithms in `bfgs` and `lm`.
+//!
+//! ```
+//! use armlab::ik::{numeric::IkSolver, Algorithm, IkParams, IkStatus, Weights};
+//! let model = armlab::robots::mover6().unwrap().compile().unwrap();
+//! let body = model.frame("link6").unwrap();
+//! // A reachable target: the pose of a known configuration.
+//! let q_true = [0.3, 0.2, -0.4, 0.5, 0.6, -0.7];
+//! let mut ws = model.workspace();
+//! let target = *model.forward_kinematics(&mut ws, &q_true).unwrap().pose(body);
+//! let mut ik = IkSolver::new(&model, Algorithm::Bfgs, IkParams::bfgs()).unwrap();
+//! let home = model.home_configuration();
+//! let sol = ik.solve(body, &target, &Weights::ONES, &home).unwrap();
+//! assert_eq!(sol.report.status, IkStatus::Success);
+//! assert!(sol.report.pose_error_norm < 1e-6);
+//! ```
+
+// Numeric loops index several parallel buffers by joint.
+#![allow(clippy::needless_range_loop)]
+
+mod bfgs;
+mod core;
+pub(crate) mod cost;
+mod lm;
+
+pub use bfgs::{BETA as ARMIJO_BETA, SIGMA as ARMIJO_SIGMA};
+
+use self::core::{Budget, Core, RunFn, RunOutcome};
+use self::cost::Evaluator;
+use super::{Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkStatus, IkWarning, Weights};
+use crate::error::{join_names, Error, Result};
+use crate::model::{FrameId, Model, QSource, Workspace};
+use crate::spatial::Pose;
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, Dyn, U6};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// A run that stops with `PoseErrorNorm` below this (but above the tolerance) is polished.
+pub const POLISH_BELOW: f64 = 1e-3;
+/// Iterations a polish may take at most.
+pub const POLISH_ITERATIONS: usize = 20;
+/// The damping bias of the polish (against `DampingBias = 0.0025` for LM itself).
+pub const POLISH_BIAS: f64 = 1e-10;
+
+/// The dimension-specific buffers.
+#[derive(Debug)]
+enum Engine {
+    Six(Box<Core<U6>>),
+    Any(Box<Core<Dyn>>),
+}
+
+/// A numeric IK solver bound to one model: the toolbox's `inverseKinematics` object.
+///
+/// Build once, solve many times: [`solve_into`](Self::solve_into) allocates nothing.
+#[derive(Debug)]
+pub struct IkSolver<'m> {
+    model: &'m Model,
+    algorithm: Algorithm,
+    params: IkParams,
+    eval: Evaluator<'m>,
+    engine: Engine,
+    q_init: Vec<f64>,
+    best: Vec<f64>,
+    warnings: Vec<IkWarning>,
+    path_body: usize,
+}
+
+fn check_params(p: &IkParams) -> Result<()> {
+    let checks = [
+        ("GradientTolerance", p.gradient_tolerance),
+        ("SolutionTolerance", p.solution_tolerance),
+        ("StepTolerance", p.step_tolerance),
+        ("ErrorChangeTolerance", p.error_change_tolerance),
+        ("DampingBias", p.damping_bias),
+    ];
+    for (what, v) in checks {
+        if !v.is_finite() || v < 0.0 {
+            return Err(Error::NonFinite {
+                what: format!("IK parameter {what} (a non-negative number)"),
+                value: v,
+            });
+        }
+    }
+    Ok(())
+}
+
+impl<'m> IkSolver<'m> {
+    /// A solver for `model` with `algorithm` and `params` (use [`IkParams::for_algorithm`] for
+    /// the toolbox's defaults). Fails on a model without moving joints or on a negative or
+    /// non-finite tolerance.
+    pub fn new(model: &'m Model, algorithm: Algorithm, params: IkParams) -> Result<Self> {
+        check_params(&params)?;
+        let n = model.nq();
+        if n == 0 {
+            return Err(Error::Invalid(
+                "the robot has no moving joints: nothing for inverse kinematics to solve".into(),
+            ));
+        }
+        let engine = if n == 6 {
+            Engine::Six(Box::new(Core::new(U6)))
+        } else {
+            Engine::Any(Box::new(Core::new(Dyn(n))))
+        };
+        Ok(IkSolver {
+            model,
+            algorithm,
+            params,
+            eval: Evaluator {
+                model,
+                ws: Workspace::new(model),
+                body: usize::MAX,
+                r_d: nalgebra::Matrix3::identity(),
+                p_d: nalgebra::Vector3::zeros(),
+                w: [1.0; 6],
+            },
+            engine,
+            q_init: vec![0.0; n],
+            best: vec![0.0; n],
+            warnings: Vec::with_capacity(n),
+            path_body: usize::MAX,
+        })
+    }
+
+    /// A solver with the toolbox's defaults for `algorithm`.
+    pub fn with_defaults(model: &'m Model, algorithm: Algorithm) -> Result<Self> {
+        Self::new(model, algorithm, IkParams::for_algorithm(algorithm))
+    }
+
+    /// The model this solver is bound to.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// The algorithm.
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &IkParams {
+        &self.params
+    }
+
+    /// Replaces the parameters (checked as in [`new`](Self::new)).
+    pub fn set_params(&mut self, params: IkParams) -> Result<()> {
+        check_params(&params)?;
+        self.params = params;
+        Ok(())
+    }
+
+    /// Warnings of the last solve (an initial guess clamped into the limits).
+    pub fn warnings(&self) -> &[IkWarning] {
+        &self.warnings
+    }
+
+    /// Solves for `body`'s pose `target` with `weights` (`[orientation xyz, position xyz]`) from
+    /// the initial guess `q0`, writing the configuration into `out` (length `nq`).
+    ///
+    /// Allocates nothing (except for the message of an error).
+    pub fn solve_into(
+        &mut self,
+        body: FrameId,
+        target: &Pose,
+        weights: &Weights,
+        q0: &[f64],
+        out: &mut [f64],
+    ) -> Result<IkReport> {
+        let model = self.model;
+        let n = model.nq();
+        // --- input checks -------------------------------------------------------------
+        if body.0 >= model.num_frames() {
+            return Err(Error::UnknownBody {
+                name: format!("frame #{}", body.0),
+                known: join_names(model.frame_names().iter().map(|s| s.as_str())),
+            });
+        }
+        if body.0 == 0 {
+            return Err(Error::BaseNotABody(
+                model.base_name().to_string(),
+                "it cannot be the end effector of inverse kinematics",
+            ));
+        }
+        check_target(target)?;
+        let weights = Weights::new(weights.0)?;
+        model.check_config(q0)?;
+        if out.len() != n {
+            return Err(Error::ConfigLength {
+                expected: n,
+                got: out.len(),
+            });
+        }
+        if self.path_body != body.0 {
+            self.mark_path(body.0)?;
+        }
+
+        // --- setup ----------------------------------------------------------------------
+        let p = &self.params;
+        let enforce = p.enforce_joint_limits;
+        self.warnings.clear();
+        for k in 0..n {
+            let (lo, hi) = (model.lower[k], model.upper[k]);
+            let v = q0[k];
+            self.q_init[k] = if enforce && (v < lo || v > hi) {
+                let c = v.clamp(lo, hi);
+                self.warnings.push(IkWarning::InitialGuessClamped {
+                    index: k,
+                    given: v,
+                    clamped: c,
+                });
+                c
+            } else {
+                v
+            };
+        }
+        self.eval.body = body.0;
+        self.eval.r_d = *target.rotation.matrix();
+        self.eval.p_d = target.translation.vector;
+        self.eval.w = weights.0;
+        let start = Instant::now();
+        let report = match &mut self.engine {
+            Engine::Six(c) => solve_generic(
+                c,
+                &mut self.eval,
+                &self.params,
+                self.algorithm,
+                &self.q_init,
+                &mut self.best,
+                start,
+            ),
+            Engine::Any(c) => solve_generic(
+                c,
+                &mut self.eval,
+                &self.params,
+                self.algorithm,
+                &self.q_init,
+                &mut self.best,
+                start,
+            ),
+        };
+        out.copy_from_slice(&self.best);
+        Ok(report)
+    }
+
+    /// [`solve_into`](Self::solve_into) returning a new configuration vector.
+    pub fn solve(
+        &mut self,
+        body: FrameId,
+        target: &Pose,
+        weights: &Weights,
+        q0: &[f64],
+    ) -> Result<IkSolution> {
+        let mut config = vec![0.0; self.model.nq()];
+        let report = self.solve_into(body, target, weights, q0, &mut config)?;
+        Ok(IkSolution { config, report })
+    }
+
+    /// [`solve`](Self::solve) for a body given by name and a 4x4 target, checked with
+    /// [`tform_to_pose`](crate::spatial::tform_to_pose) (the toolbox's `ik(ee, tform, weights,
+    /// q0)`).
+    pub fn solve_named(
+        &mut self,
+        body: &str,
+        target: &crate::spatial::Tform,
+        weights: &[f64; 6],
+        q0: &[f64],
+    ) -> Result<IkSolution> {
+        let f = self
+            .model
+            .body_frame(body, "it cannot be the end effector of inverse kinematics")?;
+        let pose = crate::spatial::tform_to_pose(target, "IK target")?;
+        let w = Weights::new(*weights)?;
+        self.solve(f, &pose, &w, q0)
+    }
+
+    /// Marks the variables that move `body` (its path to the base, mimic sources included).
+    fn mark_path(&mut self, body: usize) -> Result<()> {
+        let model = self.model;
+        let movable = match &mut self.engine {
+            Engine::Six(c) => &mut c.movable,
+            Engine::Any(c) => &mut c.movable,
+        };
+        movable.iter_mut().for_each(|m| *m = false);
+        let mut i = body;
+        while i != 0 {
+            match model.qsrc[i] {
+                QSource::Index(k) | QSource::Mimic { index: k, .. } => movable[k] = true,
+                QSource::None => {}
+            }
+            i = model.parent[i];
+        }
+        if !movable.iter().any(|m| *m) {
+            return Err(Error::Invalid(format!(
+                "body '{}' has no moving joint between it and the base '{}': nothing to solve",
+                model.names[body],
+                model.base_name()
+            )));
+        }
+        self.path_body = body;
+        Ok(())
+    }
+}
+
+/// Checks that a pose is finite and its rotation orthonormal (to 1e-6, det +1).
+fn check_target(t: &Pose) -> Result<()> {
+    let r = t.rotation.matrix();
+    let p = t.translation.vector;
+    if let Some(v) = r.iter().chain(p.iter()).find(|v| !v.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "every entry of the IK target".into(),
+            value: *v,
+        });
+    }
+    let dev = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
+    if dev > 1e-6 || r.determinant() < 0.0 {
+        return Err(Error::NotRigid {
+            context: "IK target".into(),
+            reason: format!(
+                "its rotation is not a rotation (|R'R - I| = {dev:.3e}, det {:.3})",
+                r.determinant()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The sampling window of a restart for joint `k`: the finite limits, or a `2 pi` window about
+/// the initial guess for an infinite limit (shifted to lie against a finite bound).
+fn restart_window(lo: f64, hi: f64, centre: f64) -> (f64, f64) {
+    match (lo.is_finite(), hi.is_finite()) {
+        (true, true) => (lo, hi),
+        (false, false) => (centre - PI, centre + PI),
+        (true, false) => {
+            let a = (centre - PI).max(lo);
+            (a, a + 2.0 * PI)
+        }
+        (false, true) => {
+            let b = (centre + PI).min(hi);
+            (b - 2.0 * PI, b)
+        }
+    }
+}
+
+/// The restart loop over one algorithm, generic over the dimension.
+fn solve_generic<D: Dim>(
+    c: &mut Core<D>,
+    ev: &mut Evaluator<'_>,
+    p: &IkParams,
+    algorithm: Algorithm,
+    q_init: &[f64],
+    best: &mut [f64],
+    start: Instant,
+) -> IkReport
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    let model = ev.model;
+    let n = q_init.len();
+    let run: RunFn<D> = match algorithm {
+        Algorithm::Bfgs => bfgs::run::<D>,
+        Algorithm::LevenbergMarquardt => lm::run::<D>,
+    };
+    for k in 0..n {
+        let (lo, hi) = (model.lower[k], model.upper[k]);
+        if p.enforce_joint_limits {
+            c.lo[k] = lo;
+            c.hi[k] = hi;
+        } else {
+            c.lo[k] = f64::NEG_INFINITY;
+            c.hi[k] = f64::INFINITY;
+        }
+        c.x[k] = q_init[k];
+    }
+    let deadline = start.checked_add(p.max_time);
+    // Gauss-Newton polish: error damping with a tiny bias, no gradient or error-change exit.
+    let polish = IkParams {
+        gradient_tolerance: 0.0,
+        error_change_tolerance: 0.0,
+        damping_bias: POLISH_BIAS,
+        use_error_damping: true,
+        ..p.clone()
+    };
+    let mut rng: Option<ChaCha8Rng> = None;
+    let mut total = 0usize;
+    let mut restarts = 0usize;
+    let mut best_norm = f64::INFINITY;
+    let mut best_flag = ExitFlag::IterationLimitExceeded;
+    best.copy_from_slice(q_init);
+    loop {
+        let budget = Budget {
+            max_iterations: p.max_iterations - total,
+            deadline,
+        };
+        let RunOutcome {
+            exit_flag,
+            iterations,
+            mut norm,
+        } = run(c, ev, p, budget);
+        total += iterations;
+        if norm >= p.solution_tolerance
+            && norm < POLISH_BELOW
+            && total < p.max_iterations
+            && !matches!(
+                exit_flag,
+                ExitFlag::IterationLimitExceeded | ExitFlag::TimeLimitExceeded
+            )
+        {
+            let polished = lm::run(
+                c,
+                ev,
+                &polish,
+                Budget {
+                    max_iterations: (p.max_iterations - total).min(POLISH_ITERATIONS),
+                    deadline,
+                },
+            );
+            total += polished.iterations;
+            norm = polished.norm;
+        }
+        if norm < best_norm || best_norm.is_infinite() {
+            best_norm = norm;
+            best_flag = exit_flag;
+            best.copy_from_slice(c.x.as_slice());
+        }
+        let stop = best_norm < p.solution_tolerance
+            || !p.allow_random_restart
+            || matches!(
+                exit_flag,
+                ExitFlag::IterationLimitExceeded | ExitFlag::TimeLimitExceeded
+            )
+            || total >= p.max_iterations
+            || deadline.is_some_and(|d| Instant::now() >= d);
+        if stop {
+            break;
+        }
+        restarts += 1;
+        let rng = rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(p.seed));
+        for k in 0..n {
+            c.x[k] = if c.movable[k] {
+                let (a, b) = restart_window(model.lower[k], model.upper[k], q_init[k]);
+                if b > a {
+                    rng.random_range(a..=b)
+                } else {
+                    a
+                }
+            } else {
+                q_init[k]
+            };
+        }
+    }
+    IkReport {
+        iterations: total,
+        num_random_restarts: restarts,
+        pose_error_norm: best_norm,
+        exit_flag: best_flag,
+        status: if best_norm < p.solution_tolerance {
+            IkStatus::Success
+        } else {
+            IkStatus::BestAvailable
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn restart_windows_are_finite_and_2pi_wide_for_infinite_limits() {
+        assert_eq!(restart_window(-1.0, 2.0, 0.5), (-1.0, 2.0));
+        let (a, b) = restart_window(f64::NEG_INFINITY, f64::INFINITY, 10.0);
+        assert!((a - (10.0 - PI)).abs() < 1e-15 && (b - (10.0 + PI)).abs() < 1e-15);
+        // Lower bound 0, guess at 0: the window [0, 2 pi] lies against the bound.
+        let (a, b) = restart_window(0.0, f64::INFINITY, 0.0);
+        assert_eq!(a, 0.0);
+        assert!((b - 2.0 * PI).abs() < 1e-15);
+        let (a, b) = restart_window(f64::NEG_INFINITY, 1.0, 5.0);
+        assert_eq!(b, 1.0);
+        assert!((a - (1.0 - 2.0 * PI)).abs() < 1e-15);
+    }
+}

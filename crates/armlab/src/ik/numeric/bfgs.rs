@@ -1,0 +1,231 @@
+//! BFGS gradient projection (the toolbox's `BFGSGradientProjection`).
+//!
+//! Each joint `i` gives two constraints, `x_i <= ub_i` and `-x_i <= -lb_i`. The active set `A` holds
+//! the bounds that hold with equality; the inverse Hessian approximation `H` (starting at `I`) is
+//! kept projected onto the null space of `A`, so `s = -H g` never leaves an active bound.
+//! Per iteration:
+//!
+//! 1. Multipliers `alpha = (A^T A)^-1 A^T g`; for bound constraints `A^T A = I` and
+//!    `alpha = +g_i` (upper) or `-g_i` (lower). Stop with flag 1 when `|H g| < GradientTolerance`
+//!    and every `alpha <= 0` (a KKT point).
+//! 2. If the largest `alpha_i` exceeds `2 |H g|`, drop that bound and re-expand `H` by
+//!    `P a a^T P / (a^T P a)`, which for a coordinate bound is `e_i e_i^T`.
+//! 3. `s = -H g`; a ratio test over the inactive bounds caps the step at
+//!    `gamma = min(1, lambda_min)`.
+//! 4. Armijo backtracking `gamma <- beta gamma` (beta = 0.4) until
+//!    `f(x + gamma s) <= f(x) + sigma gamma g^T s` (sigma = 1e-5); flag 4 when
+//!    `gamma < StepTolerance`.
+//! 5. If the full capped step reached a new bound, activate it and project
+//!    `H -= H a a^T H / (a^T H a)`; otherwise update `H` with Powell-damped BFGS (with
+//!    `s^T y < 0.2 y^T H y` the step is replaced by `theta s + (1 - theta) H y`,
+//!    `theta = 0.8 y^T H y / (y^T H y - s^T y)`).
+//!
+//! The run also stops, with flag 1, as soon as `PoseErrorNorm < SolutionTolerance`: further
+//! iterations cannot improve the answer's status.
+
+use super::core::{Budget, Core, RunOutcome, VarState, CLOCK_EVERY};
+use super::cost::Evaluator;
+use crate::ik::{ExitFlag, IkParams};
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, U6};
+
+/// Armijo backtracking factor.
+pub const BETA: f64 = 0.4;
+/// Armijo sufficient-decrease constant.
+pub const SIGMA: f64 = 1e-5;
+
+/// Zeroes row and column `i` of `H` through the projection `H -= H e_i e_i^T H / H_ii`.
+fn project_out<D: Dim>(c: &mut Core<D>, i: usize)
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<D, D>
+        + nalgebra::allocator::Allocator<D>
+        + nalgebra::allocator::Allocator<U6, D>,
+{
+    let n = c.h.nrows();
+    let hii = c.h[(i, i)];
+    if hii > 0.0 {
+        for k in 0..n {
+            c.hy[k] = c.h[(k, i)];
+        }
+        c.h.ger(-1.0 / hii, &c.hy, &c.hy, 1.0);
+    }
+    // Exact zeros, whatever the rounding of the update.
+    for k in 0..n {
+        c.h[(k, i)] = 0.0;
+        c.h[(i, k)] = 0.0;
+    }
+}
+
+/// One BFGS gradient projection run from `c.x`.
+pub(crate) fn run<D: Dim>(
+    c: &mut Core<D>,
+    ev: &mut Evaluator<'_>,
+    p: &IkParams,
+    budget: Budget,
+) -> RunOutcome
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    let n = c.x.nrows();
+    let tol = p.solution_tolerance;
+    c.classify();
+    c.h.fill_with_identity();
+    for i in 0..n {
+        if c.state[i] != VarState::Free {
+            project_out(c, i);
+        }
+    }
+    let mut cur = ev.eval(c.x.as_slice());
+    let mut iterations = 0;
+    let done = |flag, iterations, norm| RunOutcome {
+        exit_flag: flag,
+        iterations,
+        norm,
+    };
+    if cur.norm < tol {
+        return done(ExitFlag::LocalMinimumFound, 0, cur.norm);
+    }
+    ev.gradient(&cur, &mut c.g);
+    loop {
+        if iterations >= budget.max_iterations {
+            return done(ExitFlag::IterationLimitExceeded, iterations, cur.norm);
+        }
+        if iterations % CLOCK_EVERY == 0 && budget.out_of_time() {
+            return done(ExitFlag::TimeLimitExceeded, iterations, cur.norm);
+        }
+        iterations += 1;
+
+        // s = -H g (s holds H g first).
+        c.s.gemv(1.0, &c.h, &c.g, 0.0);
+        let mut hg_norm = c.s.norm();
+        // Multipliers of the active bounds.
+        let (mut a_max, mut i_max) = (f64::NEG_INFINITY, usize::MAX);
+        for i in 0..n {
+            let a = match c.state[i] {
+                VarState::AtUpper => c.g[i],
+                VarState::AtLower => -c.g[i],
+                _ => continue,
+            };
+            if a > a_max {
+                a_max = a;
+                i_max = i;
+            }
+        }
+        if hg_norm < p.gradient_tolerance && a_max <= 0.0 {
+            return done(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+        }
+        if i_max != usize::MAX && a_max > 2.0 * hg_norm {
+            // Drop the bound: P e_i = e_i since the other active bounds are other coordinates.
+            c.state[i_max] = VarState::Free;
+            c.h[(i_max, i_max)] += 1.0;
+            c.s.gemv(1.0, &c.h, &c.g, 0.0);
+            hg_norm = c.s.norm();
+        }
+        if !hg_norm.is_finite() {
+            return done(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+        }
+        c.s.neg_mut();
+        let gs = c.g.dot(&c.s);
+        if gs.is_nan() || gs >= 0.0 {
+            // No descent along -H g: at a stationary point in the free directions.
+            let flag = if hg_norm < p.gradient_tolerance {
+                ExitFlag::LocalMinimumFound
+            } else {
+                ExitFlag::SearchDirectionInvalid
+            };
+            return done(flag, iterations, cur.norm);
+        }
+
+        // Ratio test over the inactive bounds.
+        let (mut gamma_max, mut hit) = (1.0, usize::MAX);
+        for i in 0..n {
+            if c.state[i] != VarState::Free {
+                continue;
+            }
+            let si = c.s[i];
+            let r = if si > 0.0 {
+                (c.hi[i] - c.x[i]) / si
+            } else if si < 0.0 {
+                (c.lo[i] - c.x[i]) / si
+            } else {
+                continue;
+            };
+            if r < gamma_max {
+                gamma_max = r.max(0.0);
+                hit = i;
+            }
+        }
+
+        // Armijo backtracking.
+        let mut gamma = gamma_max;
+        let new = loop {
+            if gamma < p.step_tolerance {
+                return done(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
+            }
+            for i in 0..n {
+                let xi = c.x[i] + gamma * c.s[i];
+                c.x_new[i] = xi.clamp(c.lo[i], c.hi[i]);
+            }
+            if hit != usize::MAX && gamma == gamma_max {
+                // The full capped step: put the blocking joint on its bound exactly.
+                c.x_new[hit] = if c.s[hit] > 0.0 { c.hi[hit] } else { c.lo[hit] };
+            }
+            let trial = ev.eval(c.x_new.as_slice());
+            if trial.f <= cur.f + SIGMA * gamma * gs {
+                break trial;
+            }
+            gamma *= BETA;
+        };
+        let landed = hit != usize::MAX && gamma == gamma_max;
+        if new.norm < tol {
+            c.x.copy_from(&c.x_new);
+            return done(ExitFlag::LocalMinimumFound, iterations, new.norm);
+        }
+        cur = new;
+        // The workspace holds the FK of x_new, the last point evaluated.
+        ev.gradient(&cur, &mut c.g_new);
+
+        if landed {
+            c.state[hit] = if c.s[hit] > 0.0 {
+                VarState::AtUpper
+            } else {
+                VarState::AtLower
+            };
+            project_out(c, hit);
+        } else {
+            // Powell-damped BFGS update of the inverse Hessian.
+            c.s.copy_from(&c.x_new);
+            c.s -= &c.x;
+            c.y.copy_from(&c.g_new);
+            c.y -= &c.g;
+            c.hy.gemv(1.0, &c.h, &c.y, 0.0);
+            let mut sy = c.s.dot(&c.y);
+            let yhy = c.y.dot(&c.hy);
+            if sy < 0.2 * yhy {
+                let theta = 0.8 * yhy / (yhy - sy);
+                c.s *= theta;
+                c.s.axpy(1.0 - theta, &c.hy, 1.0);
+                sy = c.s.dot(&c.y);
+            }
+            if sy > 0.0 && sy.is_finite() && yhy.is_finite() {
+                let rho = 1.0 / sy;
+                // H += (rho^2 yHy + rho) s s^T - rho (s hy^T + hy s^T).
+                c.h.ger(rho * rho * yhy + rho, &c.s, &c.s, 1.0);
+                c.h.ger(-rho, &c.s, &c.hy, 1.0);
+                c.h.ger(-rho, &c.hy, &c.s, 1.0);
+                for i in 0..n {
+                    let d = c.h[(i, i)];
+                    if d < 0.0 || !d.is_finite() {
+                        c.x.copy_from(&c.x_new);
+                        return done(
+                            ExitFlag::HessianNotPositiveSemidefinite,
+                            iterations,
+                            cur.norm,
+                        );
+                    }
+                }
+            }
+        }
+        c.x.copy_from(&c.x_new);
+        std::mem::swap(&mut c.g, &mut c.g_new);
+    }
+}

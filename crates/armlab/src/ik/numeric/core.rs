@@ -1,0 +1,118 @@
+//! Buffers shared by both algorithms, generic over the dimension so that a 6-joint robot runs on
+//! stack-allocated 6x6 matrices and any other size on matrices allocated once.
+
+use super::cost::Evaluator;
+use crate::ik::{ExitFlag, IkParams};
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U6};
+use std::time::Instant;
+
+/// The state of one variable with respect to its bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum VarState {
+    /// Strictly inside (or unbounded).
+    Free,
+    /// On its lower bound (the constraint `-x <= -lb` is active).
+    AtLower,
+    /// On its upper bound (the constraint `x <= ub` is active).
+    AtUpper,
+    /// Not a variable of this solve: off the body's path, or `lb == ub`.
+    Frozen,
+}
+
+/// Every buffer a run needs; `D` is `U6` for six joints and `Dyn` otherwise.
+#[derive(Debug)]
+pub(crate) struct Core<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    /// BFGS inverse Hessian, or LM normal matrix.
+    pub h: OMatrix<f64, D, D>,
+    pub x: OVector<f64, D>,
+    pub x_new: OVector<f64, D>,
+    pub g: OVector<f64, D>,
+    pub g_new: OVector<f64, D>,
+    pub s: OVector<f64, D>,
+    pub y: OVector<f64, D>,
+    pub hy: OVector<f64, D>,
+    /// Bounds used by the run (+-inf when limits are not enforced).
+    pub lo: OVector<f64, D>,
+    pub hi: OVector<f64, D>,
+    /// Error Jacobian (LM).
+    pub je: OMatrix<f64, U6, D>,
+    /// `W Je` (LM).
+    pub wje: OMatrix<f64, U6, D>,
+    pub state: Vec<VarState>,
+    /// Which variables move in this solve (the body's path).
+    pub movable: Vec<bool>,
+}
+
+impl<D: Dim> Core<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    pub fn new(d: D) -> Self {
+        let n = d.value();
+        let v = || OVector::<f64, D>::zeros_generic(d, nalgebra::U1);
+        Core {
+            h: OMatrix::<f64, D, D>::identity_generic(d, d),
+            x: v(),
+            x_new: v(),
+            g: v(),
+            g_new: v(),
+            s: v(),
+            y: v(),
+            hy: v(),
+            lo: v(),
+            hi: v(),
+            je: OMatrix::<f64, U6, D>::zeros_generic(U6, d),
+            wje: OMatrix::<f64, U6, D>::zeros_generic(U6, d),
+            state: vec![VarState::Free; n],
+            movable: vec![false; n],
+        }
+    }
+
+    /// Marks each variable free, at a bound or frozen, from `x` and the bounds.
+    pub fn classify(&mut self) {
+        for i in 0..self.x.nrows() {
+            self.state[i] = if !self.movable[i] || self.lo[i] >= self.hi[i] {
+                VarState::Frozen
+            } else if self.x[i] <= self.lo[i] {
+                VarState::AtLower
+            } else if self.x[i] >= self.hi[i] {
+                VarState::AtUpper
+            } else {
+                VarState::Free
+            };
+        }
+    }
+}
+
+/// The budget of one run: what is left of the solve's iterations and time.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Budget {
+    pub max_iterations: usize,
+    pub deadline: Option<Instant>,
+}
+
+impl Budget {
+    /// True once the deadline has passed.
+    #[inline]
+    pub fn out_of_time(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// How one run ended.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RunOutcome {
+    pub exit_flag: ExitFlag,
+    pub iterations: usize,
+    /// `PoseErrorNorm` at the run's final `x`.
+    pub norm: f64,
+}
+
+/// Iterations between two clock reads (a read costs about as much as a tenth of an iteration).
+pub(crate) const CLOCK_EVERY: usize = 4;
+
+/// One algorithm run from `core.x`, leaving its result in `core.x`.
+pub(crate) type RunFn<D> = fn(&mut Core<D>, &mut Evaluator<'_>, &IkParams, Budget) -> RunOutcome;
