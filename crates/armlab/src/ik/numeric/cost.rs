@@ -233,6 +233,7 @@ mod tests {
     use rand::SeedableRng;
 
     #[test]
+    #[allow(clippy::approx_constant)] // 3.14159 is meant: just below pi
     fn log_matches_rotm2axang_over_the_whole_range() {
         // Angles from 0 through pi, including the series branch and pi itself.
         for (k, theta) in [
