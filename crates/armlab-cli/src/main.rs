@@ -28,6 +28,8 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
+    /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
+    Show(commands::show::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Fk(a) => commands::fk::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
+        Command::Show(a) => commands::show::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
