@@ -6,3 +6,4 @@ pub mod fk;
 pub mod import;
 pub mod jacobian;
 pub mod random;
+pub mod show;
