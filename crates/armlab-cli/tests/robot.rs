@@ -301,3 +301,72 @@ fn virtual_time_sim_moves_and_refuses() {
         "{err}"
     );
 }
+
+#[test]
+fn move_to_an_ik_target_from_the_cli() {
+    use armlab::spatial::{tform2eul, EulerSequence};
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let q_true = [0.4, 0.3, -0.5, 0.6, 0.5, -0.3];
+    let t = model
+        .get_transform(&mut model.workspace(), &q_true, "link6", None)
+        .unwrap();
+    // URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll), i.e. ZYX Euler angles [yaw, pitch, roll].
+    let e = tform2eul(&t, EulerSequence::ZYX);
+    let pose = [t[(0, 3)], t[(1, 3)], t[(2, 3)], e[2], e[1], e[0]]
+        .map(|x| format!("{x:.12}"))
+        .join(",");
+    let out = Command::new(BIN)
+        .args([
+            "robot",
+            "--virtual-time",
+            "--json",
+            "move",
+            "--target",
+            &pose,
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let q = f64s(&v["final_config"]);
+    let reached = model
+        .get_transform(&mut model.workspace(), &q, "link6", None)
+        .unwrap();
+    let dp = (reached.fixed_view::<3, 1>(0, 3) - t.fixed_view::<3, 1>(0, 3)).norm();
+    assert!(dp < 1e-3, "{dp} m");
+    let r = reached.fixed_view::<3, 3>(0, 0).transpose() * t.fixed_view::<3, 3>(0, 0);
+    let angle = ((r.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
+    assert!(angle < 0.5f64.to_radians(), "{angle} rad");
+    // Position-only, and an unreachable target (2 m away) is a one-line error.
+    let out = Command::new(BIN)
+        .args([
+            "robot",
+            "--virtual-time",
+            "--json",
+            "move",
+            "--target",
+            "0.25,0.1,0.3",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let p = f64s(&v["flange_position"]);
+    let d = ((p[0] - 0.25).powi(2) + (p[1] - 0.1).powi(2) + (p[2] - 0.3).powi(2)).sqrt();
+    assert!(d < 1e-3, "{p:?}");
+    let out = Command::new(BIN)
+        .args(["robot", "--virtual-time", "move", "--target", "2,0,0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("IK found no configuration"), "{err}");
+}

@@ -439,3 +439,45 @@ fn windowed_peak_speed_by_hand() {
     assert!((p[0] - 15.0).abs() < 1e-9, "{p:?}");
     assert_eq!(p[1], 0.0);
 }
+
+#[test]
+fn move_to_an_ik_solution_reaches_the_pose() {
+    use armlab::ik::{numeric::IkSolver, Algorithm, IkParams, IkStatus, Weights};
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let body = model.frame("link6").unwrap();
+    let mut ws = model.workspace();
+    for seed in [1u64, 2, 3] {
+        // A reachable pose: the flange at a random configuration within the driver's limits.
+        let q_true = model.random_configuration_seeded(seed);
+        let target = *model
+            .forward_kinematics(&mut ws, &q_true)
+            .unwrap()
+            .pose(body);
+        let mut d = lockstep([0.0; 6]);
+        d.reset_and_enable().unwrap();
+        let here = d.positions().unwrap();
+        let mut ik = IkSolver::new(&model, Algorithm::Bfgs, IkParams::bfgs()).unwrap();
+        let sol = ik.solve(body, &target, &Weights::ONES, &here).unwrap();
+        assert_eq!(sol.report.status, IkStatus::Success);
+        let r = d.move_to(&sol.config, &mut |_| {}).unwrap();
+        // FK of the joints the arm reported against the target pose.
+        let reached = *model
+            .forward_kinematics(&mut ws, &r.final_position)
+            .unwrap()
+            .pose(body);
+        let dp = (reached.translation.vector - target.translation.vector).norm();
+        let dr = (reached.rotation.inverse() * target.rotation).angle();
+        assert!(dp < 1e-3, "seed {seed}: {dp} m from the target");
+        assert!(
+            dr < 0.5f64.to_radians(),
+            "seed {seed}: {dr} rad from the target"
+        );
+        assert_within_velocity_limits(&r, d.config());
+        let arm = d.transport().arm();
+        let arm = arm.lock().unwrap();
+        for j in 1..=6 {
+            assert_eq!(arm.joint(j).overspeed_commands, 0);
+            assert_eq!(arm.joint(j).errors, 0);
+        }
+    }
+}

@@ -69,8 +69,9 @@ pub enum Action {
         /// Joint values q1,...,q6 (radians unless --degrees), or `home`.
         #[arg(long, allow_hyphen_values = true, conflicts_with = "target")]
         config: Option<String>,
-        /// Flange (link6) pose `x,y,z` or `x,y,z,roll,pitch,yaw` in metres and radians (angles
-        /// in degrees with --degrees), in base_link.
+        /// Flange (link6) pose `x,y,z` (position only) or `x,y,z,roll,pitch,yaw` (URDF rpy) in
+        /// metres and radians (angles in degrees with --degrees), in base_link; solved with
+        /// numeric IK seeded at the current joints.
         #[arg(long, allow_hyphen_values = true)]
         target: Option<String>,
         /// Read angles in degrees.
@@ -258,12 +259,32 @@ fn print_motion(a: &Args, target: &[f64; 6], r: &MotionReport) -> Result<()> {
     Ok(())
 }
 
-/// Solves IK for a flange pose (numeric IK from `armlab::ik::numeric`).
-fn solve_target(_pose: &armlab::spatial::Pose, _seed: &[f64; 6]) -> Result<[f64; 6]> {
-    bail!(
-        "IK not available: this build has no numeric IK yet (armlab::ik::numeric); \
-         use `move --config`"
-    )
+/// Solves IK for a flange (`link6`) pose with armlab's numeric IK (BFGS, the toolbox's
+/// defaults), seeded at the arm's current joints; position only when `position_only`.
+fn solve_target(
+    pose: &armlab::spatial::Pose,
+    seed: &[f64; 6],
+    position_only: bool,
+) -> Result<[f64; 6]> {
+    use armlab::ik::{numeric::IkSolver, Algorithm, IkParams, IkStatus, Weights};
+    let model = armlab::robots::mover6()?.compile()?;
+    let body = model.frame("link6")?;
+    let weights = if position_only {
+        Weights::new([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])?
+    } else {
+        Weights::ONES
+    };
+    let mut ik = IkSolver::new(&model, Algorithm::Bfgs, IkParams::bfgs())?;
+    let sol = ik.solve(body, pose, &weights, seed)?;
+    if sol.report.status != IkStatus::Success {
+        bail!(
+            "IK found no configuration within the joint limits that reaches the target \
+             (best pose error norm {:.3e} after {} iterations)",
+            sol.report.pose_error_norm,
+            sol.report.iterations
+        );
+    }
+    six(sol.config, "IK solution")
 }
 
 fn parse_pose(s: &str, degrees: bool) -> Result<armlab::spatial::Pose> {
@@ -295,7 +316,7 @@ pub fn run(a: Args) -> Result<()> {
         Reference,
         Jog([f64; 6], f64),
         MoveConfig([f64; 6]),
-        MoveTarget(armlab::spatial::Pose),
+        MoveTarget(armlab::spatial::Pose, bool),
     }
     let plan = match &a.action {
         Action::Status => Plan::Status,
@@ -333,7 +354,10 @@ pub fn run(a: Args) -> Result<()> {
                 };
                 Plan::MoveConfig(six(q, "--config")?)
             }
-            (None, Some(t)) => Plan::MoveTarget(parse_pose(t, *degrees)?),
+            (None, Some(t)) => {
+                let position_only = common::parse_numbers(t, "--target")?.len() == 3;
+                Plan::MoveTarget(parse_pose(t, *degrees)?, position_only)
+            }
             _ => bail!("move: give --config or --target"),
         },
     };
@@ -367,9 +391,16 @@ pub fn run(a: Args) -> Result<()> {
             let r = d.move_to(&q, &mut progress_printer())?;
             print_motion(&a, &q, &r)
         }
-        Plan::MoveTarget(pose) => {
+        Plan::MoveTarget(pose, position_only) => {
             let seed = d.positions()?;
-            let q = solve_target(&pose, &seed)?;
+            let q = solve_target(&pose, &seed, position_only)?;
+            eprintln!(
+                "IK solution: q = [{}] deg",
+                q.iter()
+                    .map(|x| format!("{:.3}", x.to_degrees()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             prepare(&mut d)?;
             let r = d.move_to(&q, &mut progress_printer())?;
             print_motion(&a, &q, &r)
