@@ -443,7 +443,8 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         Ok(s)
     }
 
-    /// Commands every joint to hold where it is now, for `cycles` cycles (at least one).
+    /// Commands every joint to hold where it is now (one cycle). The joints then stay there:
+    /// if nothing follows, their watchdog keeps them stopped.
     pub fn stop(&mut self) -> Result<ArmStatus> {
         self.hold(1)
     }

@@ -295,6 +295,9 @@ impl SimArm {
             // Drive to the reference mark (true zero) at the referencing speed.
             let v = rated * self.config.reference_speed_factor;
             let d = -j.position_rad;
+            if d != 0.0 {
+                j.peak_speed_rad_s = j.peak_speed_rad_s.max(v.min(d.abs() / dt));
+            }
             if d.abs() <= v * dt {
                 j.position_rad = 0.0;
                 j.referencing = false;
@@ -304,7 +307,6 @@ impl SimArm {
             } else {
                 j.position_rad += v * dt * d.signum();
             }
-            j.peak_speed_rad_s = j.peak_speed_rad_s.max(v);
             return;
         }
         if !j.enabled || j.faulted() {
@@ -526,7 +528,7 @@ impl SimArm {
                 j.referenced.to_string()
             };
             s.push_str(&format!(
-                "{:>5}  {:>13.3}  {:>13.3}  {:>7}  {:>10}  {:<28}  {:>11.2}  {:>5}  {:>9}  {:>6}\n",
+                "{:>5}  {:>13.3}  {:>13.3}  {:>7}  {:>10}  {:<28}  {:>11.2}  {:>5.1}  {:>9}  {:>6}\n",
                 j.joint,
                 j.position_rad.to_degrees(),
                 j.setpoint_rad.to_degrees(),
