@@ -370,3 +370,48 @@ fn move_to_an_ik_target_from_the_cli() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("IK found no configuration"), "{err}");
 }
+
+#[test]
+fn follow_a_trajectory_file_and_refuse_a_too_fast_one() {
+    let dir = std::env::temp_dir().join(format!("armlab-robot-follow-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let ok = dir.join("ok.json");
+    // Joint 1 to 0.2 rad in 1 s (11.5 deg/s), joint 6 to -0.5 rad by 2 s.
+    std::fs::write(
+        &ok,
+        r#"[{"time_s": 1.0, "q": [0.2, 0, 0, 0, 0, 0]}, {"time_s": 2.0, "q": [0.2, 0, 0, 0, 0, -0.5]}]"#,
+    )
+    .unwrap();
+    let out = Command::new(BIN)
+        .args(["robot", "--virtual-time", "--json", "follow", "--file"])
+        .arg(&ok)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let q = f64s(&v["final_config"]);
+    assert!(
+        (q[0] - 0.2).abs() < 1e-4 && (q[5] + 0.5).abs() < 0.01,
+        "{q:?}"
+    );
+    // 1 rad on joint 2 in 1 s is 57 deg/s (max 30): refused.
+    let fast = dir.join("fast.json");
+    std::fs::write(&fast, r#"[{"time_s": 1.0, "q": [0, 1.0, 0, 0, 0, 0]}]"#).unwrap();
+    let out = Command::new(BIN)
+        .args(["robot", "--virtual-time", "follow", "--file"])
+        .arg(&fast)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("refused: joint 2 at 57.296 deg/s"), "{err}");
+    assert!(
+        err.contains("between the current position and trajectory point 0"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -211,7 +211,7 @@ fn refusals_send_no_motion_command() {
     assert!(matches!(e, RobotError::TooFast { joint: 1, .. }), "{e}");
     assert!(
         e.to_string()
-            .contains("between trajectory point 0 and point 1"),
+            .contains("between trajectory point 0 and trajectory point 1"),
         "{e}"
     );
     // Times not increasing; a point out of limits.

@@ -1,9 +1,12 @@
-//! `armlab robot [--transport ..] status|enable|disable|reference|jog|move`: drive the Mover6.
+//! `armlab robot [--transport ..] status|enable|disable|reference|jog|follow|move`: drive the
+//! Mover6.
 
 use crate::common;
 use anyhow::{bail, Context, Result};
 use armlab_robot::clock::{Clock, ManualClock, RealClock};
-use armlab_robot::driver::{ArmStatus, Driver, DriverConfig, MotionReport, Progress};
+use armlab_robot::driver::{
+    ArmStatus, Driver, DriverConfig, MotionReport, Progress, TrajectoryPoint,
+};
 use armlab_robot::sim::{SimArm, SimLink};
 use armlab_robot::transport::socketcand::SocketcandClient;
 use armlab_robot::transport::Transport;
@@ -63,6 +66,13 @@ pub enum Action {
         /// Read --velocity in deg/s.
         #[arg(long)]
         degrees: bool,
+    },
+    /// Follow a timed joint trajectory from a JSON file: `[{"time_s": t, "q": [q1,..,q6]}, ..]`
+    /// (seconds from the start, radians; times increasing).
+    Follow {
+        /// The trajectory file.
+        #[arg(long)]
+        file: std::path::PathBuf,
     },
     /// Move to a configuration (--config) or to a flange pose solved by IK (--target).
     Move {
@@ -317,6 +327,7 @@ pub fn run(a: Args) -> Result<()> {
         Jog([f64; 6], f64),
         MoveConfig([f64; 6]),
         MoveTarget(armlab::spatial::Pose, bool),
+        Follow(Vec<TrajectoryPoint>),
     }
     let plan = match &a.action {
         Action::Status => Plan::Status,
@@ -336,6 +347,17 @@ pub fn run(a: Args) -> Result<()> {
                 bail!("--duration: {duration} is not a positive number of seconds");
             }
             Plan::Jog(v, *duration)
+        }
+        Action::Follow { file } => {
+            let text = std::fs::read_to_string(file)
+                .with_context(|| format!("reading {}", file.display()))?;
+            let traj: Vec<TrajectoryPoint> = serde_json::from_str(&text).with_context(|| {
+                format!(
+                    "{}: expected [{{\"time_s\": t, \"q\": [6 numbers]}}, ..]",
+                    file.display()
+                )
+            })?;
+            Plan::Follow(traj)
         }
         Action::Move {
             config,
@@ -390,6 +412,12 @@ pub fn run(a: Args) -> Result<()> {
             prepare(&mut d)?;
             let r = d.move_to(&q, &mut progress_printer())?;
             print_motion(&a, &q, &r)
+        }
+        Plan::Follow(traj) => {
+            prepare(&mut d)?;
+            let r = d.follow(&traj, &mut progress_printer())?;
+            let last = traj.last().map(|p| p.q).unwrap_or([0.0; 6]);
+            print_motion(&a, &last, &r)
         }
         Plan::MoveTarget(pose, position_only) => {
             let seed = d.positions()?;

@@ -261,7 +261,7 @@ impl Plan {
             pts.push((0.0, *start, "the current position".into()));
         }
         for (k, p) in traj.iter().enumerate() {
-            pts.push((p.time_s, p.q, format!("point {k}")));
+            pts.push((p.time_s, p.q, format!("trajectory point {k}")));
         }
         for w in pts.windows(2) {
             let dt = w[1].0 - w[0].0;
@@ -272,7 +272,7 @@ impl Plan {
                         joint: i + 1,
                         speed_deg_s: deg(v),
                         max_deg_s: (deg(c.max_velocity_rad_s[i]) * 1e6).round() / 1e6,
-                        context: format!("between trajectory {} and {}", w[0].2, w[1].2),
+                        context: format!("between {} and {}", w[0].2, w[1].2),
                     });
                 }
             }
