@@ -12,7 +12,8 @@
 //!   `min(speed_fraction * v_max, v_max - one tick per cycle)`, so the rounding never has to
 //!   hold back (the wrist's 1024-tick encoders make one tick per 20 ms worth 17.6 deg/s).
 //! - **Late is slower, never faster.** A cycle that starts late (the process was descheduled)
-//!   shifts the rest of the plan; the driver never sends two setpoints less than a cycle apart.
+//!   shifts the rest of the plan; the driver never sends a joint two setpoints less than a
+//!   cycle apart.
 //! - **Hold first.** A motion starts with one cycle that commands the current position, so
 //!   the joint modules know the command period before the first step.
 //! - **Feed the watchdog.** While moving, every joint gets a position command every
@@ -216,6 +217,7 @@ pub struct Driver<T: Transport, C: Clock> {
     dout: u8,
     skipped: u64,
     last_skip: Option<String>,
+    last_position_sent: [Option<Duration>; NUM_JOINTS],
 }
 
 impl<T: Transport, C: Clock> Driver<T, C> {
@@ -241,6 +243,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             dout: 0,
             skipped: 0,
             last_skip: None,
+            last_position_sent: [None; NUM_JOINTS],
         };
         d.status()?;
         Ok(d)
@@ -467,6 +470,12 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         self.counter = self.counter.wrapping_add(1);
         let mut joints = Vec::with_capacity(NUM_JOINTS);
         for j in 1..=NUM_JOINTS {
+            // No joint gets two position commands less than a cycle apart, even when the
+            // previous cycle's later joints were delayed: the modules pace themselves on it.
+            if let Some(t) = self.last_position_sent[j - 1] {
+                self.clock.sleep_until(t + self.config.cycle);
+            }
+            self.last_position_sent[j - 1] = Some(self.clock.now());
             let cmd = Command::SetPosition {
                 ticks: ticks[j - 1],
                 counter: self.counter,
