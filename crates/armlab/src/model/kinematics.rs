@@ -40,21 +40,20 @@ impl Model {
         let joints = &mut ws.joint_w[..self.steps.len()];
         poses[0] = Pose::identity();
         for (i, st) in self.steps.iter().enumerate().skip(1) {
-            // `parent < i`: split the slice to read the parent while writing the child.
+            // `parent < i`: split the slice to read the parent while writing the child in place.
             let (done, rest) = poses.split_at_mut(i);
+            let x = &mut rest[0];
             let parent = &done[st.parent];
             // Most joint placements are pure translations: skip the rotation product then.
-            let mut x = if st.parent == 0 {
-                st.jtp
+            if st.parent == 0 {
+                *x = st.jtp;
             } else if st.pure_translation {
-                Pose::from_parts(
-                    (parent.translation.vector + parent.rotation * st.jtp.translation.vector)
-                        .into(),
-                    parent.rotation,
-                )
+                x.translation.vector =
+                    parent.translation.vector + parent.rotation * st.jtp.translation.vector;
+                x.rotation = parent.rotation;
             } else {
-                parent * st.jtp
-            };
+                *x = parent * st.jtp;
+            }
             let qi = match st.q {
                 QSource::None => 0.0,
                 QSource::Index(k) => q[k],
@@ -89,9 +88,8 @@ impl Model {
                 }
             }
             if !st.ctj_identity {
-                x *= self.ctj[i];
+                *x *= self.ctj[i];
             }
-            rest[0] = x;
         }
     }
 
