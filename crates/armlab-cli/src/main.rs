@@ -24,6 +24,10 @@ enum Command {
     Details(commands::details::Args),
     /// Forward kinematics: the pose of a body, optionally relative to another frame.
     Fk(commands::fk::Args),
+    /// Inverse kinematics: a configuration that puts a body at a target pose.
+    Ik(commands::ik::Args),
+    /// Reliability and speed of the IK solvers on random reachable poses.
+    Bench(commands::bench::Args),
     /// The geometric Jacobian of a body (6 x n, angular rows first, base frame).
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
@@ -35,6 +39,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Details(a) => commands::details::run(a),
         Command::Fk(a) => commands::fk::run(a),
+        Command::Ik(a) => commands::ik::run(a),
+        Command::Bench(a) => commands::bench::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
     };

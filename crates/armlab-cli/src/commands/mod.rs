@@ -1,6 +1,8 @@
 //! One module per subcommand: each has `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 
+pub mod bench;
 pub mod details;
 pub mod fk;
+pub mod ik;
 pub mod jacobian;
 pub mod random;
