@@ -64,7 +64,7 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 /// A run that stops with `PoseErrorNorm` below this (but above the tolerance) is polished.
-pub const POLISH_BELOW: f64 = 1e-3;
+pub const POLISH_BELOW: f64 = 1e-2;
 /// Iterations a polish may take at most.
 pub const POLISH_ITERATIONS: usize = 20;
 /// The damping bias of the polish (against `DampingBias = 0.0025` for LM itself).
