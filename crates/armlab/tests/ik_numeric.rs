@@ -210,7 +210,7 @@ fn mover6_lm_round_trips() {
         12,
         Weights::ONES,
     );
-    assert!(rate >= 0.9, "success rate {rate}");
+    assert!(rate >= 0.97, "success rate {rate}");
 }
 
 #[test]
@@ -236,7 +236,7 @@ fn urdf_like_arm_round_trips_and_keeps_side_branches() {
         14,
         Weights::ONES,
     );
-    assert!(rate >= 0.95, "LM: success rate {rate}");
+    assert!(rate >= 0.97, "LM: success rate {rate}");
     // The finger and the mast are off the tool's path: they keep the initial guess, also
     // through random restarts (a far target forces restarts).
     let tool = model.frame("tool").unwrap();

@@ -20,6 +20,13 @@
 //!    against a finite bound), so continuous joints never overflow. The stream is ChaCha8 seeded
 //!    by `params.seed` at the start of every solve: the same inputs give the same answer.
 //!    Restarts share `max_iterations` and `max_time`; a run that hits either limit ends the solve.
+//!    A run that stops (other than on a budget) with `PoseErrorNorm` below
+//!    [`POLISH_BELOW`] but above the tolerance is first polished by at most
+//!    [`POLISH_ITERATIONS`] error-damped Gauss-Newton iterations (LM with bias [`POLISH_BIAS`]),
+//!    counted in `iterations`. This is armlab's addition to the toolbox's method: near a wrist
+//!    singularity the toolbox's exits (`|H g| < GradientTolerance` for BFGS, a damping bias of
+//!    0.0025 for LM) stop a few micro-radians short of a solution that exists, and every random
+//!    restart would stop there again.
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
