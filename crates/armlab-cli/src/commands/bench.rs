@@ -90,26 +90,33 @@ pub fn run(a: Args) -> Result<()> {
         .map(|q| model.forward_kinematics(&mut ws, q).map(|k| *k.pose(frame)))
         .collect::<armlab::Result<_>>()?;
 
-    // FK and Jacobian time per call, over the same configurations.
-    let reps = (200_000 / a.samples).max(1);
-    let t0 = Instant::now();
-    let mut sink = 0.0;
-    for _ in 0..reps {
-        for q in &configs {
-            let k = model.forward_kinematics(&mut ws, q)?;
-            sink += k.pose(frame).translation.vector.x;
+    // FK and Jacobian time per call: the median over batches of 1000 calls (robust to the
+    // process being descheduled on a shared machine).
+    let (fk_ns, fk_jac_ns) = {
+        let mut sink = 0.0;
+        let mut fk_batches = Vec::new();
+        let mut jac_batches = Vec::new();
+        for b in 0..200 {
+            let t0 = Instant::now();
+            for i in 0..1000 {
+                let q = &configs[(b * 1000 + i) % configs.len()];
+                let k = model.forward_kinematics(&mut ws, q)?;
+                sink += k.pose(frame).translation.vector.x;
+            }
+            fk_batches.push(t0.elapsed().as_secs_f64());
+            let t0 = Instant::now();
+            for i in 0..1000 {
+                let q = &configs[(b * 1000 + i) % configs.len()];
+                let mut k = model.forward_kinematics(&mut ws, q)?;
+                sink += k.jacobian(frame, JacobianFrame::Base)[(0, 0)];
+            }
+            jac_batches.push(t0.elapsed().as_secs_f64());
         }
-    }
-    let fk_ns = t0.elapsed().as_secs_f64() * 1e9 / (reps * a.samples) as f64;
-    let t0 = Instant::now();
-    for _ in 0..reps {
-        for q in &configs {
-            let mut k = model.forward_kinematics(&mut ws, q)?;
-            sink += k.jacobian(frame, JacobianFrame::Base)[(0, 0)];
-        }
-    }
-    let fk_jac_ns = t0.elapsed().as_secs_f64() * 1e9 / (reps * a.samples) as f64;
-    std::hint::black_box(sink);
+        std::hint::black_box(sink);
+        fk_batches.sort_by(f64::total_cmp);
+        jac_batches.sort_by(f64::total_cmp);
+        (fk_batches[100] * 1e6, jac_batches[100] * 1e6)
+    };
     let jacobian_ns = (fk_jac_ns - fk_ns).max(0.0);
 
     let home = model.home_configuration();

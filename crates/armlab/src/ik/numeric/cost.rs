@@ -21,7 +21,8 @@
 //! `-J^T W e`; armlab keeps the exact form so that BFGS's secant pairs and LM's normal equations
 //! are consistent for any weights.
 
-use crate::model::{JacobianFrame, Model, Workspace};
+use super::path::PathFk;
+use crate::model::Model;
 use nalgebra::{
     allocator::Allocator, DefaultAllocator, Dim, Matrix3, OMatrix, OVector, Vector3, U6,
 };
@@ -43,7 +44,8 @@ pub(crate) struct Eval {
 #[derive(Debug)]
 pub(crate) struct Evaluator<'m> {
     pub model: &'m Model,
-    pub ws: Workspace,
+    /// FK along the body's path (built by [`PathFk::build`] for `body`).
+    pub path: PathFk,
     pub body: usize,
     pub r_d: Matrix3<f64>,
     pub p_d: Vector3<f64>,
@@ -117,17 +119,16 @@ impl<'m> Evaluator<'m> {
     /// FK at `q` (checked before), then the error of the body against the target.
     #[inline]
     pub fn eval(&mut self, q: &[f64]) -> Eval {
-        self.model.fk_unchecked(&mut self.ws, q);
+        self.path.run(q);
         self.error_at_current()
     }
 
-    /// The error of the body's pose already in the workspace.
+    /// The error of the body's pose of the last FK.
     #[inline]
     pub fn error_at_current(&self) -> Eval {
-        let pose = &self.ws.poses[self.body];
-        let e_r = self.r_d * pose.rotation.matrix().transpose();
+        let e_r = self.r_d * self.path.r.transpose();
         let (phi, c) = log_so3(&e_r);
-        let dp = self.p_d - pose.translation.vector;
+        let dp = self.p_d - self.path.p;
         let e = [phi.x, phi.y, phi.z, dp.x, dp.y, dp.z];
         let mut f = 0.0;
         let mut n2 = 0.0;
@@ -172,19 +173,11 @@ impl<'m> Evaluator<'m> {
     where
         DefaultAllocator: Allocator<D>,
     {
-        self.model
-            .jacobian_unchecked(&mut self.ws, self.body, JacobianFrame::Base);
         let (u, b) = self.weighted(ev);
-        let jac = &self.ws.jac;
-        for j in 0..g.nrows() {
-            let col = jac.column(j);
-            g[j] = -(col[0] * u.x
-                + col[1] * u.y
-                + col[2] * u.z
-                + col[3] * b.x
-                + col[4] * b.y
-                + col[5] * b.z);
-        }
+        g.fill(0.0);
+        self.path.for_each_column(|k, scale, ang, lin| {
+            g[k] -= scale * (ang.dot(&u) + lin.dot(&b));
+        });
     }
 
     /// The error Jacobian `Je = [-Jr^-1 Jw; -Jv]` and the gradient, at the configuration of the
@@ -198,22 +191,18 @@ impl<'m> Evaluator<'m> {
     ) where
         DefaultAllocator: Allocator<D> + Allocator<U6, D>,
     {
-        self.model
-            .jacobian_unchecked(&mut self.ws, self.body, JacobianFrame::Base);
         let phi = Vector3::new(ev.e[0], ev.e[1], ev.e[2]);
         let px = phi.cross_matrix();
         let jr_inv = Matrix3::identity() + px * 0.5 + px * px * ev.c;
-        let jac = &self.ws.jac;
+        je.fill(0.0);
+        self.path.for_each_column(|k, scale, ang, lin| {
+            let a = jr_inv * ang;
+            for r in 0..3 {
+                je[(r, k)] -= scale * a[r];
+                je[(r + 3, k)] -= scale * lin[r];
+            }
+        });
         for j in 0..g.nrows() {
-            let col = jac.column(j);
-            let w = Vector3::new(col[0], col[1], col[2]);
-            let a = jr_inv * w;
-            je[(0, j)] = -a.x;
-            je[(1, j)] = -a.y;
-            je[(2, j)] = -a.z;
-            je[(3, j)] = -col[3];
-            je[(4, j)] = -col[4];
-            je[(5, j)] = -col[5];
             let mut s = 0.0;
             for k in 0..6 {
                 s += je[(k, j)] * self.w[k] * ev.e[k];
@@ -284,7 +273,11 @@ mod tests {
         let w = Weights::new([0.25, 0.5, 0.75, 1.0, 2.0, 3.0]).unwrap();
         let mut ev = Evaluator {
             model: &model,
-            ws: model.workspace(),
+            path: {
+                let mut p = PathFk::new(&model);
+                p.build(&model, 6);
+                p
+            },
             body: 6,
             r_d: *target.rotation.matrix(),
             p_d: target.translation.vector,
@@ -310,7 +303,11 @@ mod tests {
             let w = [0.3, 1.0, 2.0, 1.0, 0.5, 4.0];
             let mut ev = Evaluator {
                 model: &model,
-                ws: model.workspace(),
+                path: {
+                    let mut p = PathFk::new(&model);
+                    p.build(&model, 6);
+                    p
+                },
                 body: 6,
                 r_d: *target.rotation.matrix(),
                 p_d: target.translation.vector,

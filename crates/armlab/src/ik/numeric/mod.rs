@@ -1,7 +1,7 @@
 //! Numeric inverse kinematics: the toolbox's `inverseKinematics` with BFGS gradient projection
 //! (the default) and error-damped Levenberg-Marquardt.
 //!
-//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (a [`Workspace`], the
+//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (its own FK along the body's path, the
 //! inverse Hessian, the Jacobians, the random-restart generator), so that
 //! [`IkSolver::solve_into`] allocates nothing. Six-joint robots run on stack-allocated 6x6
 //! matrices; other sizes on matrices allocated once in [`IkSolver::new`].
@@ -55,6 +55,7 @@ mod bfgs;
 mod core;
 pub(crate) mod cost;
 mod lm;
+mod path;
 
 pub use bfgs::{BETA as ARMIJO_BETA, SIGMA as ARMIJO_SIGMA};
 
@@ -62,7 +63,7 @@ use self::core::{Budget, Core, RunFn, RunOutcome};
 use self::cost::Evaluator;
 use super::{Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkStatus, IkWarning, Weights};
 use crate::error::{join_names, Error, Result};
-use crate::model::{FrameId, Model, QSource, Workspace};
+use crate::model::{FrameId, Model, QSource};
 use crate::spatial::Pose;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, Dyn, U6};
 use rand::{Rng, SeedableRng};
@@ -142,7 +143,7 @@ impl<'m> IkSolver<'m> {
             params,
             eval: Evaluator {
                 model,
-                ws: Workspace::new(model),
+                path: path::PathFk::new(model),
                 body: usize::MAX,
                 r_d: nalgebra::Matrix3::identity(),
                 p_d: nalgebra::Vector3::zeros(),
@@ -330,6 +331,7 @@ impl<'m> IkSolver<'m> {
                 model.base_name()
             )));
         }
+        self.eval.path.build(model, body);
         self.path_body = body;
         Ok(())
     }
