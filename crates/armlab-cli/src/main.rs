@@ -22,6 +22,10 @@ struct Cli {
 enum Command {
     /// Print the tree's details table (the toolbox's `showdetails`).
     Details(commands::details::Args),
+    /// Write a robot as URDF (the toolbox's `exportrobot`).
+    Export(commands::export::Args),
+    /// Validate a URDF file and print its details, warnings or errors (the toolbox's `importrobot`).
+    Import(commands::import::Args),
     /// Forward kinematics: the pose of a body, optionally relative to another frame.
     Fk(commands::fk::Args),
     /// Inverse kinematics: a configuration that puts a body at a target pose.
@@ -32,17 +36,22 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
+    /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
+    Show(commands::show::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Details(a) => commands::details::run(a),
+        Command::Export(a) => commands::export::run(a),
+        Command::Import(a) => commands::import::run(a),
         Command::Fk(a) => commands::fk::run(a),
         Command::Ik(a) => commands::ik::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
+        Command::Show(a) => commands::show::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

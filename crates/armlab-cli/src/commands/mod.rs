@@ -2,7 +2,10 @@
 
 pub mod bench;
 pub mod details;
+pub mod export;
 pub mod fk;
 pub mod ik;
+pub mod import;
 pub mod jacobian;
 pub mod random;
+pub mod show;
