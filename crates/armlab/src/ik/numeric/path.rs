@@ -44,7 +44,7 @@ pub(crate) struct PathFk {
 /// Rotation of `q` about principal axis `k` (sign `s`), applied on the right of `r`.
 #[inline(always)]
 fn rotate_columns(r: &mut Matrix3<f64>, k: usize, q: f64) {
-    let (s, c) = q.sin_cos();
+    let (s, c) = crate::spatial::trig::sin_cos(q);
     let (u, v) = match k {
         0 => (1, 2),
         1 => (2, 0),
