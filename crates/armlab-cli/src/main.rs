@@ -28,6 +28,10 @@ enum Command {
     Import(commands::import::Args),
     /// Forward kinematics: the pose of a body, optionally relative to another frame.
     Fk(commands::fk::Args),
+    /// Inverse kinematics: a configuration that puts a body at a target pose.
+    Ik(commands::ik::Args),
+    /// Reliability and speed of the IK solvers on random reachable poses.
+    Bench(commands::bench::Args),
     /// The geometric Jacobian of a body (6 x n, angular rows first, base frame).
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
@@ -47,6 +51,8 @@ fn main() -> ExitCode {
         Command::Export(a) => commands::export::run(a),
         Command::Import(a) => commands::import::run(a),
         Command::Fk(a) => commands::fk::run(a),
+        Command::Ik(a) => commands::ik::run(a),
+        Command::Bench(a) => commands::bench::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
         Command::Robot(a) => commands::robot::run(a),

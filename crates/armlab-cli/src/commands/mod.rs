@@ -1,8 +1,10 @@
 //! One module per subcommand: each has `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 
+pub mod bench;
 pub mod details;
 pub mod export;
 pub mod fk;
+pub mod ik;
 pub mod import;
 pub mod jacobian;
 pub mod random;
