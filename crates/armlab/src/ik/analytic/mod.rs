@@ -1,1 +1,53 @@
-//! Closed-form inverse kinematics (in progress).
+//! Closed-form inverse kinematics with every branch, for six-revolute arms with a spherical
+//! wrist (the Mover6, the Puma and most industrial arms).
+//!
+//! [`AnalyticSolver::new`] reads the chain from the base to an end-effector body at the zero
+//! configuration, as a product of exponentials `T(q) = E1(q1) ... E6(q6) M` (axis `h_i` through
+//! point `o_i` in the base frame, `M` the body's pose; fixed joints fold in), and decides
+//! whether it belongs to a solved family:
+//!
+//! - six revolute joints on the path (other joints of the model may exist off the path);
+//! - axes 4, 5 and 6 meet in one point (the wrist centre), with axis 5 perpendicular to 4 and
+//!   to 6;
+//! - axes 2 and 3 parallel and axis 1 not parallel to them, with any offsets
+//!   ([`Arrangement::TwoParallel`]).
+//!
+//! When it does not, the error ([`AnalyticError::Unsupported`]) says which joints break which
+//! rule ([`Unsupported`]).
+//!
+//! [`AnalyticSolver::solve`] returns every solution of a pose (at most [`MAX_SOLUTIONS`] = 8) in
+//! a fixed-size [`Solutions`], without allocating: the position of the wrist centre gives `q1`
+//! (shoulder front/back), `q3` (elbow up/down) and `q2` by the subproblems of Paden and Kahan
+//! (in the form of IK-Geo, Elias and Wen 2022); the orientation left gives `q5` up to sign
+//! (wrist flipped or not), then `q4` and `q6`. Each solution is checked by forward kinematics
+//! of the model, moved by `2 pi` into the joint limits where it can be, marked within or
+//! outside the limits, and sorted by distance from a reference configuration. At a
+//! singularity the solution says so ([`Singularities`]); for a continuum (wrist aligned,
+//! wrist centre on axis 1) it is one representative that keeps the free joint at its
+//! reference value.
+//!
+//! ```
+//! use armlab::ik::analytic::{AnalyticSolver, Elbow};
+//! let model = armlab::robots::mover6().unwrap().compile().unwrap();
+//! let solver = AnalyticSolver::new(&model, "link6").unwrap();
+//! let mut ws = model.workspace();
+//! let home = model.home_configuration();
+//! // The home pose: the upper arm up, the forearm forward, the elbow above the line from the
+//! // shoulder to the wrist centre.
+//! let target = *model.forward_kinematics(&mut ws, &home).unwrap().pose(solver.body());
+//! let sols = solver.solve(&mut ws, &target, &home).unwrap();
+//! let best = sols.nearest().unwrap();
+//! assert!(best.distance < 1e-9 && best.branch.elbow == Elbow::Up);
+//! // At home axes 4 and 6 are aligned: a continuum, reported as such.
+//! assert!(best.singular.wrist_aligned);
+//! ```
+
+mod chain;
+mod solve;
+mod subproblems;
+
+pub use chain::{AnalyticError, Arrangement, Unsupported, MAX_NQ};
+pub use solve::{
+    AnalyticSolver, Branch, Elbow, Shoulder, Singularities, Solution, Solutions, Wrist,
+    MAX_SOLUTIONS, VERIFY_TOLERANCE,
+};

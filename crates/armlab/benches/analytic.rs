@@ -1,0 +1,100 @@
+//! Every closed-form solution of one Mover6 pose: armlab against the `ik-geo` crate (IK-Geo,
+//! Elias and Wen 2022, `spherical_two_parallel`) on the same 256 poses.
+//!
+//! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each moved into the joint limits
+//!   by `2 pi` where it can be, checked by forward kinematics of the model, named and sorted.
+//! - `ik-geo/ik`: `Robot::ik`: all branches, raw angles, no check (it returns `Vec`s).
+//!
+//! Run: `cargo bench -p armlab --bench analytic`.
+
+// criterion's macros generate undocumented functions.
+#![allow(missing_docs)]
+
+use armlab::ik::analytic::AnalyticSolver;
+use armlab::spatial::Pose;
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use ik_geo::nalgebra as na32;
+use ik_geo::robot::IKSolver;
+
+const POSES: usize = 256;
+
+fn bench(c: &mut Criterion) {
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let body = solver.body();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    let poses: Vec<Pose> = (0..POSES as u64)
+        .map(|s| {
+            let q = model.random_configuration_seeded(1000 + s);
+            *model.forward_kinematics(&mut ws, &q).unwrap().pose(body)
+        })
+        .collect();
+
+    // The same chain for ik-geo: axes h_i and offsets p_i between consecutive joint origins at
+    // the zero configuration, p_0 from the base, p_6 from the wrist centre to the flange; its
+    // tool frame is the base's orientation at zero, so its targets are R_d R_M^T.
+    let zero = vec![0.0; 6];
+    let kin = model.forward_kinematics(&mut ws, &zero).unwrap();
+    let names = ["link1", "link2", "link3", "link4", "link5", "link6"];
+    let mut h = na32::Matrix3x6::<f64>::zeros();
+    let mut pts = Vec::new();
+    for (k, n) in names.iter().enumerate() {
+        let (axis, origin) = kin.joint_axis_world(model.frame(n).unwrap());
+        h.set_column(k, &na32::Vector3::new(axis.x, axis.y, axis.z));
+        pts.push(origin);
+    }
+    let m = *kin.pose(body);
+    let wc = solver.wrist_center();
+    let v = |x: nalgebra::Vector3<f64>| na32::Vector3::new(x.x, x.y, x.z);
+    let p = ik_geo::inverse_kinematics::auxiliary::Matrix3x7::from_columns(&[
+        v(pts[0]),
+        v(pts[1] - pts[0]),
+        v(pts[2] - pts[1]),
+        v(wc - pts[2]),
+        na32::Vector3::zeros(),
+        na32::Vector3::zeros(),
+        v(m.translation.vector - wc),
+    ]);
+    let robot = ik_geo::robot::spherical_two_parallel(h, p);
+    let rm_t = m.rotation.matrix().transpose();
+    let geo_targets: Vec<(na32::Matrix3<f64>, na32::Vector3<f64>)> = poses
+        .iter()
+        .map(|t| {
+            let r = t.rotation.matrix() * rm_t;
+            (
+                na32::Matrix3::from_fn(|i, j| r[(i, j)]),
+                v(t.translation.vector),
+            )
+        })
+        .collect();
+
+    // Same poses, same answers: both find every branch of every pose.
+    let (mut ours, mut theirs) = (0, 0);
+    for (t, g) in poses.iter().zip(&geo_targets) {
+        ours += solver.solve(&mut ws, t, &home).unwrap().len();
+        theirs += robot.ik(g.0, g.1).iter().filter(|(_, ls)| !ls).count();
+    }
+    eprintln!("solutions over {POSES} poses: armlab {ours}, ik-geo {theirs} (exact ones)");
+
+    let mut g = c.benchmark_group("mover6_all_solutions");
+    let mut i = 0;
+    g.bench_function("armlab/solve", |b| {
+        b.iter(|| {
+            i = (i + 1) % POSES;
+            black_box(solver.solve(&mut ws, black_box(&poses[i]), &home).unwrap())
+        })
+    });
+    let mut i = 0;
+    g.bench_function("ik-geo/ik", |b| {
+        b.iter(|| {
+            i = (i + 1) % POSES;
+            let (r, t) = geo_targets[i];
+            black_box(robot.ik(black_box(r), black_box(t)))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,480 @@
+//! Closed-form IK: round trips on random configurations of two arms, every kind of singularity,
+//! branch names checked against the geometry of the model's own frames, and chains refused.
+//!
+//! Pose checks use the public `forward_kinematics` (not the solver's own error fields) and
+//! compare the 4x4 matrices entry by entry.
+
+use armlab::ik::analytic::{
+    AnalyticError, AnalyticSolver, Elbow, Shoulder, Solution, Unsupported, Wrist,
+};
+use armlab::spatial::{angdiff, pose_from_xyz_rpy, wrap_to_pi, Pose};
+use armlab::{Joint, Model, RigidBody, RigidBodyTree, Workspace};
+use rand::SeedableRng;
+
+fn mover6() -> Model {
+    armlab::robots::mover6().unwrap().compile().unwrap()
+}
+
+/// A Puma-560-like arm with offsets, built here with the tree API: a tilted fixed mount (so no
+/// axis is a principal axis of the base), a shoulder offset of 0.15 m along axis 2 (0.24 then
+/// -0.09), an elbow offset (0.0203 m), a spherical wrist, a fixed flange with an offset and a
+/// rotation, and joints 4 and 6 with limits wider than 2 pi.
+fn puma_like() -> Model {
+    let mut t = RigidBodyTree::new("world").unwrap();
+    let mut add = |name: &str, parent: &str, joint: Joint, xyz: [f64; 3], rpy: [f64; 3]| {
+        let mut b = RigidBody::new(name).unwrap();
+        let mut j = joint;
+        j.set_transforms(pose_from_xyz_rpy(xyz, rpy), Pose::identity());
+        b.set_joint(j);
+        t.add_body(b, parent).unwrap();
+    };
+    let rev = |n: &str, axis: [f64; 3], lim: f64| {
+        let mut j = Joint::revolute(n, axis).unwrap();
+        j.set_position_limits(-lim, lim).unwrap();
+        j
+    };
+    add(
+        "mount",
+        "world",
+        Joint::fixed("mount_fix").unwrap(),
+        [0.1, -0.2, 0.05],
+        [0.1, -0.2, 0.3],
+    );
+    add(
+        "l1",
+        "mount",
+        rev("j1", [0.0, 0.0, 1.0], 2.8),
+        [0.0, 0.0, 0.67],
+        [0.0; 3],
+    );
+    add(
+        "l2",
+        "l1",
+        rev("j2", [0.0, 1.0, 0.0], 2.0),
+        [0.0, 0.24, 0.0],
+        [0.0; 3],
+    );
+    add(
+        "l3",
+        "l2",
+        rev("j3", [0.0, 1.0, 0.0], 2.5),
+        [0.4318, -0.09, 0.0],
+        [0.0; 3],
+    );
+    add(
+        "l4",
+        "l3",
+        rev("j4", [0.0, 0.0, 1.0], 4.6),
+        [0.0203, 0.0, 0.2],
+        [0.0; 3],
+    );
+    add(
+        "l5",
+        "l4",
+        rev("j5", [0.0, 1.0, 0.0], 1.9),
+        [0.0, 0.0, 0.2318],
+        [0.0; 3],
+    );
+    add(
+        "l6",
+        "l5",
+        rev("j6", [0.0, 0.0, 1.0], 4.6),
+        [0.0; 3],
+        [0.0; 3],
+    );
+    add(
+        "tool",
+        "l6",
+        Joint::fixed("flange").unwrap(),
+        [0.01, 0.02, 0.1],
+        [0.3, 0.2, 0.1],
+    );
+    t.compile().unwrap()
+}
+
+fn pose_of(model: &Model, ws: &mut Workspace, q: &[f64], body: &str) -> Pose {
+    let f = model.frame(body).unwrap();
+    *model.forward_kinematics(ws, q).unwrap().pose(f)
+}
+
+/// Largest entry difference of the two 4x4 matrices.
+fn pose_diff(a: &Pose, b: &Pose) -> f64 {
+    (a.to_homogeneous() - b.to_homogeneous()).abs().max()
+}
+
+/// Whether `sol` equals the chain part of `q` modulo 2 pi (at an aligned wrist, only the sum or
+/// difference of q4 and q6 is fixed: compare that).
+fn same_config(solver: &AnalyticSolver, sol: &Solution, q: &[f64], tol: f64) -> bool {
+    let idx = solver.q_indices();
+    let d = |k: usize| angdiff(sol.q[k], q[idx[k]]).abs();
+    if sol.singular.wrist_aligned {
+        let same_dir = wrap_to_pi(q[idx[4]]).abs() < 1.0;
+        let comb = |a: f64, b: f64| if same_dir { a + b } else { a - b };
+        [0, 1, 2, 4].iter().all(|&k| d(k) < tol)
+            && angdiff(comb(sol.q[3], sol.q[5]), comb(q[idx[3]], q[idx[5]])).abs() < tol
+    } else {
+        (0..6).all(|k| d(k) < tol)
+    }
+}
+
+/// 10,000 random configurations: the original is among the solutions and every solution
+/// reproduces the pose to 1e-9; the branch names of one pose are all different.
+fn round_trips(model: &Model, body: &str, seed: u64) {
+    let solver = AnalyticSolver::new(model, body).unwrap();
+    let mut ws = model.workspace();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let home = model.home_configuration();
+    let mut counts = [0usize; 9];
+    for i in 0..10_000 {
+        let q = model.random_configuration(&mut rng);
+        let target = pose_of(model, &mut ws, &q, body);
+        let q0 = if i % 2 == 0 {
+            home.clone()
+        } else {
+            model.random_configuration(&mut rng)
+        };
+        let sols = solver.solve(&mut ws, &target, &q0).unwrap();
+        counts[sols.len()] += 1;
+        assert!(
+            sols.as_slice()
+                .iter()
+                .any(|s| same_config(&solver, s, &q, 1e-7)),
+            "config {i} {q:?} not among {:#?}",
+            sols.as_slice()
+        );
+        for s in &sols {
+            let full = solver.config(s, &q0);
+            let p = pose_of(model, &mut ws, &full, body);
+            assert!(
+                pose_diff(&p, &target) < 1e-9,
+                "config {i}: {s:?} misses by {}",
+                pose_diff(&p, &target)
+            );
+            let v = model.limit_violations(&full);
+            assert_eq!(s.within_limits, v.is_empty(), "{s:?} {v:?}");
+        }
+        for (a, s) in sols.as_slice().iter().enumerate() {
+            for t in &sols.as_slice()[a + 1..] {
+                assert_ne!(s.branch, t.branch, "config {i}: two solutions named alike");
+            }
+        }
+        // Within the limits first, then by distance.
+        for w in sols.as_slice().windows(2) {
+            assert!(
+                (w[0].within_limits && !w[1].within_limits)
+                    || (w[0].within_limits == w[1].within_limits && w[0].distance <= w[1].distance)
+            );
+        }
+    }
+    // Generic poses have all 8 branches.
+    assert!(counts[8] > 9_000, "solution counts {counts:?}");
+}
+
+#[test]
+fn mover6_round_trips() {
+    round_trips(&mover6(), "link6", 1);
+}
+
+#[test]
+fn puma_like_round_trips() {
+    round_trips(&puma_like(), "tool", 2);
+}
+
+/// The branch names against the model's own frames (not the solver's internals): for the
+/// Mover6, link2's origin is on axis 2 (the shoulder), link3's on axis 3 (the elbow), link5's at
+/// the wrist centre; link1's x axis is the direction the arm faces.
+#[test]
+fn mover6_branch_names_match_the_geometry() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    let f = |n: &str| model.frame(n).unwrap();
+    for seed in 0..300 {
+        let q = model.random_configuration_seeded(seed);
+        let target = pose_of(&model, &mut ws, &q, "link6");
+        for s in &solver.solve(&mut ws, &target, &home).unwrap() {
+            let full = solver.config(s, &home);
+            let kin = model.forward_kinematics(&mut ws, &full).unwrap();
+            let (l1, sh, el, wc) = (
+                kin.pose(f("link1")),
+                kin.pose(f("link2")),
+                kin.pose(f("link3")),
+                kin.pose(f("link5")),
+            );
+            let front = (wc.translation.vector - l1.translation.vector)
+                .dot(&l1.rotation.matrix().column(0));
+            assert_eq!(s.branch.shoulder == Shoulder::Front, front >= 0.0, "{s:?}");
+            let dl = wc.translation.vector - sh.translation.vector;
+            let de = el.translation.vector - sh.translation.vector;
+            let n = de - dl * (dl.dot(&de) / dl.norm_squared());
+            assert_eq!(s.branch.elbow == Elbow::Up, n.z > 0.0, "{s:?}");
+            assert_eq!(
+                s.branch.wrist == Wrist::NotFlipped,
+                wrap_to_pi(s.q[4]) >= 0.0,
+                "{s:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn mover6_home_is_elbow_up_front_and_a_wrist_continuum() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    let target = pose_of(&model, &mut ws, &home, "link6");
+    let sols = solver.solve(&mut ws, &target, &home).unwrap();
+    let best = sols.nearest().unwrap();
+    assert!(best.distance < 1e-12, "{best:?}");
+    assert_eq!(
+        (best.branch.shoulder, best.branch.elbow),
+        (Shoulder::Front, Elbow::Up)
+    );
+    assert!(best.singular.wrist_aligned && best.singular.is_continuum());
+}
+
+/// Wrist aligned: q5 = 0 on the Mover6 puts axes 4 and 6 on one line. The solution of that
+/// branch is flagged, keeps q4 of the reference, and only q4 + q6 matches the original.
+#[test]
+fn wrist_aligned_continuum() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    for (k, q) in [
+        [0.3, 0.2, -0.5, 0.7, 0.0, -0.4],
+        [-1.0, -0.6, 0.9, -1.2, 0.0, 1.5],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let target = pose_of(&model, &mut ws, q, "link6");
+        for q4_ref in [0.0, 1.0, -2.0] {
+            let mut q0 = model.home_configuration();
+            q0[3] = q4_ref;
+            let sols = solver.solve(&mut ws, &target, &q0).unwrap();
+            let s = sols
+                .as_slice()
+                .iter()
+                .find(|s| same_config(&solver, s, q, 1e-9))
+                .unwrap_or_else(|| panic!("case {k}: {:#?}", sols.as_slice()));
+            assert!(s.singular.wrist_aligned, "{s:?}");
+            assert!(angdiff(s.q[3], q4_ref).abs() < 1e-12);
+            assert!(angdiff(s.q[3] + s.q[5], q[3] + q[5]).abs() < 1e-9);
+            for s in &sols {
+                let p = pose_of(&model, &mut ws, &solver.config(s, &q0), "link6");
+                assert!(pose_diff(&p, &target) < 1e-9);
+            }
+        }
+    }
+}
+
+/// Shoulder over the base axis: a target whose wrist centre is on axis 1 (x = y = 0). The
+/// Mover6's wrist centre is link6's origin minus 0.055 m along link6's z (joint6's origin is
+/// 0.055 along link5's z and joint6 turns about z). q1 is then free: it keeps the reference's.
+#[test]
+fn shoulder_on_axis_continuum() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    let r = armlab::spatial::rpy2rotm([0.4, -0.3, 1.1]);
+    let wc = nalgebra::Vector3::new(0.0, 0.0, 0.6);
+    let p = wc + r * nalgebra::Vector3::new(0.0, 0.0, 0.055);
+    let target = Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r));
+    for q1_ref in [0.0, 0.7, -1.9] {
+        let mut q0 = model.home_configuration();
+        q0[0] = q1_ref;
+        let sols = solver.solve(&mut ws, &target, &q0).unwrap();
+        assert!(!sols.is_empty());
+        for s in &sols {
+            assert!(
+                s.singular.shoulder_on_axis && s.singular.is_continuum(),
+                "{s:?}"
+            );
+            assert!(angdiff(s.q[0], q1_ref).abs() < 1e-12);
+            let pose = pose_of(&model, &mut ws, &solver.config(s, &q0), "link6");
+            assert!(pose_diff(&pose, &target) < 1e-9);
+        }
+        // Two elbows times two wrists.
+        assert_eq!(sols.len(), 4);
+    }
+}
+
+/// Elbow stretched: the forearm's line from axis 3 to the wrist centre is (0.29, 0, 0.06) in
+/// link3's axes at q3 = 0 (joint5 0.29 along link3's z, now +x, and joint4 0.06 up), and the
+/// upper arm points up; q3 = -atan2(0.29, 0.06) turns the forearm onto the upper arm's line.
+/// The two elbow branches merge: 2 shoulders x 2 wrists.
+#[test]
+fn elbow_stretched() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    let q = [0.4, 0.3, -(0.29f64.atan2(0.06)), 0.5, 0.6, -0.2];
+    let target = pose_of(&model, &mut ws, &q, "link6");
+    let home = model.home_configuration();
+    let sols = solver.solve(&mut ws, &target, &home).unwrap();
+    assert_eq!(sols.len(), 4, "{:#?}", sols.as_slice());
+    assert!(sols.as_slice().iter().all(|s| s.singular.elbow_stretched));
+    assert!(sols
+        .as_slice()
+        .iter()
+        .any(|s| same_config(&solver, s, &q, 1e-7)));
+    for s in &sols {
+        let p = pose_of(&model, &mut ws, &solver.config(s, &home), "link6");
+        assert!(pose_diff(&p, &target) < 1e-9);
+    }
+}
+
+#[test]
+fn out_of_reach_has_no_solution() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    // The Mover6 reaches about 0.19 + 0.296 + 0.055 m from its shoulder: 2 m is far out.
+    let target = pose_from_xyz_rpy([2.0, 0.0, 0.5], [0.0; 3]);
+    let sols = solver
+        .solve(&mut ws, &target, &model.home_configuration())
+        .unwrap();
+    assert!(sols.is_empty() && sols.nearest().is_none());
+}
+
+#[test]
+fn nearest_seeds_from_the_reference() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    let q = [0.3, -0.2, 0.4, 0.5, 0.6, -0.7];
+    let target = pose_of(&model, &mut ws, &q, "link6");
+    // From a guess close to q, the nearest solution is q itself.
+    let guess = [0.35, -0.1, 0.3, 0.4, 0.7, -0.6];
+    let s = solver.nearest(&mut ws, &target, &guess).unwrap().unwrap();
+    assert!(same_config(&solver, &s, &q, 1e-9) && s.within_limits);
+    let expected: f64 = q
+        .iter()
+        .zip(&guess)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
+    assert!((s.distance - expected).abs() < 1e-9);
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    let model = mover6();
+    let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    let mut ws = model.workspace();
+    let target = pose_from_xyz_rpy([0.3, 0.0, 0.3], [0.0; 3]);
+    assert!(matches!(
+        solver.solve(&mut ws, &target, &[0.0; 5]),
+        Err(AnalyticError::Model(_))
+    ));
+    assert!(matches!(
+        solver.solve(&mut ws, &target, &[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]),
+        Err(AnalyticError::Model(_))
+    ));
+    let mut bad = target;
+    bad.translation.vector.x = f64::INFINITY;
+    assert_eq!(
+        solver.solve(&mut ws, &bad, &[0.0; 6]),
+        Err(AnalyticError::NonFiniteTarget)
+    );
+    let other = mover6();
+    let mut ws_other = other.workspace();
+    assert!(solver.solve(&mut ws_other, &target, &[0.0; 6]).is_err());
+    assert!(matches!(
+        AnalyticSolver::new(&model, "nope"),
+        Err(AnalyticError::Model(_))
+    ));
+}
+
+fn reason(r: Result<AnalyticSolver, AnalyticError>) -> Unsupported {
+    match r {
+        Err(AnalyticError::Unsupported { reason, .. }) => reason,
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+/// A UR5-like arm (axes 2, 3, 4 parallel, offsets in the wrist): no spherical wrist.
+#[test]
+fn ur_like_arm_is_refused() {
+    let mut t = RigidBodyTree::new("base").unwrap();
+    let rows: [(&str, [f64; 3], [f64; 3]); 6] = [
+        ("j1", [0.0, 0.0, 1.0], [0.0, 0.0, 0.089]),
+        ("j2", [0.0, 1.0, 0.0], [0.0, 0.136, 0.0]),
+        ("j3", [0.0, 1.0, 0.0], [0.0, -0.12, 0.425]),
+        ("j4", [0.0, 1.0, 0.0], [0.0, 0.0, 0.392]),
+        ("j5", [0.0, 0.0, 1.0], [0.0, 0.093, 0.0]),
+        ("j6", [0.0, 1.0, 0.0], [0.0, 0.0, 0.095]),
+    ];
+    let mut parent = "base".to_string();
+    for (k, (name, axis, xyz)) in rows.iter().enumerate() {
+        let mut b = RigidBody::new(format!("l{}", k + 1)).unwrap();
+        let mut j = Joint::revolute(*name, *axis).unwrap();
+        j.set_transforms(pose_from_xyz_rpy(*xyz, [0.0; 3]), Pose::identity());
+        b.set_joint(j);
+        t.add_body(b, &parent).unwrap();
+        parent = format!("l{}", k + 1);
+    }
+    let model = t.compile().unwrap();
+    let r = reason(AnalyticSolver::new(&model, "l6"));
+    assert!(matches!(r, Unsupported::NotSphericalWrist { .. }), "{r:?}");
+    let msg = AnalyticSolver::new(&model, "l6").unwrap_err().to_string();
+    assert!(
+        msg.contains("'l6'") && msg.contains("'j4', 'j5' and 'j6'"),
+        "{msg}"
+    );
+}
+
+/// The Mover6 up to link5 has five joints.
+#[test]
+fn five_joint_chain_is_refused() {
+    let model = mover6();
+    let r = reason(AnalyticSolver::new(&model, "link5"));
+    assert!(
+        matches!(r, Unsupported::JointCount { found: 5, .. }),
+        "{r:?}"
+    );
+    assert!(AnalyticSolver::new(&model, "link5")
+        .unwrap_err()
+        .to_string()
+        .contains("joint1, joint2, joint3, joint4, joint5"));
+}
+
+/// A prismatic joint in place of joint 3; and axes 2 and 3 made perpendicular.
+#[test]
+fn other_chains_are_refused_with_a_reason() {
+    let base = armlab::robots::mover6().unwrap();
+    let mut t = base.clone();
+    let mut j = Joint::prismatic("joint3", [0.0, 0.0, 1.0]).unwrap();
+    j.set_transforms(
+        *t.body("link3").unwrap().joint().joint_to_parent(),
+        Pose::identity(),
+    );
+    t.replace_joint("link3", j).unwrap();
+    let m = t.compile().unwrap();
+    assert_eq!(
+        reason(AnalyticSolver::new(&m, "link6")),
+        Unsupported::Prismatic {
+            joint: "joint3".into()
+        }
+    );
+
+    let mut t = base.clone();
+    let mut j = t.body("link3").unwrap().joint().clone();
+    j.set_axis([1.0, 0.0, 0.0]).unwrap();
+    t.replace_joint("link3", j).unwrap();
+    let m = t.compile().unwrap();
+    let r = reason(AnalyticSolver::new(&m, "link6"));
+    assert!(matches!(r, Unsupported::Arrangement { .. }), "{r:?}");
+
+    // Joint 5 turned about x instead of y: axes 4 and 5 parallel (both along link4's... x
+    // here is link3's pitched z, the same line as axis 4).
+    let mut t = base;
+    let mut j = t.body("link5").unwrap().joint().clone();
+    j.set_axis([0.0, 0.0, 1.0]).unwrap();
+    t.replace_joint("link5", j).unwrap();
+    let m = t.compile().unwrap();
+    let r = reason(AnalyticSolver::new(&m, "link6"));
+    assert!(matches!(r, Unsupported::WristAxesParallel { .. }), "{r:?}");
+}
