@@ -3,6 +3,7 @@
 //!
 //! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each moved into the joint limits
 //!   by `2 pi` where it can be, checked by forward kinematics of the model, named and sorted.
+//! - `armlab/solve_unverified`: the same without the forward-kinematics check.
 //! - `ik-geo/ik`: `Robot::ik`: all branches, raw angles, no check (it returns `Vec`s).
 //!
 //! Run: `cargo bench -p armlab --bench analytic`.
@@ -91,6 +92,17 @@ fn bench(c: &mut Criterion) {
             i = (i + 1) % POSES;
             let (r, t) = geo_targets[i];
             black_box(robot.ik(black_box(r), black_box(t)))
+        })
+    });
+    let mut i = 0;
+    g.bench_function("armlab/solve_unverified", |b| {
+        b.iter(|| {
+            i = (i + 1) % POSES;
+            black_box(
+                solver
+                    .solve_unverified(black_box(&poses[i]), &home)
+                    .unwrap(),
+            )
         })
     });
     g.finish();

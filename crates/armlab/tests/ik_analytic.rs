@@ -478,3 +478,25 @@ fn other_chains_are_refused_with_a_reason() {
     let r = reason(AnalyticSolver::new(&m, "link6"));
     assert!(matches!(r, Unsupported::WristAxesParallel { .. }), "{r:?}");
 }
+
+#[test]
+fn unverified_gives_the_same_solutions() {
+    let model = puma_like();
+    let solver = AnalyticSolver::new(&model, "tool").unwrap();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    for seed in 0..200 {
+        let q = model.random_configuration_seeded(seed);
+        let target = pose_of(&model, &mut ws, &q, "tool");
+        let a = solver.solve(&mut ws, &target, &home).unwrap();
+        let b = solver.solve_unverified(&target, &home).unwrap();
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+            assert_eq!(
+                (x.q, x.branch, x.within_limits),
+                (y.q, y.branch, y.within_limits)
+            );
+            assert!(y.position_error.is_nan() && x.position_error < 1e-9);
+        }
+    }
+}

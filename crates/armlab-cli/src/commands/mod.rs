@@ -2,5 +2,6 @@
 
 pub mod details;
 pub mod fk;
+pub mod ik_analytic;
 pub mod jacobian;
 pub mod random;

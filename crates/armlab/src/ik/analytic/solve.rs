@@ -3,12 +3,11 @@
 use super::chain::{
     closest_points, line_distance, AnalyticError, Arrangement, Chain, Unsupported, MAX_NQ,
 };
-use super::subproblems::{rot, rotate, sp1, sp4_coefficients, trig_roots, Roots};
-use crate::ik::pose_error;
+use super::subproblems::{rot, rotate, sp1, sp1_sc, sp4_coefficients, trig_roots, Roots};
 use crate::model::{FrameId, Model, Workspace};
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Vector3};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// At most this many solutions per pose (2 shoulder x 2 elbow x 2 wrist).
 pub const MAX_SOLUTIONS: usize = 8;
@@ -277,6 +276,7 @@ pub struct AnalyticSolver<'m> {
     /// Wrist: `h5 x h4` and `beta`.
     n54: Vector3<f64>,
     beta: f64,
+    sin_cos_beta: (f64, f64),
     scale: f64,
     lower: [f64; 6],
     upper: [f64; 6],
@@ -380,6 +380,7 @@ impl<'m> AnalyticSolver<'m> {
             front: Vector3::zeros(),
             n54,
             beta,
+            sin_cos_beta: beta.sin_cos(),
             scale,
             lower: [0.0; 6],
             upper: [0.0; 6],
@@ -495,9 +496,26 @@ impl<'m> AnalyticSolver<'m> {
         target: &Pose,
         q0: &[f64],
     ) -> Result<Solutions, AnalyticError> {
+        ws.check(self.model)?;
+        self.solve_impl(Some(ws), target, q0)
+    }
+
+    /// [`solve`](Self::solve) without the check by forward kinematics: the same solutions,
+    /// branches, limits and sorting, with `position_error` and `orientation_error` set to NaN
+    /// (not computed). For callers that check themselves, or that trust the closed form once
+    /// [`solve`](Self::solve) has been tested on their chain.
+    pub fn solve_unverified(&self, target: &Pose, q0: &[f64]) -> Result<Solutions, AnalyticError> {
+        self.solve_impl(None, target, q0)
+    }
+
+    fn solve_impl(
+        &self,
+        mut ws: Option<&mut Workspace>,
+        target: &Pose,
+        q0: &[f64],
+    ) -> Result<Solutions, AnalyticError> {
         let model = self.model;
         model.check_config(q0)?;
-        ws.check(model)?;
         if !(target.translation.vector.iter().all(|v| v.is_finite())
             && target.rotation.matrix().iter().all(|v| v.is_finite()))
         {
@@ -531,10 +549,16 @@ impl<'m> AnalyticSolver<'m> {
                 qfull[self.chain.q_index[k]] = v;
             }
             sol.distance = d2.sqrt();
+            let Some(ws) = ws.as_deref_mut() else {
+                sol.orientation_error = f64::NAN;
+                sol.position_error = f64::NAN;
+                out.push(sol);
+                continue;
+            };
             model.fk_unchecked(ws, &qfull[..nq]);
-            let e = pose_error(target, &ws.poses[self.chain.body.index()]);
-            sol.orientation_error = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
-            sol.position_error = (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]).sqrt();
+            let reached = &ws.poses[self.chain.body.index()];
+            sol.position_error = (target.translation.vector - reached.translation.vector).norm();
+            sol.orientation_error = rotation_angle_between(target, reached);
             if sol.orientation_error <= VERIFY_TOLERANCE && sol.position_error <= VERIFY_TOLERANCE {
                 out.push(sol);
             }
@@ -604,9 +628,8 @@ impl<'m> AnalyticSolver<'m> {
             for &phi in phis.iter().take(nphi) {
                 let (sp, cp) = phi.sin_cos();
                 let pp = ab + bb * cp + hxb * sp;
-                let q2 = sp1(&h2, &pp, &t);
+                let (q2, s2, c2) = sp1_sc(&h2, &pp, &t);
                 let q3 = self.s3 * phi;
-                let (s2, c2) = q2.sin_cos();
                 let r12 = r1 * rot(&h2, s2, c2);
                 let r123 = r12 * rot(&h2, sp, cp); // R(h3, q3) = R(h2, s3 q3) = R(h2, phi)
                                                    // Elbow label: the elbow point against the shoulder-to-wrist line, in the base.
@@ -637,16 +660,20 @@ impl<'m> AnalyticSolver<'m> {
                 sing2.wrist_aligned = aligned;
                 let nw = if aligned { 1 } else { 2 };
                 for flip in 0..nw {
-                    let (gamma, q4) = if aligned {
-                        (0.0f64.atan2(ch), qref[3])
-                    } else if flip == 0 {
-                        (sn.atan2(ch), sp1(&h[3], &self.n54, &u_perp))
+                    let sign = if flip == 0 { 1.0 } else { -1.0 };
+                    let (q4, s4, c4) = if aligned {
+                        let (s4, c4) = qref[3].sin_cos();
+                        (qref[3], s4, c4)
                     } else {
-                        (-sn.atan2(ch), sp1(&h[3], &(-self.n54), &u_perp))
+                        sp1_sc(&h[3], &(self.n54 * sign), &u_perp)
                     };
+                    // gamma = +-atan2(sn, ch) (0 or pi when aligned); q5 = gamma - beta.
+                    let r = sn.hypot(ch);
+                    let gamma = sign * sn.atan2(ch);
+                    let (sg, cg) = (sign * sn / r, ch / r);
+                    let (sb, cb) = self.sin_cos_beta;
                     let q5 = gamma - self.beta;
-                    let (s4, c4) = q4.sin_cos();
-                    let (s5, c5) = q5.sin_cos();
+                    let (s5, c5) = (sg * cb - cg * sb, cg * cb + sg * sb);
                     // R6 h5 = R5^T R4^T rw h5.
                     let y = rw * h[4];
                     let y = rotate(&h[3], -s4, c4, &y);
@@ -674,11 +701,19 @@ impl<'m> AnalyticSolver<'m> {
     }
 }
 
+/// The angle `theta` of `R_a R_b^T`, the norm of the orientation part of
+/// [`pose_error`](crate::ik::pose_error): `|R_a - R_b|_F = 2 sqrt(2) sin(theta / 2)` for
+/// rotations, which is exact and cheaper than the axis-angle conversion.
+fn rotation_angle_between(a: &Pose, b: &Pose) -> f64 {
+    let f = (a.rotation.matrix() - b.rotation.matrix()).norm();
+    2.0 * (f / (2.0 * std::f64::consts::SQRT_2)).min(1.0).asin()
+}
+
 /// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
 /// one; if none, the equivalent nearest `reference`.
 fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
     // Nearest to the reference first.
-    let base = reference + (q - reference + PI).rem_euclid(TAU) - PI;
+    let base = q - TAU * ((q - reference) / TAU).round();
     if base >= lo && base <= hi {
         return (base, true);
     }
@@ -707,7 +742,24 @@ mod tests {
     use super::*;
 
     #[test]
+    fn rotation_angle_matches_pose_error() {
+        use crate::spatial::{pose_from_xyz_rpy, rpy2rotm};
+        let a = pose_from_xyz_rpy([0.1, 0.2, 0.3], [0.3, -1.2, 2.0]);
+        for rpy in [[0.0, 0.0, 1e-7], [0.4, 0.5, -0.6], [3.0, 0.1, 0.2]] {
+            let mut b = a;
+            b.rotation = nalgebra::Rotation3::from_matrix_unchecked(rpy2rotm(rpy)) * a.rotation;
+            let e = crate::ik::pose_error(&a, &b);
+            let theta = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+            assert!(
+                (rotation_angle_between(&a, &b) - theta).abs() < 1e-12,
+                "{rpy:?}"
+            );
+        }
+    }
+
+    #[test]
     fn fit_limits_brings_angles_inside() {
+        use std::f64::consts::PI;
         // 3.0 rad with limits [-pi/2, pi/2]: no equivalent inside.
         let (v, ok) = fit_limits(3.0, -PI / 2.0, PI / 2.0, 0.0);
         assert!(!ok && (v - 3.0).abs() < 1e-15);

@@ -40,6 +40,20 @@ pub(crate) fn sp1(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> f64 {
     s.atan2(c)
 }
 
+/// [`sp1`] with the sine and cosine of the angle (no further trigonometry). When the
+/// perpendicular parts vanish the angle is 0.
+#[inline(always)]
+pub(crate) fn sp1_sc(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> (f64, f64, f64) {
+    let s = k.dot(&p.cross(q));
+    let c = p.dot(q) - k.dot(p) * k.dot(q);
+    let r = s.hypot(c);
+    if r > 0.0 {
+        (s.atan2(c), s / r, c / r)
+    } else {
+        (0.0, 0.0, 1.0)
+    }
+}
+
 /// The roots of `a cos(theta) + b sin(theta) = e`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Roots {
