@@ -114,9 +114,6 @@ pub enum Arrangement {
     /// Axes 2 and 3 parallel, axis 1 not parallel to them (any offsets): the Mover6, the Puma
     /// and most industrial arms. Up to 2 (shoulder) x 2 (elbow) wrist-centre solutions.
     TwoParallel,
-    /// Axes 1 and 2 intersect, axis 3 not parallel to axis 2. Up to 2 x 2 wrist-centre
-    /// solutions (named by root, since such arms have no common naming).
-    TwoIntersecting,
 }
 
 /// The chain of a model from its base to one body, read at the zero configuration.

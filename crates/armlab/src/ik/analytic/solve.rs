@@ -293,7 +293,7 @@ impl<'m> AnalyticSolver<'m> {
     /// let q = [0.3, -0.2, 0.4, 0.5, 0.6, -0.7];
     /// let target = *model.forward_kinematics(&mut ws, &q).unwrap().pose(model.frame("link6").unwrap());
     /// let sols = solver.solve(&mut ws, &target, &model.home_configuration()).unwrap();
-    /// assert_eq!(sols.len(), 8); // every branch reaches this pose (4 of them within the limits)
+    /// assert_eq!(sols.len(), 8); // every branch reaches this pose
     /// assert!(sols.as_slice().iter().all(|s| s.position_error < 1e-12));
     /// ```
     pub fn new(model: &'m Model, body: &str) -> Result<Self, AnalyticError> {
