@@ -500,3 +500,34 @@ fn unverified_gives_the_same_solutions() {
         }
     }
 }
+
+/// Shoulder boundary on the Puma-like arm: its wrist centre sits 0.15 m off the plane of axes
+/// 1 and 2 (0.24 - 0.09 along axis 2), so it cannot come nearer axis 1 than 0.15 m; exactly
+/// there the two shoulder branches merge. In the mount frame axis 1 is z through
+/// (0, 0, 0.67); joint 6's origin is the wrist centre, and the tool is the fixed flange
+/// (0.01, 0.02, 0.1; rpy 0.3, 0.2, 0.1) after link l6, whose orientation can be anything.
+#[test]
+fn shoulder_boundary_merges_the_shoulder_branches() {
+    let model = puma_like();
+    let solver = AnalyticSolver::new(&model, "tool").unwrap();
+    let mut ws = model.workspace();
+    let mount = pose_from_xyz_rpy([0.1, -0.2, 0.05], [0.1, -0.2, 0.3]);
+    let flange = pose_from_xyz_rpy([0.01, 0.02, 0.1], [0.3, 0.2, 0.1]);
+    let home = model.home_configuration();
+    for t in [0.3f64, 2.0] {
+        let wc = nalgebra::Point3::new(0.15 * t.cos(), 0.15 * t.sin(), 0.67 + 0.5);
+        let l6 = Pose::from_parts(
+            (mount * wc).coords.into(),
+            mount.rotation * nalgebra::Rotation3::from_euler_angles(0.2, -0.4, t),
+        );
+        let target = l6 * flange;
+        let sols = solver.solve(&mut ws, &target, &home).unwrap();
+        // One shoulder x two elbows x two wrists.
+        assert_eq!(sols.len(), 4, "{:#?}", sols.as_slice());
+        for s in &sols {
+            assert!(s.singular.shoulder_boundary, "{s:?}");
+            let p = pose_of(&model, &mut ws, &solver.config(s, &home), "tool");
+            assert!(pose_diff(&p, &target) < 1e-9, "{}", pose_diff(&p, &target));
+        }
+    }
+}
