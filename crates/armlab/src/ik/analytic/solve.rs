@@ -265,8 +265,9 @@ pub struct AnalyticSolver<'m> {
     w_body: Vector3<f64>,
     /// `R_M^T`.
     rm_t: Matrix3<f64>,
-    /// Two-parallel: `d = h2 . (w - o1)`, sign of `h3` against `h2`, `a`, `b` (perpendicular to
-    /// `h2`), `|a|^2 + |b|^2`, `a . b`, `a . (h2 x b)`.
+    /// Two-parallel: `d = h2 . (w - o1)`, the sign of `h3` against `h2`, `a = o3 - o2` and
+    /// `b = w - o3` (both perpendicular to `h2`), `|a|^2 + |b|^2`, and the unit "front"
+    /// direction (perpendicular to axes 1 and 2, towards the zero configuration's wrist centre).
     d1: f64,
     s3: f64,
     a_perp: Vector3<f64>,
