@@ -224,6 +224,24 @@ mod tests {
     }
 
     #[test]
+    fn every_output_mode_runs() {
+        let model = armlab::robots::mover6().unwrap().compile().unwrap();
+        let mut ws = model.workspace();
+        let q = [0.3, -0.2, 0.4, 0.5, 0.6, -0.7];
+        let f = model.frame("link6").unwrap();
+        let target = *model.forward_kinematics(&mut ws, &q).unwrap().pose(f);
+        let home = model.home_configuration();
+        for (all, json) in [(false, false), (false, true), (true, false), (true, true)] {
+            run(&model, "link6", &target, &home, all, json).unwrap();
+        }
+        // Out of reach: an error without --all, an empty list with it.
+        let far = armlab::spatial::pose_from_xyz_rpy([3.0, 0.0, 0.0], [0.0; 3]);
+        let e = run(&model, "link6", &far, &home, false, false).unwrap_err();
+        assert!(e.to_string().contains("out of reach"), "{e}");
+        run(&model, "link6", &far, &home, true, true).unwrap();
+    }
+
+    #[test]
     fn refusal_is_an_error() {
         let model = armlab::robots::mover6().unwrap().compile().unwrap();
         let target = Pose::identity();

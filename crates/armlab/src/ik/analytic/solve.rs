@@ -669,7 +669,7 @@ impl<'m> AnalyticSolver<'m> {
                         sp1_sc(&h[3], &(self.n54 * sign), &u_perp)
                     };
                     // gamma = +-atan2(sn, ch) (0 or pi when aligned); q5 = gamma - beta.
-                    let r = sn.hypot(ch);
+                    let r = (sn * sn + ch * ch).sqrt(); // 1 up to rounding: u is a unit vector
                     let gamma = sign * sn.atan2(ch);
                     let (sg, cg) = (sign * sn / r, ch / r);
                     let (sb, cb) = self.sin_cos_beta;

@@ -46,7 +46,7 @@ pub(crate) fn sp1(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> f64 {
 pub(crate) fn sp1_sc(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> (f64, f64, f64) {
     let s = k.dot(&p.cross(q));
     let c = p.dot(q) - k.dot(p) * k.dot(q);
-    let r = s.hypot(c);
+    let r = (s * s + c * c).sqrt();
     if r > 0.0 {
         (s.atan2(c), s / r, c / r)
     } else {
@@ -72,7 +72,7 @@ pub(crate) enum Roots {
 /// has no root; within `merge_tol` of 1 the two roots merge into one (`One`).
 #[inline(always)]
 pub(crate) fn trig_roots(a: f64, b: f64, e: f64, amp_tol: f64, merge_tol: f64) -> Roots {
-    let amp = a.hypot(b);
+    let amp = (a * a + b * b).sqrt();
     if amp <= amp_tol {
         return if e.abs() <= amp_tol {
             Roots::Any
