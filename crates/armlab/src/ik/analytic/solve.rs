@@ -632,8 +632,9 @@ impl<'m> AnalyticSolver<'m> {
                 let (q2, s2, c2) = sp1_sc(&h2, &pp, &t);
                 let q3 = self.s3 * phi;
                 let r12 = r1 * rot(&h2, s2, c2);
-                let r123 = r12 * rot(&h2, sp, cp); // R(h3, q3) = R(h2, s3 q3) = R(h2, phi)
-                                                   // Elbow label: the elbow point against the shoulder-to-wrist line, in the base.
+                // R(h3, q3) = R(h2, s3 q3) = R(h2, phi).
+                let r123 = r12 * rot(&h2, sp, cp);
+                // Elbow label: the elbow point against the shoulder-to-wrist line, in the base.
                 let sh = o[0] + r1 * (o[1] - o[0]);
                 let el = o[0] + r1 * (o[1] - o[0] + rotate(&h2, s2, c2, &(o[2] - o[1])));
                 // Both in the arm plane (perpendicular to axis 2), where the two elbow roots
@@ -650,55 +651,84 @@ impl<'m> AnalyticSolver<'m> {
                     h2w.dot(&dl.cross(&de)) >= 0.0
                 };
                 let elbow = if up { Elbow::Up } else { Elbow::Down };
-                // Wrist: R4 R5 R6 = rw; u = rw h6 = R4 R(h5, gamma) h4, gamma = q5 + beta.
-                let rw = r123.transpose() * r_g;
-                let u = rw * h[5];
-                let ch = u.dot(&h[3]);
-                let u_perp = u - h[3] * ch;
-                let sn = u_perp.norm();
-                let mut sing2 = sing1;
-                let aligned = sn < WRIST_ALIGNED_TOL;
-                sing2.wrist_aligned = aligned;
-                let nw = if aligned { 1 } else { 2 };
-                for flip in 0..nw {
-                    let sign = if flip == 0 { 1.0 } else { -1.0 };
-                    let (q4, s4, c4) = if aligned {
-                        let (s4, c4) = qref[3].sin_cos();
-                        (qref[3], s4, c4)
-                    } else {
-                        sp1_sc(&h[3], &(self.n54 * sign), &u_perp)
-                    };
-                    // gamma = +-atan2(sn, ch) (0 or pi when aligned); q5 = gamma - beta.
-                    let r = (sn * sn + ch * ch).sqrt(); // 1 up to rounding: u is a unit vector
-                    let gamma = sign * sn.atan2(ch);
-                    let (sg, cg) = (sign * sn / r, ch / r);
-                    let (sb, cb) = self.sin_cos_beta;
-                    let q5 = gamma - self.beta;
-                    let (s5, c5) = (sg * cb - cg * sb, cg * cb + sg * sb);
-                    // R6 h5 = R5^T R4^T rw h5.
-                    let y = rw * h[4];
-                    let y = rotate(&h[3], -s4, c4, &y);
-                    let y = rotate(&h[4], -s5, c5, &y);
-                    let q6 = sp1(&h[5], &h[4], &y);
-                    let wrist = if gamma >= 0.0 && flip == 0 {
-                        Wrist::NotFlipped
-                    } else {
-                        Wrist::Flipped
-                    };
-                    out[n] = (
-                        [q1, q2, q3, q4, q5, q6],
-                        Branch {
-                            shoulder,
-                            elbow,
-                            wrist,
-                        },
-                        sing2,
-                    );
-                    n += 1;
-                }
+                self.wrist(
+                    &r123,
+                    &r_g,
+                    qref,
+                    [q1, q2, q3],
+                    shoulder,
+                    elbow,
+                    sing1,
+                    out,
+                    &mut n,
+                );
             }
         }
         n
+    }
+
+    /// The wrist for one arm solution: up to 2 solutions appended to `out`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn wrist(
+        &self,
+        r123: &Matrix3<f64>,
+        r_g: &Matrix3<f64>,
+        qref: &[f64; 6],
+        [q1, q2, q3]: [f64; 3],
+        shoulder: Shoulder,
+        elbow: Elbow,
+        sing1: Singularities,
+        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
+        n: &mut usize,
+    ) {
+        let h = &self.chain.h;
+        // Wrist: R4 R5 R6 = rw; u = rw h6 = R4 R(h5, gamma) h4, gamma = q5 + beta.
+        let rw = r123.transpose() * r_g;
+        let u = rw * h[5];
+        let ch = u.dot(&h[3]);
+        let u_perp = u - h[3] * ch;
+        let sn = u_perp.norm();
+        let mut sing2 = sing1;
+        let aligned = sn < WRIST_ALIGNED_TOL;
+        sing2.wrist_aligned = aligned;
+        let nw = if aligned { 1 } else { 2 };
+        for flip in 0..nw {
+            let sign = if flip == 0 { 1.0 } else { -1.0 };
+            let (q4, s4, c4) = if aligned {
+                let (s4, c4) = qref[3].sin_cos();
+                (qref[3], s4, c4)
+            } else {
+                sp1_sc(&h[3], &(self.n54 * sign), &u_perp)
+            };
+            // gamma = +-atan2(sn, ch) (0 or pi when aligned); q5 = gamma - beta.
+            let r = (sn * sn + ch * ch).sqrt(); // 1 up to rounding: u is a unit vector
+            let gamma = sign * sn.atan2(ch);
+            let (sg, cg) = (sign * sn / r, ch / r);
+            let (sb, cb) = self.sin_cos_beta;
+            let q5 = gamma - self.beta;
+            let (s5, c5) = (sg * cb - cg * sb, cg * cb + sg * sb);
+            // R6 h5 = R5^T R4^T rw h5.
+            let y = rw * h[4];
+            let y = rotate(&h[3], -s4, c4, &y);
+            let y = rotate(&h[4], -s5, c5, &y);
+            let q6 = sp1(&h[5], &h[4], &y);
+            let wrist = if gamma >= 0.0 && flip == 0 {
+                Wrist::NotFlipped
+            } else {
+                Wrist::Flipped
+            };
+            out[*n] = (
+                [q1, q2, q3, q4, q5, q6],
+                Branch {
+                    shoulder,
+                    elbow,
+                    wrist,
+                },
+                sing2,
+            );
+            *n += 1;
+        }
     }
 }
 
