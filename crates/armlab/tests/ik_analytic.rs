@@ -119,7 +119,7 @@ fn same_config(solver: &AnalyticSolver, sol: &Solution, q: &[f64], tol: f64) -> 
 
 /// 10,000 random configurations: the original is among the solutions and every solution
 /// reproduces the pose to 1e-9; the branch names of one pose are all different.
-fn round_trips(model: &Model, body: &str, seed: u64) {
+fn round_trips(model: &Model, body: &str, seed: u64, min_with_8: usize) {
     let solver = AnalyticSolver::new(model, body).unwrap();
     let mut ws = model.workspace();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -167,17 +167,61 @@ fn round_trips(model: &Model, body: &str, seed: u64) {
         }
     }
     // Generic poses have all 8 branches.
-    assert!(counts[8] > 9_000, "solution counts {counts:?}");
+    assert!(counts[8] >= min_with_8, "solution counts {counts:?}");
 }
 
 #[test]
 fn mover6_round_trips() {
-    round_trips(&mover6(), "link6", 1);
+    round_trips(&mover6(), "link6", 1, 9_000);
 }
 
 #[test]
 fn puma_like_round_trips() {
-    round_trips(&puma_like(), "tool", 2);
+    round_trips(&puma_like(), "tool", 2, 9_000);
+}
+
+/// An arm whose axes 1 and 2 intersect and axes 2 and 3 are perpendicular (the other solved
+/// arrangement): joint 3 turns about x, 0.05 forward and 0.3 up from the shoulder.
+fn intersecting_shoulder() -> Model {
+    let mut t = RigidBodyTree::new("base").unwrap();
+    let rows: [(&str, [f64; 3], [f64; 3]); 6] = [
+        ("j1", [0.0, 0.0, 1.0], [0.0, 0.0, 0.35]),
+        ("j2", [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]),
+        ("j3", [1.0, 0.0, 0.0], [0.05, 0.0, 0.3]),
+        ("j4", [0.0, 0.0, 1.0], [0.0, 0.1, 0.05]),
+        ("j5", [0.0, 1.0, 0.0], [0.0, 0.0, 0.25]),
+        ("j6", [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]),
+    ];
+    let mut parent = "base".to_string();
+    for (k, (name, axis, xyz)) in rows.iter().enumerate() {
+        let mut b = RigidBody::new(format!("l{}", k + 1)).unwrap();
+        let mut j = Joint::revolute(*name, *axis).unwrap();
+        j.set_transforms(pose_from_xyz_rpy(*xyz, [0.0; 3]), Pose::identity());
+        b.set_joint(j);
+        t.add_body(b, &parent).unwrap();
+        parent = format!("l{}", k + 1);
+    }
+    let mut tool = RigidBody::new("tool").unwrap();
+    let mut j = Joint::fixed("flange").unwrap();
+    j.set_transforms(
+        pose_from_xyz_rpy([0.02, 0.0, 0.08], [0.1, 0.2, 0.3]),
+        Pose::identity(),
+    );
+    tool.set_joint(j);
+    t.add_body(tool, "l6").unwrap();
+    t.compile().unwrap()
+}
+
+#[test]
+fn intersecting_shoulder_round_trips() {
+    let model = intersecting_shoulder();
+    let solver = AnalyticSolver::new(&model, "tool").unwrap();
+    assert_eq!(
+        solver.arrangement(),
+        armlab::ik::analytic::Arrangement::TwoIntersecting
+    );
+    // Not every pose has all 8 here (the q3 equation has fewer roots near the reach's edges).
+    round_trips(&model, "tool", 3, 1_000);
 }
 
 /// The branch names against the model's own frames (not the solver's internals): for the
@@ -460,13 +504,29 @@ fn other_chains_are_refused_with_a_reason() {
         }
     );
 
+    // Joint 3 about x: axes 2 and 3 perpendicular, but axes 1 and 2 still meet (on the base
+    // axis at z = 0.1925), so it is the other solved arrangement. With joint 2 moved 0.05 m
+    // off the base axis as well, axes 1 and 2 miss each other: refused.
     let mut t = base.clone();
     let mut j = t.body("link3").unwrap().joint().clone();
     j.set_axis([1.0, 0.0, 0.0]).unwrap();
     t.replace_joint("link3", j).unwrap();
     let m = t.compile().unwrap();
+    let s = AnalyticSolver::new(&m, "link6").unwrap();
+    assert_eq!(
+        s.arrangement(),
+        armlab::ik::analytic::Arrangement::TwoIntersecting
+    );
+    let mut j = t.body("link2").unwrap().joint().clone();
+    j.set_transforms(
+        pose_from_xyz_rpy([0.05, 0.0, 0.0625], [0.0; 3]),
+        Pose::identity(),
+    );
+    t.replace_joint("link2", j).unwrap();
+    let m = t.compile().unwrap();
     let r = reason(AnalyticSolver::new(&m, "link6"));
     assert!(matches!(r, Unsupported::Arrangement { .. }), "{r:?}");
+    assert!(r.to_string().contains("do not intersect"), "{r}");
 
     // Joint 5 turned about x instead of y: axes 4 and 5 parallel (both along link4's... x
     // here is link3's pitched z, the same line as axis 4).

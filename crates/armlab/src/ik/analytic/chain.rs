@@ -114,6 +114,11 @@ pub enum Arrangement {
     /// Axes 2 and 3 parallel, axis 1 not parallel to them (any offsets): the Mover6, the Puma
     /// and most industrial arms. Up to 2 (shoulder) x 2 (elbow) wrist-centre solutions.
     TwoParallel,
+    /// Axes 1 and 2 intersect and axis 3 is not parallel to axis 2: the distance from their
+    /// common point fixes `q3`, then two rotations about intersecting axes give `q1` and `q2`.
+    /// Up to 2 x 2 wrist-centre solutions; the elbow names the two roots of `q3` (up: the
+    /// first, `phi + alpha`), since such arms have no common naming.
+    TwoIntersecting,
 }
 
 /// The chain of a model from its base to one body, read at the zero configuration.

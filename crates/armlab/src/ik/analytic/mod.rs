@@ -9,15 +9,17 @@
 //! - six revolute joints on the path (other joints of the model may exist off the path);
 //! - axes 4, 5 and 6 meet in one point (the wrist centre), with axis 5 perpendicular to 4 and
 //!   to 6;
-//! - axes 2 and 3 parallel and axis 1 not parallel to them, with any offsets
-//!   ([`Arrangement::TwoParallel`]).
+//! - and either axes 2 and 3 parallel with axis 1 not parallel to them, at any offsets
+//!   ([`Arrangement::TwoParallel`]: the Mover6, the Puma), or axes 1 and 2 intersecting with
+//!   axis 3 not parallel to axis 2 ([`Arrangement::TwoIntersecting`]).
 //!
 //! When it does not, the error ([`AnalyticError::Unsupported`]) says which joints break which
 //! rule ([`Unsupported`]).
 //!
 //! [`AnalyticSolver::solve`] returns every solution of a pose (at most [`MAX_SOLUTIONS`] = 8) in
 //! a fixed-size [`Solutions`], without allocating: the position of the wrist centre gives `q1`
-//! (shoulder front/back), `q3` (elbow up/down) and `q2` by the subproblems of Paden and Kahan
+//! (shoulder front/back), `q3` (elbow up/down) and `q2` (in the order of the arrangement) by
+//! the subproblems of Paden and Kahan
 //! (in the form of IK-Geo, Elias and Wen 2022); the orientation left gives `q5` up to sign
 //! (wrist flipped or not), then `q4` and `q6`. Each solution is checked by forward kinematics
 //! of the model, moved by `2 pi` into the joint limits where it can be, marked within or

@@ -274,6 +274,9 @@ pub struct AnalyticSolver<'m> {
     b_perp: Vector3<f64>,
     ab2: f64,
     front: Vector3<f64>,
+    /// Two-intersecting: the common point of axes 1 and 2 (`a = o3 - c`, `b = w - o3` are then
+    /// stored in `a_perp`, `b_perp` whole).
+    c12: Vector3<f64>,
     /// Wrist: `h5 x h4` and `beta`.
     n54: Vector3<f64>,
     beta: f64,
@@ -379,6 +382,7 @@ impl<'m> AnalyticSolver<'m> {
             b_perp: Vector3::zeros(),
             ab2: 0.0,
             front: Vector3::zeros(),
+            c12: Vector3::zeros(),
             n54,
             beta,
             sin_cos_beta: beta.sin_cos(),
@@ -417,10 +421,35 @@ impl<'m> AnalyticSolver<'m> {
                 f = -f;
             }
             s.front = f;
-        } else {
+        } else if parallel(&h[0], &h[1]) {
             return Err(arrangement_err(
-                "axes 2 and 3 are not parallel (the solved arrangement has axes 2 and 3 parallel)",
+                "axes 1 and 2 are parallel and axes 2 and 3 are not (solved: axes 2 and 3 parallel, or axes 1 and 2 intersecting)",
             ));
+        } else {
+            let (p1, p2) = closest_points(&o[0], &h[0], &o[1], &h[1]);
+            if (p1 - p2).norm() > tol {
+                return Err(arrangement_err(
+                    "axes 2 and 3 are not parallel and axes 1 and 2 do not intersect (solved: one or the other)",
+                ));
+            }
+            let c = (p1 + p2) * 0.5;
+            let (a, b) = (o[2] - c, w0 - o[2]);
+            let perp3 = |v: Vector3<f64>| (v - h[2] * h[2].dot(&v)).norm();
+            if perp3(a) * perp3(b) < tol * tol {
+                return Err(arrangement_err(
+                    "the distance of the wrist centre from where axes 1 and 2 meet does not depend on joint 3",
+                ));
+            }
+            s.arrangement = Arrangement::TwoIntersecting;
+            s.c12 = c;
+            s.a_perp = a;
+            s.b_perp = b;
+            s.ab2 = a.norm_squared() + b.norm_squared();
+            let mut f = h[0].cross(&h[1]).normalize();
+            if f.dot(&(w0 - c)) < 0.0 {
+                f = -f;
+            }
+            s.front = f;
         }
         Ok(s)
     }
@@ -575,11 +604,110 @@ impl<'m> AnalyticSolver<'m> {
         qref: &[f64; 6],
         out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
     ) -> usize {
-        let (h, o) = (&self.chain.h, &self.chain.o);
         let w_d = target.rotation * self.w_body + target.translation.vector;
         let r_g = target.rotation.matrix() * self.rm_t;
+        match self.arrangement {
+            Arrangement::TwoParallel => self.two_parallel(&w_d, &r_g, qref, out),
+            Arrangement::TwoIntersecting => self.two_intersecting(&w_d, &r_g, qref, out),
+        }
+    }
+
+    /// Axes 1 and 2 meet at `c`: `|E3 w - c| = |w_d - c|` gives `q3`; then
+    /// `R(h2, q2) x = R(h1, -q1) y = z` with `x = E3 w - c`, `y = w_d - c`, where `z` has
+    /// `h1 . z = h1 . y`, `h2 . z = h2 . x`, `|z| = |x|`: `z = alpha h1 + beta h2 + gamma h1 x h2`
+    /// with two signs of `gamma` (shoulder).
+    fn two_intersecting(
+        &self,
+        w_d: &Vector3<f64>,
+        r_g: &Matrix3<f64>,
+        qref: &[f64; 6],
+        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
+    ) -> usize {
+        let h = &self.chain.h;
         let tol = GEOM_TOL * self.scale;
         let mut n = 0;
+        let y = w_d - self.c12;
+        let (a, b) = (self.a_perp, self.b_perp);
+        let (ca, cb, e) = sp4_coefficients(&a, &h[2], &b, (y.norm_squared() - self.ab2) * 0.5);
+        let mut sing = Singularities::default();
+        let (q3s, nq3) = match trig_roots(ca, cb, e, tol * tol, MERGE_TOL) {
+            Roots::None | Roots::Any => return 0,
+            Roots::One(t) => {
+                sing.elbow_stretched = true;
+                ([t, 0.0], 1)
+            }
+            Roots::Two(t1, t2) => ([t1, t2], 2),
+        };
+        let k12 = h[0].dot(&h[1]);
+        let det = 1.0 - k12 * k12;
+        let n12 = h[0].cross(&h[1]);
+        let y_off_axis = (y - h[0] * h[0].dot(&y)).norm();
+        for (i3, &q3) in q3s.iter().take(nq3).enumerate() {
+            let elbow = if i3 == 0 { Elbow::Up } else { Elbow::Down };
+            let (s3, c3) = q3.sin_cos();
+            let x = a + rotate(&h[2], s3, c3, &b);
+            let (hy, hx) = (h[0].dot(&y), h[1].dot(&x));
+            let alpha = (hy - k12 * hx) / det;
+            let beta = (hx - k12 * hy) / det;
+            let x2 = x.norm_squared();
+            let g2 = (x2 - (alpha * alpha + beta * beta + 2.0 * alpha * beta * k12)) / det;
+            let mut sing1 = sing;
+            let (gammas, ng) = if y_off_axis < tol {
+                sing1.shoulder_on_axis = true;
+                ([0.0, 0.0], 1)
+            } else if g2 < -MERGE_TOL * x2 {
+                continue;
+            } else if g2 <= MERGE_TOL * x2 {
+                sing1.shoulder_boundary = true;
+                ([0.0, 0.0], 1)
+            } else {
+                let g = g2.sqrt();
+                ([g, -g], 2)
+            };
+            for &gamma in gammas.iter().take(ng) {
+                let (q1, s1, c1, z) = if sing1.shoulder_on_axis {
+                    let (s1, c1) = qref[0].sin_cos();
+                    (qref[0], s1, c1, rotate(&h[0], -s1, c1, &y))
+                } else {
+                    let z = h[0] * alpha + h[1] * beta + n12 * gamma;
+                    let (t, s, c) = sp1_sc(&h[0], &y, &z);
+                    (-t, -s, c, z)
+                };
+                let (q2, s2, c2) = sp1_sc(&h[1], &x, &z);
+                let shoulder = if self.front.dot(&z) >= 0.0 {
+                    Shoulder::Front
+                } else {
+                    Shoulder::Back
+                };
+                let r123 = rot(&h[0], s1, c1) * rot(&h[1], s2, c2) * rot(&h[2], s3, c3);
+                self.wrist(
+                    &r123,
+                    r_g,
+                    qref,
+                    [q1, q2, q3],
+                    shoulder,
+                    elbow,
+                    sing1,
+                    out,
+                    &mut n,
+                );
+            }
+        }
+        n
+    }
+
+    /// Axes 2 and 3 parallel.
+    fn two_parallel(
+        &self,
+        w_d: &Vector3<f64>,
+        r_g: &Matrix3<f64>,
+        qref: &[f64; 6],
+        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
+    ) -> usize {
+        let (h, o) = (&self.chain.h, &self.chain.o);
+        let tol = GEOM_TOL * self.scale;
+        let mut n = 0;
+        let w_d = *w_d;
 
         // Shoulder: h2 . R(h1, theta) p = d with theta = -q1.
         let p = w_d - o[0];
@@ -653,7 +781,7 @@ impl<'m> AnalyticSolver<'m> {
                 let elbow = if up { Elbow::Up } else { Elbow::Down };
                 self.wrist(
                     &r123,
-                    &r_g,
+                    r_g,
                     qref,
                     [q1, q2, q3],
                     shoulder,
