@@ -11,6 +11,33 @@ use armlab::spatial::{angdiff, pose_from_xyz_rpy, wrap_to_pi, Pose};
 use armlab::{Joint, Model, RigidBody, RigidBodyTree, Workspace};
 use rand::SeedableRng;
 
+/// Counts the allocations of the current thread, to show that a solve allocates nothing.
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
+// `Cell`, which does not allocate.
+#[allow(unsafe_code)]
+unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+fn allocations() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
 fn mover6() -> Model {
     armlab::robots::mover6().unwrap().compile().unwrap()
 }
@@ -589,5 +616,31 @@ fn shoulder_boundary_merges_the_shoulder_branches() {
             let p = pose_of(&model, &mut ws, &solver.config(s, &home), "tool");
             assert!(pose_diff(&p, &target) < 1e-9, "{}", pose_diff(&p, &target));
         }
+    }
+}
+
+#[test]
+fn solving_does_not_allocate() {
+    for (model, body) in [
+        (mover6(), "link6"),
+        (puma_like(), "tool"),
+        (intersecting_shoulder(), "tool"),
+    ] {
+        let solver = AnalyticSolver::new(&model, body).unwrap();
+        let mut ws = model.workspace();
+        let q = model.random_configuration_seeded(7);
+        let target = pose_of(&model, &mut ws, &q, body);
+        let home = model.home_configuration();
+        let before = allocations();
+        let sols = solver.solve(&mut ws, &target, &home).unwrap();
+        let unverified = solver.solve_unverified(&target, &home).unwrap();
+        let nearest = solver.nearest(&mut ws, &target, &home).unwrap();
+        assert_eq!(allocations(), before, "{body}");
+        assert!(!sols.is_empty() && sols.len() == unverified.len());
+        let _ = nearest;
+        // The counter does count: a Vec allocates.
+        let v = vec![1.0f64; 3];
+        assert_eq!(allocations(), before + 1);
+        drop(v);
     }
 }
