@@ -6,6 +6,7 @@ pub mod export;
 pub mod fk;
 pub mod ik;
 pub mod import;
+pub mod ik_analytic;
 pub mod jacobian;
 pub mod random;
 pub mod robot;
