@@ -1,1 +1,83 @@
-fn main() {}
+//! Import speed: armlab's parse + validate + convert + compile against urdf-rs's plain parse of the
+//! same text, for the Mover6 and for the largest URDF of example-robot-data.
+//!
+//! The text is read once, outside the timing. armlab runs with an empty search path (urdf-rs
+//! resolves no mesh either). The example-robot-data file is read from `conformance/.venv` (made by
+//! `conformance/run.sh`) when it exists; otherwise that pair is skipped, and the bench says so.
+
+// criterion_group! generates undocumented items.
+#![allow(missing_docs)]
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The largest `.urdf` file (by size) under the venv's example-robot-data, if installed.
+fn largest_example_robot() -> Option<PathBuf> {
+    let lib = repo().join("conformance/.venv/lib");
+    let py = std::fs::read_dir(&lib).ok()?.filter_map(|e| e.ok()).next()?.path();
+    let robots = py.join("site-packages/cmeel.prefix/share/example-robot-data/robots");
+    let mut best: Option<(u64, PathBuf)> = None;
+    let mut stack = vec![robots];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).ok()?.filter_map(|e| e.ok()) {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "urdf") {
+                let len = e.metadata().map(|m| m.len()).unwrap_or(0);
+                if best.as_ref().is_none_or(|(l, _)| len > *l) {
+                    best = Some((len, p));
+                }
+            }
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+fn pair(c: &mut Criterion, label: &str, text: &str) {
+    let opts = armlab_urdf::ImportOptions::default();
+    // Both must accept the file, or the comparison means nothing.
+    let imp = armlab_urdf::import_str(text, &opts).expect("armlab imports it");
+    let model = imp.tree.compile().expect("compiles");
+    urdf_rs::read_from_string(text).expect("urdf-rs parses it");
+    eprintln!(
+        "{label}: {} bytes, {} bodies, {} joint variables",
+        text.len(),
+        model.num_bodies(),
+        model.nq()
+    );
+    let mut g = c.benchmark_group(label);
+    g.bench_function("armlab import+validate+compile", |b| {
+        b.iter(|| {
+            let imp = armlab_urdf::import_str(black_box(text), &opts).unwrap();
+            black_box(imp.tree.compile().unwrap())
+        })
+    });
+    g.bench_function("urdf-rs parse", |b| {
+        b.iter(|| black_box(urdf_rs::read_from_string(black_box(text)).unwrap()))
+    });
+    g.finish();
+}
+
+fn bench(c: &mut Criterion) {
+    let mover6 = std::fs::read_to_string(repo().join("robots/mover6.urdf")).expect("mover6.urdf");
+    pair(c, "mover6", &mover6);
+    match largest_example_robot() {
+        Some(p) => {
+            let text = std::fs::read_to_string(&p).expect("readable");
+            let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+            pair(c, &format!("example-robot-data {name}"), &text);
+        }
+        None => eprintln!(
+            "skipping the example-robot-data pair: conformance/.venv is not there (run conformance/run.sh)"
+        ),
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -145,70 +145,73 @@ pub enum ErrorKind {
 /// Displays as `FILE:LINE:COLUMN: <ELEMENT>: MESSAGE`, on one line (`FILE: MESSAGE` when there
 /// is no position, e.g. a file that cannot be read).
 #[derive(Debug, Clone, PartialEq)]
-pub struct UrdfError {
-    pub(crate) file: String,
-    pub(crate) pos: Pos,
-    pub(crate) element: String,
-    pub(crate) kind: ErrorKind,
+pub struct UrdfError(Box<Inner>);
+
+#[derive(Debug, Clone, PartialEq)]
+struct Inner {
+    file: String,
+    pos: Pos,
+    element: String,
+    kind: ErrorKind,
 }
 
 impl UrdfError {
     pub(crate) fn new(file: &str, pos: Pos, element: impl Into<String>, kind: ErrorKind) -> Self {
-        UrdfError {
+        UrdfError(Box::new(Inner {
             file: file.to_string(),
             pos,
             element: element.into(),
             kind,
-        }
+        }))
     }
 
     /// The file (or the name given to a string source, `<string>` by default).
     pub fn file(&self) -> &str {
-        &self.file
+        &self.0.file
     }
 
     /// Line, from 1 (0 when the error concerns no position, e.g. a file that cannot be read).
     pub fn line(&self) -> u32 {
-        self.pos.line
+        self.0.pos.line
     }
 
     /// Column, from 1.
     pub fn column(&self) -> u32 {
-        self.pos.column
+        self.0.pos.column
     }
 
     /// The position.
     pub fn pos(&self) -> Pos {
-        self.pos
+        self.0.pos
     }
 
     /// The element's tag, e.g. `joint`, `axis`, `limit`.
     pub fn element(&self) -> &str {
-        &self.element
+        &self.0.element
     }
 
     /// What went wrong.
     pub fn kind(&self) -> &ErrorKind {
-        &self.kind
+        &self.0.kind
     }
 
     /// The message without the position prefix.
     pub fn message(&self) -> String {
-        self.kind.to_string()
+        self.0.kind.to_string()
     }
 }
 
 impl fmt::Display for UrdfError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.pos.line == 0 {
-            write!(f, "{}: {}", self.file, self.kind)
-        } else if self.element.is_empty() {
-            write!(f, "{}:{}: {}", self.file, self.pos, self.kind)
+        if self.0.pos.line == 0 {
+            write!(f, "{}: {}", self.0.file, self.0.kind)
+        } else if self.0.element.is_empty() {
+            write!(f, "{}:{}: {}", self.0.file, self.0.pos, self.0.kind)
         } else {
             write!(
                 f,
                 "{}:{}: <{}>: {}",
-                self.file, self.pos, self.element, self.kind
+                self.0.file, self.0.pos, self.0.element, self.0.kind
             )
         }
     }

@@ -93,8 +93,7 @@ pub struct Import {
     pub robot: desc::Robot,
     /// The tree (its base is the URDF's root link).
     pub tree: RigidBodyTree,
-    /// What the importer accepted but you should know, in file order of the parse, then the
-    /// conversion.
+    /// What the importer accepted but you should know, in file order.
     pub warnings: Vec<Warning>,
 }
 
@@ -102,6 +101,7 @@ fn import_named(text: &str, file: &str, search: &SearchPath) -> Result<Import> {
     let (robot, mut warnings) = parse::parse_str(text, file)?;
     let topo = validate::validate(&robot, file)?;
     let tree = convert::to_tree(&robot, &topo, file, search, &mut warnings)?;
+    warnings.sort_by_key(|w| w.pos);
     Ok(Import {
         robot,
         tree,
