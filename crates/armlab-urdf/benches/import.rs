@@ -19,7 +19,11 @@ fn repo() -> PathBuf {
 /// The largest `.urdf` file (by size) under the venv's example-robot-data, if installed.
 fn largest_example_robot() -> Option<PathBuf> {
     let lib = repo().join("conformance/.venv/lib");
-    let py = std::fs::read_dir(&lib).ok()?.filter_map(|e| e.ok()).next()?.path();
+    let py = std::fs::read_dir(&lib)
+        .ok()?
+        .filter_map(|e| e.ok())
+        .next()?
+        .path();
     let robots = py.join("site-packages/cmeel.prefix/share/example-robot-data/robots");
     let mut best: Option<(u64, PathBuf)> = None;
     let mut stack = vec![robots];

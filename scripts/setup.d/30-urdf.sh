@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The Python virtual environment of the URDF conformance check (conformance/run.sh) and of the
+# example-robot-data half of the armlab-urdf import bench: PyPI `pin` (Pinocchio) and
+# `example-robot-data` in conformance/.venv (gitignored). Idempotent; quick when already there.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+VENV=conformance/.venv
+if "$VENV/bin/python" -c "import pinocchio" 2>/dev/null &&
+  ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data >/dev/null 2>&1; then
+  exit 0
+fi
+python3 -m venv "$VENV"
+"$VENV/bin/pip" install --quiet --disable-pip-version-check pin example-robot-data
