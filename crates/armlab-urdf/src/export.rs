@@ -33,6 +33,10 @@ fn esc(s: &str) -> String {
             '>' => o.push_str("&gt;"),
             '"' => o.push_str("&quot;"),
             '\'' => o.push_str("&apos;"),
+            // XML normalises these to spaces inside attribute values unless escaped.
+            '\n' => o.push_str("&#10;"),
+            '\r' => o.push_str("&#13;"),
+            '\t' => o.push_str("&#9;"),
             c => o.push(c),
         }
     }
@@ -131,7 +135,9 @@ fn link(out_doc: &mut String, name: &str, body: Option<&RigidBody>, visuals: &[G
 
 fn link_inner(out: &mut String, body: Option<&RigidBody>, visuals: &[Geometry]) {
     if let Some(b) = body {
-        let has_inertia = b.mass() != 0.0 || b.inertia().iter().any(|v| *v != 0.0);
+        let has_inertia = b.mass() != 0.0
+            || b.inertia().iter().any(|v| *v != 0.0)
+            || b.center_of_mass() != nalgebra::Vector3::zeros();
         if has_inertia {
             let c = b.center_of_mass();
             let [xx, yy, zz, yz, xz, xy] = b.inertia_about_com();

@@ -441,3 +441,23 @@ fn meshes_resolve_and_load_with_scale() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn names_with_xml_special_characters_survive_export() {
+    let odd = "l\"1'<&>\n\tend";
+    let mut tree = RigidBodyTree::new("base & co").unwrap();
+    let mut b = RigidBody::new(odd).unwrap();
+    b.set_joint(Joint::revolute("j<1>", [0.0, 1.0, 0.0]).unwrap());
+    b.set_center_of_mass([0.0, 0.0, 0.5]).unwrap();
+    b.set_mass(0.0).unwrap();
+    b.set_inertia([0.0; 6]).unwrap();
+    tree.add_body(b, "base & co").unwrap();
+    let back = import_str(&to_urdf_string(&tree, "n").urdf, &opts())
+        .unwrap()
+        .tree;
+    assert_eq!(back.base_name(), "base & co");
+    assert_eq!(back.body_names(), vec![odd]);
+    assert_eq!(back.joint_names(), vec!["j<1>"]);
+    // A massless body's centre of mass is kept too.
+    assert_eq!(back.body(odd).unwrap().center_of_mass().z, 0.5);
+}
