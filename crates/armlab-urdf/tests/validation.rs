@@ -515,3 +515,37 @@ fn warnings_are_returned_not_swallowed() {
     assert_eq!(m.upper_limits(), &[f64::INFINITY, f64::INFINITY]);
     assert_eq!(m.max_velocities(), &[None, Some(2.0)]);
 }
+
+#[test]
+fn lenient_where_urdfdom_is_lenient_but_said() {
+    // A `<texture/>` without a file (as iCub's URDF has) and an unknown top-level element.
+    let imp = import_str(
+        &[
+            HEAD,
+            "  <link name=\"a\"><visual><geometry><sphere radius=\"1\"/></geometry>",
+            "    <material name=\"m\"><texture/><color rgba=\"1 0 0 1\"/></material></visual></link>",
+            "  <frame name=\"f\"/>",
+            "</robot>",
+        ]
+        .join("\n"),
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    let w: Vec<(u32, u32, &str)> = imp
+        .warnings
+        .iter()
+        .map(|w| (w.pos.line, w.pos.column, w.message.as_str()))
+        .collect();
+    assert_eq!(
+        w,
+        vec![
+            (3, 24, "<texture> without 'filename' is ignored"),
+            (4, 3, "unknown element <frame> in <robot> is ignored"),
+        ]
+    );
+    let m = imp.tree.base_visuals[0].material.as_ref().unwrap();
+    assert_eq!(
+        (m.rgba, m.texture.as_deref()),
+        (Some([1.0, 0.0, 0.0, 1.0]), None)
+    );
+}
