@@ -8,5 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.d/30-urdf.sh
+if ! conformance/.venv/bin/python -c "import pinocchio" 2>/dev/null; then
+  echo "error: conformance/.venv has no Pinocchio (pip install pin example-robot-data failed)" >&2
+  exit 1
+fi
 cargo build --quiet -p armlab-urdf --example conformance_probe
 exec conformance/.venv/bin/python conformance/compare.py target/debug/examples/conformance_probe

@@ -9,5 +9,9 @@ if "$VENV/bin/python" -c "import pinocchio" 2>/dev/null &&
   ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data >/dev/null 2>&1; then
   exit 0
 fi
-python3 -m venv "$VENV"
-"$VENV/bin/pip" install --quiet --disable-pip-version-check pin example-robot-data
+# Nothing in `cargo test` needs this venv, so a failed install only warns here; conformance/run.sh
+# then fails with its own message.
+if ! { python3 -m venv "$VENV" &&
+  "$VENV/bin/pip" install --quiet --disable-pip-version-check pin example-robot-data; }; then
+  echo "warning: could not install pin and example-robot-data into $VENV (URDF conformance unavailable)" >&2
+fi
