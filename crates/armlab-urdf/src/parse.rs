@@ -349,6 +349,22 @@ impl<'t> Parser<'t> {
                     effort: self.num(l, "effort")?,
                     velocity: self.num(l, "velocity")?,
                 };
+                for (attribute, v, bad) in [
+                    ("lower", lim.lower, f64::INFINITY),
+                    ("upper", lim.upper, f64::NEG_INFINITY),
+                ] {
+                    if v == Some(bad) {
+                        return Err(self.attr_err(
+                            l,
+                            attribute,
+                            ErrorKind::BadValue {
+                                attribute,
+                                value: bad,
+                                reason: "leaves no position (a bound may be infinite only on its own side)",
+                            },
+                        ));
+                    }
+                }
                 if let (Some(lo), Some(hi)) = (lim.lower, lim.upper) {
                     if lo > hi && matches!(kind, JointKind::Revolute | JointKind::Prismatic) {
                         return Err(self.err(

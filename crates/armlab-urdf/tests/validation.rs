@@ -325,6 +325,34 @@ fn lower_above_upper() {
 }
 
 #[test]
+fn infinite_bounds_only_on_their_own_side() {
+    let lines = |lim: &str| {
+        vec![
+            HEAD.to_string(),
+            "  <link name=\"a\"/><link name=\"b\"/>".to_string(),
+            "  <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>"
+                .to_string(),
+            format!("    <limit {lim}/>"),
+            "  </joint>".to_string(),
+            "</robot>".to_string(),
+        ]
+    };
+    let ok = lines("lower=\"-inf\" upper=\"1\"");
+    let imp = import_str(&ok.join("\n"), &ImportOptions::default()).unwrap();
+    let j = imp.tree.body("b").unwrap().joint();
+    assert_eq!(j.position_limits(), [f64::NEG_INFINITY, 1.0]);
+    let bad = lines("upper=\"-inf\"");
+    let refs: Vec<&str> = bad.iter().map(String::as_str).collect();
+    let e = error_of("neg_inf_upper.urdf", &refs);
+    // `    <limit ` is columns 1-11.
+    assert_eq!(at(&e), (4, 12, "limit"));
+    assert_eq!(
+        e.message(),
+        "attribute 'upper' = -inf leaves no position (a bound may be infinite only on its own side)"
+    );
+}
+
+#[test]
 fn unexpanded_xacro() {
     // A declared xacro namespace: the element is named.
     let e = error_of(
