@@ -32,6 +32,12 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
+    /// Drive the Mover6 (or a simulated one): status, enable, reference, jog, move.
+    Robot(commands::robot::Args),
+    /// A simulated Mover6 served over socketcand (TCP) for `armlab robot`.
+    Sim(commands::sim::Args),
+    /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
+    Show(commands::show::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +49,9 @@ fn main() -> ExitCode {
         Command::Fk(a) => commands::fk::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
+        Command::Robot(a) => commands::robot::run(a),
+        Command::Sim(a) => commands::sim::run(a),
+        Command::Show(a) => commands::show::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

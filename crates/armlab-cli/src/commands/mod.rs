@@ -6,3 +6,6 @@ pub mod fk;
 pub mod import;
 pub mod jacobian;
 pub mod random;
+pub mod robot;
+pub mod show;
+pub mod sim;
