@@ -28,6 +28,8 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
+    /// Run the whole lab sheet and write its report with figures (default folder lab-report/).
+    Lab(commands::lab::Args),
     /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
     Show(commands::show::Args),
 }
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
         Command::Show(a) => commands::show::run(a),
+        Command::Lab(a) => commands::lab::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

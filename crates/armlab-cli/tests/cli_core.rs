@@ -9,7 +9,11 @@ fn armlab() -> Command {
 
 fn json(args: &[&str]) -> Value {
     let out = armlab().args(args).output().unwrap();
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -20,7 +24,11 @@ fn fails(args: &[&str]) -> String {
     assert!(!out.status.success(), "{args:?} should fail");
     assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     if out.status.code() == Some(1) {
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: one line, got {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: one line, got {err}"
+        );
         assert!(err.starts_with("error: "), "{err}");
     }
     err
@@ -35,7 +43,12 @@ fn fk_json_has_the_documented_tform() {
     // The library's own answer.
     let model = armlab::robots::mover6().unwrap().compile().unwrap();
     let want = model
-        .get_transform(&mut model.workspace(), &model.home_configuration(), "link6", None)
+        .get_transform(
+            &mut model.workspace(),
+            &model.home_configuration(),
+            "link6",
+            None,
+        )
         .unwrap();
     for r in 0..4 {
         for c in 0..4 {
@@ -49,8 +62,16 @@ fn fk_json_has_the_documented_tform() {
 #[test]
 fn fk_relative_degrees_and_body() {
     let v = json(&[
-        "fk", "lab-task1", "--config", "45,30,0,45", "--degrees", "--body", "endeffector",
-        "--relative-to", "body1", "--json",
+        "fk",
+        "lab-task1",
+        "--config",
+        "45,30,0,45",
+        "--degrees",
+        "--body",
+        "endeffector",
+        "--relative-to",
+        "body1",
+        "--json",
     ]);
     let model = armlab::robots::lab_task1().unwrap().compile().unwrap();
     let want = model
@@ -66,14 +87,25 @@ fn fk_relative_degrees_and_body() {
 
 #[test]
 fn jacobian_and_random_and_details() {
-    let v = json(&["jacobian", "mover6", "--config", "0.1,0.2,0.3,0.4,0.5,0.6", "--json"]);
+    let v = json(&[
+        "jacobian",
+        "mover6",
+        "--config",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+        "--json",
+    ]);
     assert_eq!(v["jacobian"].as_array().unwrap().len(), 6);
     assert_eq!(v["jacobian"][0].as_array().unwrap().len(), 6);
     let r1 = json(&["random", "mover6", "--seed", "5", "--json"]);
     let r2 = json(&["random", "mover6", "--seed", "5", "--json"]);
     assert_eq!(r1, r2);
     let model = armlab::robots::mover6().unwrap().compile().unwrap();
-    let q: Vec<f64> = r1["config"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let q: Vec<f64> = r1["config"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     assert_eq!(q, model.random_configuration_seeded(5));
     let d = json(&["details", "lab-task1", "--json"]);
     assert_eq!(d["num_bodies"], 5);

@@ -62,6 +62,9 @@ fn main() -> Result<(), armlab::Error> {
     for w in names.windows(2) {
         walk *= model.get_transform(&mut ws, &q, w[1], Some(w[0]))?;
     }
-    println!("(d) |product of pairwise - overall| = {:.2e}", (walk - a).abs().max());
+    println!(
+        "(d) |product of pairwise - overall| = {:.2e}",
+        (walk - a).abs().max()
+    );
     Ok(())
 }

@@ -3,5 +3,6 @@
 pub mod details;
 pub mod fk;
 pub mod jacobian;
+pub mod lab;
 pub mod random;
 pub mod show;

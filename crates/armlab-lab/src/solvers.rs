@@ -1,0 +1,99 @@
+//! The inverse kinematics Task 4 needs, behind one trait.
+
+use armlab::ik::{IkParams, IkSolution, Weights};
+use armlab::spatial::Pose;
+use armlab::Model;
+
+/// One closed-form solution branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branch {
+    /// Joint values, configuration order.
+    pub config: Vec<f64>,
+    /// The solver's own name for the branch, if it has one.
+    pub label: Option<String>,
+}
+
+/// Inverse kinematics for Task 4. `None` means "this solver is not available": the report then
+/// marks that part as pending instead of inventing an answer.
+pub trait Task4Solvers {
+    /// The numeric solver's name for the report (`BFGS gradient projection`, say).
+    fn numeric_name(&self) -> String;
+
+    /// Numeric IK of `end_effector` to `target` (pose in the base frame) with `weights`
+    /// (orientation xyz, position xyz) from `initial_guess`, with `params`.
+    fn numeric(
+        &self,
+        model: &Model,
+        end_effector: &str,
+        target: &Pose,
+        weights: &Weights,
+        initial_guess: &[f64],
+        params: &IkParams,
+    ) -> Option<armlab::Result<IkSolution>>;
+
+    /// Every closed-form branch for `target`, whether or not inside the joint limits.
+    fn closed_form(
+        &self,
+        model: &Model,
+        end_effector: &str,
+        target: &Pose,
+    ) -> Option<armlab::Result<Vec<Branch>>>;
+}
+
+/// No solver at all: every IK part of Task 4 is reported as pending.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Pending;
+
+impl Task4Solvers for Pending {
+    fn numeric_name(&self) -> String {
+        "none".into()
+    }
+
+    fn numeric(
+        &self,
+        _: &Model,
+        _: &str,
+        _: &Pose,
+        _: &Weights,
+        _: &[f64],
+        _: &IkParams,
+    ) -> Option<armlab::Result<IkSolution>> {
+        None
+    }
+
+    fn closed_form(&self, _: &Model, _: &str, _: &Pose) -> Option<armlab::Result<Vec<Branch>>> {
+        None
+    }
+}
+
+/// The solvers of the `armlab` library (`armlab::ik::numeric`, `armlab::ik::analytic`). Parts
+/// whose solver has not landed in the library yet answer `None` (pending).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LibrarySolvers;
+
+impl Task4Solvers for LibrarySolvers {
+    fn numeric_name(&self) -> String {
+        Pending.numeric_name()
+    }
+
+    fn numeric(
+        &self,
+        model: &Model,
+        end_effector: &str,
+        target: &Pose,
+        weights: &Weights,
+        initial_guess: &[f64],
+        params: &IkParams,
+    ) -> Option<armlab::Result<IkSolution>> {
+        Pending.numeric(model, end_effector, target, weights, initial_guess, params)
+    }
+
+    fn closed_form(
+        &self,
+        model: &Model,
+        end_effector: &str,
+        target: &Pose,
+    ) -> Option<armlab::Result<Vec<Branch>>> {
+        Pending.closed_form(model, end_effector, target)
+    }
+}
