@@ -48,6 +48,9 @@ pub enum LabError {
     /// A figure could not be drawn or written.
     #[error(transparent)]
     Viz(#[from] armlab_viz::VizError),
+    /// The embedded URDF did not import (would be a bug).
+    #[error(transparent)]
+    Urdf(#[from] Box<armlab_urdf::UrdfError>),
     /// The output folder could not be made.
     #[error("cannot create the output folder '{path}': {source}")]
     Folder {

@@ -591,11 +591,21 @@ pub fn task3(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
 }
 
 /// Where the report's Mover6 comes from.
-const MOVER6_SOURCE: &str = "`armlab::robots::mover6_description()`, the URDF's joints \
-     and origins written out in code (the URDF importer is not part of this build)";
+const MOVER6_SOURCE: &str = "the project's `robots/mover6.urdf` (compiled into the program), \
+     imported with `armlab_urdf::import_str`";
 
-fn mover6_urdf_tree() -> armlab::Result<RigidBodyTree> {
-    armlab::robots::mover6_description()
+/// The lab's URDF, embedded so that the report does not depend on the working directory.
+pub const MOVER6_URDF: &str = include_str!("../../../robots/mover6.urdf");
+
+/// The Mover6 imported from [`MOVER6_URDF`].
+pub fn mover6_urdf_tree() -> Result<RigidBodyTree> {
+    let opts = armlab_urdf::ImportOptions {
+        source_name: Some("robots/mover6.urdf".into()),
+        ..Default::default()
+    };
+    Ok(armlab_urdf::import_str(MOVER6_URDF, &opts)
+        .map_err(Box::new)?
+        .tree)
 }
 
 fn solution_table(r: &mut Report, id: &str, s: &IkSolution) {
@@ -640,27 +650,66 @@ pub fn task4_params(seed: u64) -> IkParams {
     }
 }
 
+/// Whether `q` (a Mover6 configuration) lies inside the real arm's driver limits once each
+/// angle is wrapped to (-pi, pi] (the limits are narrower than half a turn either way, so the
+/// wrapped value is the only candidate).
+pub fn inside_driver_limits(q: &[f64]) -> bool {
+    q.iter()
+        .zip(armlab::robots::MOVER6_LIMITS_DEG.iter())
+        .all(|(v, [lo, hi])| {
+            let w = armlab::spatial::wrap_to_pi(*v).to_degrees();
+            w >= *lo - 1e-9 && w <= *hi + 1e-9
+        })
+}
+
+fn yes_no(b: bool) -> String {
+    if b { "yes" } else { "no" }.into()
+}
+
+/// A seed derived from the lab seed for stream `stream` (SplitMix64 of both), so that the
+/// random configuration, the restart streams and the initial guesses never share a stream:
+/// with the same seed, the solver's first restart would otherwise draw the target's own
+/// configuration.
+pub fn derived_seed(seed: u64, stream: u64) -> u64 {
+    let mut z = seed
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(stream.wrapping_mul(0xBF58_476D_1CE4_E5B9))
+        .wrapping_add(0x94D0_49BB_1331_11EB);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// The random configuration of Task 4 for `seed` (the driver-limited `mover6`).
 pub fn task4_random(model: &Model, seed: u64) -> Vec<f64> {
     model.random_configuration_seeded(seed)
 }
 
-/// The initial guesses of Task 4b for `seed`.
+/// The restart seed of solve `k` (0 = the first solve from home; 4a repeats use 0..REPEATS).
+pub fn task4_restart_seed(seed: u64, k: usize) -> u64 {
+    derived_seed(seed, 1 + k as u64)
+}
+
+/// The initial guess `k` of Task 4b for `seed`.
 pub fn task4_guess(model: &Model, seed: u64, k: usize) -> Vec<f64> {
-    model.random_configuration_seeded(seed.wrapping_mul(1000).wrapping_add(1 + k as u64))
+    model.random_configuration_seeded(derived_seed(seed, 1000 + k as u64))
 }
 
 /// Task 4: a random configuration, its pose, IK from home, 4a and 4b.
 pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
     r.heading(2, "Task 4: inverse kinematics", "task-4");
-    let model = armlab::robots::mover6()?.compile()?;
+    let model = mover6_urdf_tree()?.compile()?;
     let seed = r.seed;
     let q_rand = task4_random(&model, seed);
     r.para(&format!(
-        "Task 4 uses the built-in `mover6`: the same geometry with the real arm's joint limits \
-         (CPR's driver), so that random configurations and IK solutions are ones the arm can \
-         reach. `random_configuration_seeded({seed})` (values `task4.random`, rad; \
-         `task4.random-deg`, deg):"
+        "Task 4 uses the Mover6 imported from the URDF, as the lab does: every joint is \
+         continuous, so `random_configuration_seeded({seed})` draws each joint from N(0, 1) (the \
+         toolbox's rule for unbounded joints) and the solver's random restarts are uniform in a \
+         2 pi window around the initial guess. Where a table says whether a configuration is \
+         inside the driver's limits, it means the real arm's limits of CPR's driver (joint 1 \
+         +-130 deg, joint 2 -50..60, joint 3 -110..75, joint 4 +-140, joint 5 -70..60, joint 6 \
+         +-120), angles wrapped to (-180, 180] deg. The random configuration (values \
+         `task4.random`, rad; `task4.random-deg`, deg):"
     ));
     r.values("task4.random", vec![q_rand.clone()]);
     r.values("task4.random-deg", vec![deg(&q_rand)]);
@@ -679,13 +728,14 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
     r.para(&format!(
         "`inverseKinematics` with weights {} (orientation x y z, position x y z), initial \
          guess = home, the {} solver with the toolbox's defaults (1500 iterations, solution \
-         tolerance 1e-6), random restarts seeded with {seed}; the time budget is lifted so that \
-         the report does not depend on the machine's speed. The lab's reference MATLAB solve \
+         tolerance 1e-6), random restarts seeded with {} (derived from the lab seed); the time \
+         budget is lifted so that the report does not depend on the machine's speed. The lab's reference MATLAB solve \
          took 49 iterations.",
         list(&LAB_WEIGHTS),
-        solvers.numeric_name()
+        solvers.numeric_name(),
+        task4_restart_seed(seed, 0)
     ));
-    let params = task4_params(seed);
+    let params = task4_params(task4_restart_seed(seed, 0));
     let Some(first) = solvers.numeric(&model, "link6", &target, &weights, &home, &params) else {
         r.pending(
             "task 4 numeric IK",
@@ -744,7 +794,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
     let mut rows_a = Vec::new();
     let mut sols_a = Vec::new();
     for k in 0..REPEATS {
-        let p = task4_params(seed.wrapping_add(k as u64));
+        let p = task4_params(task4_restart_seed(seed, k));
         let s = solvers
             .numeric(&model, "link6", &target, &weights, &home, &p)
             .expect("the solver answered once")?;
@@ -753,36 +803,35 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
     }
     let (distinct_a, which_a) = distinct(&sols_a);
     r.para(&format!(
-        "The same solve {REPEATS} times from home, restart seeds {} to {}. armlab's solver is \
-         deterministic for a given seed (MATLAB's uses the global random stream), so the runs can \
-         only differ where random restarts happened. Distinct configurations found: {} \
-         (values `task4a.distinct`, one row each, rad).",
-        seed,
-        seed.wrapping_add(REPEATS as u64 - 1),
+        "The same solve {REPEATS} times from home, each with its own restart seed (run 1 is the \
+         solve above). armlab's solver is deterministic for a given seed (MATLAB's uses the \
+         global random stream), so the runs can only differ where random restarts happened. \
+         Distinct configurations found: {} (values `task4a.distinct`, one row each, rad).",
         distinct_a.len()
     ));
     let table_a: Vec<Vec<String>> = rows_a
         .iter()
         .zip(&which_a)
         .map(|((k, s, sol), w)| {
+            let _ = s;
             vec![
                 (k + 1).to_string(),
-                s.to_string(),
                 sol.report.status.to_string(),
                 sol.report.iterations.to_string(),
                 sol.report.num_random_restarts.to_string(),
                 (w + 1).to_string(),
+                yes_no(inside_driver_limits(&sol.config)),
             ]
         })
         .collect();
     r.blocks.push(Block::Table(
         vec![
             "run".into(),
-            "seed".into(),
             "status".into(),
             "iterations".into(),
             "restarts".into(),
             "distinct #".into(),
+            "inside the driver's limits".into(),
         ],
         table_a,
     ));
@@ -824,6 +873,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
             w[0].into(),
             w[1].into(),
             w[2].into(),
+            yes_no(inside_driver_limits(s)),
         ]);
     }
     r.blocks.push(Block::Table(
@@ -835,6 +885,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
             "shoulder".into(),
             "elbow".into(),
             "wrist".into(),
+            "inside the driver's limits".into(),
         ],
         table_b,
     ));
@@ -888,7 +939,7 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
         let err = pose_error_norm(&state.target, kin.pose(f6), &weights);
         errors.push(err);
         let w = posture(&model, &b.config)?.words();
-        let inside = model.limit_violations(&b.config).is_empty();
+        let inside = inside_driver_limits(&b.config);
         table.push(vec![
             (k + 1).to_string(),
             b.label.clone().unwrap_or_default(),

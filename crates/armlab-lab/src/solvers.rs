@@ -1,6 +1,7 @@
 //! The inverse kinematics Task 4 needs, behind one trait.
 
-use armlab::ik::{IkParams, IkSolution, Weights};
+use armlab::ik::numeric::IkSolver;
+use armlab::ik::{Algorithm, IkParams, IkSolution, Weights};
 use armlab::spatial::Pose;
 use armlab::Model;
 
@@ -66,14 +67,15 @@ impl Task4Solvers for Pending {
     }
 }
 
-/// The solvers of the `armlab` library (`armlab::ik::numeric`, `armlab::ik::analytic`). Parts
-/// whose solver has not landed in the library yet answer `None` (pending).
+/// The solvers of the `armlab` library: `armlab::ik::numeric` (BFGS gradient projection) for
+/// the numeric solves; the closed form (`armlab::ik::analytic`) answers `None` (pending) until it
+/// is wired here.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LibrarySolvers;
 
 impl Task4Solvers for LibrarySolvers {
     fn numeric_name(&self) -> String {
-        Pending.numeric_name()
+        "BFGS gradient projection (`armlab::ik::numeric`)".into()
     }
 
     fn numeric(
@@ -85,7 +87,12 @@ impl Task4Solvers for LibrarySolvers {
         initial_guess: &[f64],
         params: &IkParams,
     ) -> Option<armlab::Result<IkSolution>> {
-        Pending.numeric(model, end_effector, target, weights, initial_guess, params)
+        let solve = || {
+            let body = model.body_frame(end_effector, "it cannot be the end effector of IK")?;
+            let mut ik = IkSolver::new(model, Algorithm::Bfgs, params.clone())?;
+            ik.solve(body, target, weights, initial_guess)
+        };
+        Some(solve())
     }
 
     fn closed_form(

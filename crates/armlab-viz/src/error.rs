@@ -44,14 +44,6 @@ pub enum VizError {
     /// The SVG could not be rasterised.
     #[error("cannot rasterise the figure: {0}")]
     Raster(String),
-    /// A mesh file could not be read.
-    #[error("mesh '{path}': {reason}")]
-    Mesh {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        reason: String,
-    },
     /// Writing the output failed.
     #[error("cannot write '{path}': {source}")]
     Write {

@@ -2,7 +2,7 @@
 //!
 //! Pictures of armlab robots, the toolbox's `show`: links drawn between frames, joints marked,
 //! each frame as a red-green-blue triad, body names on request, axes with grid, ticks and
-//! labels, and the model's visual geometry (box, cylinder, sphere, STL meshes).
+//! labels, and the model's visual geometry (box, cylinder, sphere, meshes).
 //!
 //! ## Layout
 //!
@@ -15,7 +15,6 @@
 //! - [`png`]: [`svg_to_png`] rasterises with resvg and an embedded font (no system fonts).
 //! - [`output`]: [`write_figure`] picks the format from the file name and writes through a
 //!   temporary file and a rename.
-//! - [`mesh`]: a small STL reader for mesh visuals.
 //! - [`ticks`]: nice axis ticks.
 //!
 //! ## Conventions
@@ -35,7 +34,6 @@
 //! ```
 
 pub mod error;
-pub mod mesh;
 pub mod output;
 pub mod png;
 pub mod scene;

@@ -8,11 +8,10 @@
 //! - one [`LinkItem`] per body: a segment from the parent frame's origin to the body frame's
 //!   origin (the toolbox's stick drawing), and a joint marker at the joint's origin for moving
 //!   joints;
-//! - one [`VisualItem`] per visual geometry (box, cylinder, sphere, STL mesh), tessellated into
-//!   world-space faces.
+//! - one [`VisualItem`] per visual geometry (box, cylinder, sphere, and meshes in STL, OBJ or
+//!   DAE files loaded with `armlab_urdf::load_shape`), tessellated into world-space faces.
 
 use crate::error::{Result, VizError};
-use crate::mesh;
 use armlab::spatial::Pose;
 use armlab::{FrameId, Geometry, JointType, Model, Shape};
 use nalgebra::{Point3, Vector3};
@@ -130,7 +129,7 @@ pub struct Scene {
     pub options: SceneOptions,
     /// Triad axis length used (metres).
     pub triad_length: f64,
-    /// Things that could not be drawn (meshes that are not STL or not found), one line each.
+    /// Things that could not be drawn (meshes that were not found or do not load), one line each.
     pub notes: Vec<String>,
 }
 
@@ -333,50 +332,34 @@ fn push_visual(
                 radius: *radius,
             },
         ),
-        Shape::Mesh {
-            filename,
-            resolved,
-            scale,
-        } => {
-            let Some(path) = resolved else {
+        Shape::Mesh { .. } => match armlab_urdf::load_shape(&g.shape) {
+            Some(Ok(mesh)) => {
+                let faces = mesh
+                    .triangles
+                    .iter()
+                    .filter_map(|t| {
+                        let p: Vec<Vector3<f64>> = t
+                            .iter()
+                            .map(|&i| {
+                                let v = mesh.vertices[i as usize];
+                                (pose * Point3::new(v[0], v[1], v[2])).coords
+                            })
+                            .collect();
+                        let n = (p[1] - p[0]).cross(&(p[2] - p[0]));
+                        let len = n.norm();
+                        (len > 0.0).then(|| (p, n / len))
+                    })
+                    .collect();
+                ("mesh", Solid::Faces(faces))
+            }
+            Some(Err(e)) => {
                 if note {
-                    notes.push(format!(
-                        "mesh '{filename}' of body '{body}' not drawn: the file was not found"
-                    ));
+                    notes.push(format!("mesh of body '{body}' not drawn: {e}"));
                 }
                 return;
-            };
-            match mesh::load_stl(path) {
-                Ok(tris) => {
-                    let faces = tris
-                        .into_iter()
-                        .filter_map(|t| {
-                            let p: Vec<Vector3<f64>> = t
-                                .iter()
-                                .map(|v| {
-                                    let s = Vector3::new(
-                                        v.x * scale[0],
-                                        v.y * scale[1],
-                                        v.z * scale[2],
-                                    );
-                                    (pose * Point3::from(s)).coords
-                                })
-                                .collect();
-                            let n = (p[1] - p[0]).cross(&(p[2] - p[0]));
-                            let len = n.norm();
-                            (len > 0.0).then(|| (p, n / len))
-                        })
-                        .collect();
-                    ("mesh", Solid::Faces(faces))
-                }
-                Err(e) => {
-                    if note {
-                        notes.push(format!("mesh of body '{body}' not drawn: {e}"));
-                    }
-                    return;
-                }
             }
-        }
+            None => return,
+        },
     };
     out.push(VisualItem {
         body: body.to_string(),

@@ -1,0 +1,411 @@
+//! The report's numbers, parsed back and compared with the library (and, where the lab gives
+//! them, with values worked out by hand); determinism; pending parts; bad output folders.
+
+use armlab::ik::numeric::IkSolver;
+use armlab::ik::{pose_error_norm, Algorithm, IkSolution, Weights};
+use armlab::spatial::{tform_to_pose, trvec2tform, Tform};
+use armlab::Model;
+use armlab_lab::doc::parse_values;
+use armlab_lab::report::{
+    config_distance, distinct, mover6_urdf_tree, task4_guess, task4_params, task4_random,
+    task4_restart_seed, GUESSES, LAB_WEIGHTS, REPEATS,
+};
+use armlab_lab::{run_lab, LabOptions, LabOutput, LibrarySolvers, Pending, Task4Solvers};
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("armlab-lab-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(name: &str, seed: u64, solvers: &dyn Task4Solvers) -> (LabOutput, String) {
+    let out = run_lab(
+        &LabOptions {
+            out_dir: tmp(name),
+            seed,
+        },
+        solvers,
+        &mut |_| {},
+    )
+    .unwrap();
+    let md = std::fs::read_to_string(&out.markdown).unwrap();
+    (out, md)
+}
+
+fn rows(t: &Tform) -> Vec<Vec<f64>> {
+    (0..4)
+        .map(|r| (0..4).map(|c| t[(r, c)]).collect())
+        .collect()
+}
+
+/// Checks printed values (6 decimals) against expected ones.
+fn close(id: &str, got: &[Vec<f64>], want: &[Vec<f64>]) {
+    assert_eq!(got.len(), want.len(), "{id}: rows");
+    for (r, (g, w)) in got.iter().zip(want).enumerate() {
+        assert_eq!(g.len(), w.len(), "{id}: row {r} length");
+        for (c, (a, b)) in g.iter().zip(w).enumerate() {
+            assert!(
+                (a - b).abs() <= 5.000001e-7,
+                "{id}[{r}][{c}]: report {a}, library {b}"
+            );
+        }
+    }
+}
+
+/// Checks values printed in scientific notation with three significant digits.
+fn close_sci(id: &str, got: &[Vec<f64>], want: &[Vec<f64>]) {
+    assert_eq!(got.len(), want.len(), "{id}: rows");
+    for (g, w) in got.iter().zip(want) {
+        assert_eq!(g.len(), w.len(), "{id}");
+        for (a, b) in g.iter().zip(w) {
+            assert!(
+                (a - b).abs() <= 5e-3 * b.abs(),
+                "{id}: report {a}, library {b}"
+            );
+        }
+    }
+}
+
+fn deg(q: &[f64]) -> Vec<f64> {
+    q.iter().map(|v| v.to_degrees()).collect()
+}
+
+fn solve(model: &Model, target: &armlab::spatial::Pose, q0: &[f64], seed: u64) -> IkSolution {
+    let mut ik = IkSolver::new(model, Algorithm::Bfgs, task4_params(seed)).unwrap();
+    let body = model.frame("link6").unwrap();
+    ik.solve(body, target, &Weights::new(LAB_WEIGHTS).unwrap(), q0)
+        .unwrap()
+}
+
+#[test]
+fn every_number_in_the_report_is_the_librarys() {
+    let seed = 7;
+    let (out, md) = run("numbers", seed, &LibrarySolvers);
+    let values: Vec<(String, Vec<Vec<f64>>)> = parse_values(&md);
+    let mut v: BTreeMap<String, Vec<Vec<f64>>> = BTreeMap::new();
+    for (id, r) in values {
+        assert!(v.insert(id.clone(), r).is_none(), "duplicate id {id}");
+    }
+    let mut take = |id: &str| v.remove(id).unwrap_or_else(|| panic!("report has no {id}"));
+
+    // Steps 1-2: the toolbox's defaults and the lab's numbers.
+    close("mass", &take("step1.body.mass"), &[vec![1.0]]);
+    close("com", &take("step1.body.com"), &[vec![0.0; 3]]);
+    close(
+        "inertia",
+        &take("step1.body.inertia"),
+        &[vec![1.0, 1.0, 1.0, 0.0, 0.0, 0.0]],
+    );
+    close("axis", &take("step1.joint.axis"), &[vec![0.0, 0.0, 1.0]]);
+    close("limits", &take("step1.joint.limits"), &[vec![-PI, PI]]);
+    close("home", &take("step1.joint.home"), &[vec![PI / 4.0, 45.0]]);
+    close(
+        "jtp",
+        &take("step1.joint.joint-to-parent"),
+        &rows(&trvec2tform([0.25, 0.25, 0.0])),
+    );
+    close(
+        "ctj",
+        &take("step1.joint.child-to-joint"),
+        &rows(&Tform::identity()),
+    );
+    close("gravity", &take("step2.gravity"), &[vec![0.0; 3]]);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    close(
+        "body1 pose",
+        &take("step2.body1-pose"),
+        &[
+            vec![h, -h, 0.0, 0.25],
+            vec![h, h, 0.0, 0.25],
+            vec![0.0, 0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 0.0, 1.0],
+        ],
+    );
+
+    // Task 1.
+    let t1 = armlab::robots::lab_task1().unwrap().compile().unwrap();
+    let q1 = t1.home_configuration();
+    let home_deg = [45.0, 30.0, 0.0, 45.0];
+    close(
+        "t1 home",
+        &take("task1.home"),
+        &[home_deg.iter().map(|d: &f64| d.to_radians()).collect()],
+    );
+    close("t1 home deg", &take("task1.home-deg"), &[home_deg.to_vec()]);
+    let mut ws = t1.workspace();
+    let origins: Vec<Vec<f64>> = t1
+        .forward_kinematics(&mut ws, &q1)
+        .unwrap()
+        .poses()
+        .iter()
+        .map(|p| p.translation.vector.iter().copied().collect())
+        .collect();
+    close("t1 origins", &take("task1.origins"), &origins);
+
+    // Task 2. (a) by hand in the plane: p = (0.25, 0.25) + R(45)(1, 0) + R(75)(0.6, -0.1)
+    // + R(-15)(1, 0); angle 45 + 30 + 0 + 45 - 90 = 30 deg.
+    let r = |a: f64, x: f64, y: f64| {
+        let (s, c) = a.to_radians().sin_cos();
+        (c * x - s * y, s * x + c * y)
+    };
+    let (ax, ay) = {
+        let a = r(45.0, 1.0, 0.0);
+        let b = r(75.0, 0.6, -0.1);
+        let c = r(-15.0, 1.0, 0.0);
+        (0.25 + a.0 + b.0 + c.0, 0.25 + a.1 + b.1 + c.1)
+    };
+    let (s30, c30) = 30f64.to_radians().sin_cos();
+    let hand_a = vec![
+        vec![c30, -s30, 0.0, ax],
+        vec![s30, c30, 0.0, ay],
+        vec![0.0, 0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 0.0, 1.0],
+    ];
+    let a = t1.get_transform(&mut ws, &q1, "endeffector", None).unwrap();
+    close("lib a vs hand", &rows(&a), &hand_a);
+    let ta = take("task2.a");
+    close("task2.a", &ta, &hand_a);
+    let b = t1
+        .get_transform(&mut ws, &q1, "endeffector", Some("body1"))
+        .unwrap();
+    close("task2.b", &take("task2.b"), &rows(&b));
+    close(
+        "task2.c",
+        &take("task2.c"),
+        &[vec![ax, ay, 30.0], vec![b[(0, 3)], b[(1, 3)], -15.0]],
+    );
+    let chain = ["base", "body1", "body2", "body3", "body4", "endeffector"];
+    for k in 0..5 {
+        let f = t1
+            .get_transform(&mut ws, &q1, chain[k + 1], Some(chain[k]))
+            .unwrap();
+        close(
+            "fwd",
+            &take(&format!("task2.d.forward-{}", k + 1)),
+            &rows(&f),
+        );
+        let rv = t1
+            .get_transform(&mut ws, &q1, chain[5 - k - 1], Some(chain[5 - k]))
+            .unwrap();
+        close(
+            "rev",
+            &take(&format!("task2.d.reverse-{}", k + 1)),
+            &rows(&rv),
+        );
+    }
+    close("fwd product", &take("task2.d.forward-product"), &hand_a);
+    let inv = a.try_inverse().unwrap();
+    close("rev product", &take("task2.d.reverse-product"), &rows(&inv));
+    close("ee to base", &take("task2.d.ee-to-base"), &rows(&inv));
+    for id in ["task2.d.forward-residual", "task2.d.reverse-residual"] {
+        for x in take(id).concat() {
+            assert!((0.0..1e-12).contains(&x), "{id} = {x}");
+        }
+    }
+
+    // Task 3: the URDF table of docs/lab.md, and the home points by hand.
+    let urdf = [
+        [0.0, 0.0, 0.130, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0],
+        [0.0, 0.0, 0.0625, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.190, 0.0, PI / 2.0, 0.0, 0.0, 1.0, 0.0],
+        [-0.06, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 0.0, 0.290, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.055, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+    ];
+    close("urdf", &take("task3.urdf"), &urdf.map(|r| r.to_vec()));
+    let points = [
+        [0.0, 0.0, 0.13],
+        [0.0, 0.0, 0.1925],
+        [0.0, 0.0, 0.3825],
+        [0.0, 0.0, 0.4425],
+        [0.29, 0.0, 0.4425],
+        [0.345, 0.0, 0.4425],
+    ];
+    close("points", &take("task3.points"), &points.map(|r| r.to_vec()));
+    // At home the flange frame is pitched 90 deg about y: x -> -z, z -> +x.
+    let hand_home = vec![
+        vec![0.0, 0.0, 1.0, 0.345],
+        vec![0.0, 1.0, 0.0, 0.0],
+        vec![-1.0, 0.0, 0.0, 0.4425],
+        vec![0.0, 0.0, 0.0, 1.0],
+    ];
+    close("derived", &take("task3.derived"), &hand_home);
+    close("model", &take("task3.model"), &hand_home);
+    assert!(take("task3.residual")[0][0] < 1e-9);
+
+    // Task 4.
+    let m = mover6_urdf_tree().unwrap().compile().unwrap();
+    let q_rand = task4_random(&m, seed);
+    assert_eq!(q_rand, m.random_configuration_seeded(seed));
+    close(
+        "random",
+        &take("task4.random"),
+        std::slice::from_ref(&q_rand),
+    );
+    close("random deg", &take("task4.random-deg"), &[deg(&q_rand)]);
+    let mut ws = m.workspace();
+    let t = m.get_transform(&mut ws, &q_rand, "link6", None).unwrap();
+    close("target", &take("task4.target"), &rows(&t));
+    let target = tform_to_pose(&t, "t").unwrap();
+    let home = m.home_configuration();
+    let sol = solve(&m, &target, &home, task4_restart_seed(seed, 0));
+    close(
+        "solution",
+        &take("task4.solution"),
+        std::slice::from_ref(&sol.config),
+    );
+    close(
+        "solution deg",
+        &take("task4.solution-deg"),
+        &[deg(&sol.config)],
+    );
+    let rep = &sol.report;
+    close(
+        "report",
+        &take("task4.report"),
+        &[vec![
+            rep.iterations as f64,
+            rep.num_random_restarts as f64,
+            rep.pose_error_norm,
+            rep.exit_flag.code() as f64,
+        ]],
+    );
+    assert!(md.contains(&format!("| Iterations | {} |", rep.iterations)));
+    assert!(md.contains(&format!("| Status | {} |", rep.status)));
+    let reached = *m
+        .forward_kinematics(&mut ws, &sol.config)
+        .unwrap()
+        .pose(m.frame("link6").unwrap());
+    close(
+        "solution pose",
+        &take("task4.solution-pose"),
+        &rows(&armlab::spatial::pose_to_tform(&reached)),
+    );
+    let err = pose_error_norm(&target, &reached, &Weights::new(LAB_WEIGHTS).unwrap());
+    assert!(err < 1e-6, "the solve succeeded: {err}");
+    close_sci(
+        "check",
+        &take("task4.check"),
+        &[vec![err, config_distance(&sol.config, &q_rand)]],
+    );
+    let rep_a: Vec<Vec<f64>> = (0..REPEATS)
+        .map(|k| solve(&m, &target, &home, task4_restart_seed(seed, k)).config)
+        .collect();
+    close("4a", &take("task4a.distinct"), &distinct(&rep_a).0);
+    let guesses: Vec<Vec<f64>> = (0..GUESSES).map(|k| task4_guess(&m, seed, k)).collect();
+    close("4b guesses", &take("task4b.guesses"), &guesses);
+    let sols: Vec<Vec<f64>> = guesses
+        .iter()
+        .map(|g| solve(&m, &target, g, task4_restart_seed(seed, 0)).config)
+        .collect();
+    close("4b solutions", &take("task4b.solutions"), &sols);
+    close("4b distinct", &take("task4b.distinct"), &distinct(&sols).0);
+
+    // Nothing left unchecked.
+    assert!(
+        v.is_empty(),
+        "ids not checked: {:?}",
+        v.keys().collect::<Vec<_>>()
+    );
+    assert_eq!(out.pending, vec!["task 4 closed-form branches".to_string()]);
+    std::fs::remove_dir_all(&out.dir).unwrap();
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_task4() {
+    let (a, md_a) = run("det-a", 3, &LibrarySolvers);
+    let (b, md_b) = run("det-b", 3, &LibrarySolvers);
+    assert_eq!(md_a, md_b);
+    assert_eq!(
+        std::fs::read(&a.html).unwrap(),
+        std::fs::read(&b.html).unwrap()
+    );
+    assert_eq!(a.figures.len(), b.figures.len());
+    for (fa, fb) in a.figures.iter().zip(&b.figures) {
+        assert_eq!(fa.file_name(), fb.file_name());
+        assert_eq!(
+            std::fs::read(fa).unwrap(),
+            std::fs::read(fb).unwrap(),
+            "{fa:?}"
+        );
+    }
+    let (c, md_c) = run("det-c", 4, &LibrarySolvers);
+    let get = |md: &str| {
+        parse_values(md)
+            .into_iter()
+            .find(|(id, _)| id == "task4.random")
+            .unwrap()
+            .1
+    };
+    assert_ne!(get(&md_a), get(&md_c));
+    // Steps 1-3 do not depend on the seed.
+    let upto = |md: &str| md[..md.find("id=\"task-4\"").unwrap()].to_string();
+    assert_eq!(upto(&md_a), upto(&md_c).replace("--seed 4", "--seed 3"));
+    for d in [a.dir, b.dir, c.dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn html_carries_the_same_values_and_figures() {
+    let (out, md) = run("html", 2, &LibrarySolvers);
+    let html = std::fs::read_to_string(&out.html).unwrap();
+    let md_ids: Vec<String> = parse_values(&md).into_iter().map(|(id, _)| id).collect();
+    let html_ids: Vec<String> = html
+        .split("data-values=\"")
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].to_string())
+        .collect();
+    assert_eq!(md_ids, html_ids);
+    for f in &out.figures {
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        assert!(f.exists());
+        let href = format!("figures/{name}");
+        if name.ends_with(".svg") {
+            assert!(html.contains(&href), "{name} in html");
+        } else {
+            assert!(md.contains(&href), "{name} in md");
+        }
+    }
+    // No temporary files left behind.
+    for e in std::fs::read_dir(out.dir.join("figures")).unwrap() {
+        let n = e.unwrap().file_name().to_string_lossy().to_string();
+        assert!(!n.starts_with('.'), "left {n}");
+    }
+    std::fs::remove_dir_all(&out.dir).unwrap();
+}
+
+#[test]
+fn without_solvers_task4_is_pending_not_faked() {
+    let (out, md) = run("pending", 1, &Pending);
+    assert_eq!(out.pending.len(), 2);
+    assert_eq!(md.matches("> **Pending.**").count(), 2);
+    let ids: Vec<String> = parse_values(&md).into_iter().map(|(id, _)| id).collect();
+    assert!(ids.contains(&"task4.target".to_string()));
+    assert!(!ids
+        .iter()
+        .any(|id| id.starts_with("task4.solution") || id.starts_with("task4a")));
+    std::fs::remove_dir_all(&out.dir).unwrap();
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_made_is_one_clear_error() {
+    let file = tmp("file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let e = run_lab(
+        &LabOptions {
+            out_dir: file.clone(),
+            seed: 1,
+        },
+        &Pending,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.starts_with("cannot create the output folder"), "{msg}");
+    assert!(!msg.contains('\n'));
+    std::fs::remove_file(&file).unwrap();
+}
