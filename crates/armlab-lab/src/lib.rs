@@ -52,12 +52,12 @@ pub enum LabError {
     #[error(transparent)]
     Urdf(#[from] Box<armlab_urdf::UrdfError>),
     /// The output folder could not be made.
-    #[error("cannot create the output folder '{path}': {source}")]
+    #[error("cannot create the output folder '{path}': {error}")]
     Folder {
         /// The folder.
         path: PathBuf,
-        /// Why.
-        source: std::io::Error,
+        /// Why (in the message, not as a source, so it prints once).
+        error: std::io::Error,
     },
 }
 
@@ -117,9 +117,9 @@ pub fn run_lab(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<LabOutput> {
     let figures_dir = opts.out_dir.join("figures");
-    std::fs::create_dir_all(&figures_dir).map_err(|source| LabError::Folder {
-        path: figures_dir.clone(),
-        source,
+    std::fs::create_dir_all(&figures_dir).map_err(|error| LabError::Folder {
+        path: opts.out_dir.clone(),
+        error,
     })?;
     let mut r = report::Report::new(opts.out_dir.clone(), opts.seed);
     let steps: [(&str, report::Step); 6] = [

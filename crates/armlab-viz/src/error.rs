@@ -45,12 +45,12 @@ pub enum VizError {
     #[error("cannot rasterise the figure: {0}")]
     Raster(String),
     /// Writing the output failed.
-    #[error("cannot write '{path}': {source}")]
+    #[error("cannot write '{path}': {error}")]
     Write {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, not as a source, so it prints once).
+        error: std::io::Error,
     },
 }
 

@@ -511,9 +511,10 @@ fn draw_box_axes(s: &mut String, p: &Panel) {
         }
     }
     for k in 0..3 {
+        // x and y ticks along the bottom edges nearest the viewer.
         let base = match k {
-            0 => Vector3::new(0.0, near[1], far[2]),
-            1 => Vector3::new(near[0], 0.0, far[2]),
+            0 => Vector3::new(0.0, near[1], lim.lo.z),
+            1 => Vector3::new(near[0], 0.0, lim.lo.z),
             _ => Vector3::new(zcorner.0, zcorner.1, 0.0),
         };
         let at = |t: f64| {
@@ -526,6 +527,8 @@ fn draw_box_axes(s: &mut String, p: &Panel) {
         if (b - a).norm() < 20.0 {
             continue; // seen end-on
         }
+        // The edge the ticks sit on (part of a wall outline in most views, not from below).
+        line(s, a, b, edge);
         let mid = 0.5 * (a + b);
         let mut out = mid - centre;
         // Push labels away from the box, perpendicular to the edge.
@@ -558,6 +561,10 @@ fn draw_box_axes(s: &mut String, p: &Panel) {
                 q + out * 5.0,
                 r##"class="tick" stroke="#555555" stroke-width="1""##,
             );
+            // The x and y edges meet in the near bottom corner: label it once, on x.
+            if k == 1 && (t - near[1]).abs() < 1e-9 * lim.step[1].max(1.0) {
+                continue;
+            }
             let lp = q + out * 12.0 + Vector2::new(0.0, 4.0);
             text(s, lp, anchor, 10.0, "tick-label", &ticks::label(t, d));
         }
