@@ -1034,6 +1034,20 @@ mod tests {
     }
 
     #[test]
+    fn driver_limits_wrap_angles() {
+        assert!(inside_driver_limits(&[0.0; 6]));
+        // Joint 1 at 140 deg is past its 130 deg limit; a full turn more is the same angle.
+        let mut q = [0.0; 6];
+        q[0] = 140f64.to_radians();
+        assert!(!inside_driver_limits(&q));
+        q[0] = 100f64.to_radians() + std::f64::consts::TAU;
+        assert!(inside_driver_limits(&q));
+        // Joint 2's range is -50..60 deg.
+        q[1] = (-55f64).to_radians();
+        assert!(!inside_driver_limits(&q));
+    }
+
+    #[test]
     fn home_posture_is_front_elbow_up() {
         let m = armlab::robots::mover6().unwrap().compile().unwrap();
         // Home: upper arm vertical, forearm forward: the elbow (joint 3, 0.3825 m up) is above

@@ -7,8 +7,8 @@ use armlab::spatial::{tform_to_pose, trvec2tform, Tform};
 use armlab::Model;
 use armlab_lab::doc::parse_values;
 use armlab_lab::report::{
-    config_distance, distinct, mover6_urdf_tree, task4_guess, task4_params, task4_random,
-    task4_restart_seed, GUESSES, LAB_WEIGHTS, REPEATS,
+    config_distance, distinct, inside_driver_limits, mover6_urdf_tree, posture, task4_guess,
+    task4_params, task4_random, task4_restart_seed, GUESSES, LAB_WEIGHTS, REPEATS,
 };
 use armlab_lab::{run_lab, LabOptions, LabOutput, LibrarySolvers, Pending, Task4Solvers};
 use std::collections::BTreeMap;
@@ -291,18 +291,59 @@ fn every_number_in_the_report_is_the_librarys() {
         &take("task4.check"),
         &[vec![err, config_distance(&sol.config, &q_rand)]],
     );
-    let rep_a: Vec<Vec<f64>> = (0..REPEATS)
-        .map(|k| solve(&m, &target, &home, task4_restart_seed(seed, k)).config)
+    let sols_a: Vec<IkSolution> = (0..REPEATS)
+        .map(|k| solve(&m, &target, &home, task4_restart_seed(seed, k)))
         .collect();
-    close("4a", &take("task4a.distinct"), &distinct(&rep_a).0);
+    let rep_a: Vec<Vec<f64>> = sols_a.iter().map(|s| s.config.clone()).collect();
+    let (dist_a, which_a) = distinct(&rep_a);
+    close("4a", &take("task4a.distinct"), &dist_a);
+    assert!(md.contains(&format!("Distinct configurations found: {} ", dist_a.len())));
+    for (k, s) in sols_a.iter().enumerate() {
+        let row = format!(
+            "| {} | {} | {} | {} | {} | {} |",
+            k + 1,
+            s.report.status,
+            s.report.iterations,
+            s.report.num_random_restarts,
+            which_a[k] + 1,
+            if inside_driver_limits(&s.config) {
+                "yes"
+            } else {
+                "no"
+            }
+        );
+        assert!(md.contains(&row), "4a table row {row}");
+    }
     let guesses: Vec<Vec<f64>> = (0..GUESSES).map(|k| task4_guess(&m, seed, k)).collect();
     close("4b guesses", &take("task4b.guesses"), &guesses);
-    let sols: Vec<Vec<f64>> = guesses
+    let full: Vec<IkSolution> = guesses
         .iter()
-        .map(|g| solve(&m, &target, g, task4_restart_seed(seed, 0)).config)
+        .map(|g| solve(&m, &target, g, task4_restart_seed(seed, 0)))
         .collect();
+    let sols: Vec<Vec<f64>> = full.iter().map(|s| s.config.clone()).collect();
     close("4b solutions", &take("task4b.solutions"), &sols);
-    close("4b distinct", &take("task4b.distinct"), &distinct(&sols).0);
+    let (dist_b, which_b) = distinct(&sols);
+    close("4b distinct", &take("task4b.distinct"), &dist_b);
+    assert!(md.contains(&format!("Distinct configurations: {} ", dist_b.len())));
+    for (k, s) in full.iter().enumerate() {
+        let w = posture(&m, &s.config).unwrap().words();
+        let row = format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            k + 1,
+            s.report.status,
+            s.report.iterations,
+            which_b[k] + 1,
+            w[0],
+            w[1],
+            w[2],
+            if inside_driver_limits(&s.config) {
+                "yes"
+            } else {
+                "no"
+            }
+        );
+        assert!(md.contains(&row), "4b table row {row}");
+    }
 
     // Nothing left unchecked.
     assert!(

@@ -36,8 +36,8 @@ pub fn run(a: Args) -> Result<()> {
         &LibrarySolvers,
         &mut |p| {
             bar.set_length(p.total as u64);
-            bar.set_position(p.done as u64);
             bar.set_message(p.message.to_string());
+            bar.set_position(p.done as u64);
         },
     );
     bar.finish_and_clear();
