@@ -135,14 +135,14 @@ fn esc(s: &str) -> String {
     armlab_viz::svg::escape(s)
 }
 
-/// Inline markup to HTML: `` `code` `` and `**bold**`.
+/// Inline markup to HTML: `` `code` ``, `**bold**` and `[text](#anchor)` links.
 fn inline(s: &str) -> String {
     let mut out = String::new();
     for (k, part) in s.split('`').enumerate() {
         if k % 2 == 1 {
             let _ = write!(out, "<code>{}</code>", esc(part));
         } else {
-            for (j, p) in esc(part).split("**").enumerate() {
+            for (j, p) in links(&esc(part)).split("**").enumerate() {
                 if j % 2 == 1 {
                     let _ = write!(out, "<strong>{p}</strong>");
                 } else {
@@ -151,6 +151,38 @@ fn inline(s: &str) -> String {
             }
         }
     }
+    out
+}
+
+/// `[text](#anchor)` to `<a href="#anchor">text</a>` (already escaped text).
+fn links(s: &str) -> String {
+    let mut out = String::new();
+    let mut rest = s;
+    while let Some(open) = rest.find('[') {
+        let after = &rest[open + 1..];
+        let parsed = after.find("](").and_then(|mid| {
+            let href_start = mid + 2;
+            after[href_start..].find(')').map(|end| {
+                (
+                    &after[..mid],
+                    &after[href_start..href_start + end],
+                    href_start + end + 1,
+                )
+            })
+        });
+        match parsed {
+            Some((text, href, used)) if !text.contains('[') => {
+                out.push_str(&rest[..open]);
+                let _ = write!(out, "<a href=\"{href}\">{text}</a>");
+                rest = &after[used..];
+            }
+            _ => {
+                out.push_str(&rest[..=open]);
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
     out
 }
 

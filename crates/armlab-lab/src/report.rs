@@ -107,7 +107,7 @@ impl Posture {
             if self.shoulder_front { "front" } else { "back" },
             if self.elbow_up { "up" } else { "down" },
             if self.wrist_positive {
-                "q5 >= 0"
+                "not flipped (q5 >= 0)"
             } else {
                 "flipped (q5 < 0)"
             },
@@ -264,41 +264,42 @@ pub fn steps_1_2(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
          `body1.set_joint(jnt1)`. The body's properties (the toolbox's defaults):",
     );
     let b = &body1;
+    let com = b.center_of_mass();
     r.blocks.push(Block::Table(
-        vec!["property".into(), "value".into()],
+        vec!["body property".into(), "value".into()],
         vec![
             vec!["Name".into(), format!("`{}`", b.name())],
             vec!["Joint".into(), format!("`{}`", b.joint().name())],
-            vec!["Mass (kg)".into(), "values `step1.body.mass`".into()],
-            vec!["CenterOfMass (m)".into(), "values `step1.body.com`".into()],
+            vec!["Mass (kg)".into(), num(b.mass())],
+            vec!["CenterOfMass (m)".into(), list(&[com.x, com.y, com.z])],
             vec![
                 "Inertia [Ixx Iyy Izz Iyz Ixz Ixy]".into(),
-                "values `step1.body.inertia`".into(),
+                list(&b.inertia()),
             ],
             vec!["Children".into(), "none (not yet in a tree)".into()],
             vec!["Visuals".into(), format!("{} geometries", b.visuals.len())],
         ],
     ));
-    r.values("step1.body.mass", vec![vec![b.mass()]]);
-    let com = b.center_of_mass();
-    r.values("step1.body.com", vec![vec![com.x, com.y, com.z]]);
-    r.values("step1.body.inertia", vec![b.inertia().to_vec()]);
     let j = b.joint();
     let axis = j.axis().expect("revolute joints have an axis");
-    r.para(&format!(
-        "The joint `{}` is `{}`; it rotates about its axis (values `step1.joint.axis`), within \
-         its position limits (values `step1.joint.limits`, rad), and its home position is \
-         values `step1.joint.home` (rad, deg). `set_fixed_transform` set JointToParentTransform \
-         to the translation; ChildToJointTransform stays the identity.",
-        j.name(),
-        j.joint_type().name()
-    ));
-    r.values("step1.joint.axis", vec![vec![axis.x, axis.y, axis.z]]);
-    r.values("step1.joint.limits", vec![j.position_limits().to_vec()]);
-    r.values(
-        "step1.joint.home",
-        vec![vec![j.home_position(), j.home_position().to_degrees()]],
+    r.para(
+        "The joint's properties: it rotates about its axis, within its position limits, and \
+         starts at its home position. `set_fixed_transform` set JointToParentTransform to the \
+         translation; ChildToJointTransform stays the identity.",
     );
+    r.blocks.push(Block::Table(
+        vec!["joint property".into(), "value".into()],
+        vec![
+            vec!["Name".into(), format!("`{}`", j.name())],
+            vec!["Type".into(), format!("`{}`", j.joint_type().name())],
+            vec!["JointAxis".into(), list(&[axis.x, axis.y, axis.z])],
+            vec!["PositionLimits (rad)".into(), list(&j.position_limits())],
+            vec![
+                "HomePosition (rad, deg)".into(),
+                list(&[j.home_position(), j.home_position().to_degrees()]),
+            ],
+        ],
+    ));
     r.para("JointToParentTransform:");
     r.values(
         "step1.joint.joint-to-parent",
@@ -315,11 +316,11 @@ pub fn steps_1_2(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
     tree.add_body(body1, "base")?;
     let g = tree.gravity();
     r.para(&format!(
-        "`RigidBodyTree::new(\"base\")` (gravity values `step2.gravity`), then \
-         `add_body(body1, \"base\")`. `details()` (the toolbox's `showdetails`), base `{}`:",
+        "`RigidBodyTree::new(\"base\")` (gravity {}), then `add_body(body1, \"base\")`. \
+         `details()` (the toolbox's `showdetails`), base `{}`:",
+        list(&[g.x, g.y, g.z]),
         tree.base_name()
     ));
-    r.values("step2.gravity", vec![vec![g.x, g.y, g.z]]);
     r.blocks.push(Block::Pre(tree.details().to_string()));
     let model = tree.compile()?;
     let q = model.home_configuration();
@@ -731,7 +732,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
          tolerance 1e-6), random restarts seeded with {} (derived from the lab seed); the time \
          budget is lifted so that the report does not depend on the machine's speed. The lab's reference MATLAB solve \
          took 49 iterations.",
-        list(&LAB_WEIGHTS),
+        format!("{LAB_WEIGHTS:?}").replace(".0,", ",").replace(".0]", "]"),
         solvers.numeric_name(),
         task4_restart_seed(seed, 0)
     ));

@@ -92,16 +92,18 @@ fn every_number_in_the_report_is_the_librarys() {
     let mut take = |id: &str| v.remove(id).unwrap_or_else(|| panic!("report has no {id}"));
 
     // Steps 1-2: the toolbox's defaults and the lab's numbers.
-    close("mass", &take("step1.body.mass"), &[vec![1.0]]);
-    close("com", &take("step1.body.com"), &[vec![0.0; 3]]);
-    close(
-        "inertia",
-        &take("step1.body.inertia"),
-        &[vec![1.0, 1.0, 1.0, 0.0, 0.0, 0.0]],
-    );
-    close("axis", &take("step1.joint.axis"), &[vec![0.0, 0.0, 1.0]]);
-    close("limits", &take("step1.joint.limits"), &[vec![-PI, PI]]);
-    close("home", &take("step1.joint.home"), &[vec![PI / 4.0, 45.0]]);
+    // The toolbox's defaults and the lab's joint, in the property tables.
+    for row in [
+        "| Mass (kg) | 1.000000 |",
+        "| CenterOfMass (m) | [0.000000, 0.000000, 0.000000] |",
+        "| Inertia [Ixx Iyy Izz Iyz Ixz Ixy] | [1.000000, 1.000000, 1.000000, 0.000000, 0.000000, 0.000000] |",
+        "| JointAxis | [0.000000, 0.000000, 1.000000] |",
+        "| PositionLimits (rad) | [-3.141593, 3.141593] |",
+        "| HomePosition (rad, deg) | [0.785398, 45.000000] |",
+    ] {
+        assert!(md.contains(row), "{row}");
+    }
+    assert!(md.contains("(gravity [0.000000, 0.000000, 0.000000])"));
     close(
         "jtp",
         &take("step1.joint.joint-to-parent"),
@@ -112,7 +114,6 @@ fn every_number_in_the_report_is_the_librarys() {
         &take("step1.joint.child-to-joint"),
         &rows(&Tform::identity()),
     );
-    close("gravity", &take("step2.gravity"), &[vec![0.0; 3]]);
     let h = std::f64::consts::FRAC_1_SQRT_2;
     close(
         "body1 pose",
