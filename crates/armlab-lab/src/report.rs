@@ -920,7 +920,8 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
          elbow up or down) and the orientation fixes joints 4-6 (wrist or flipped wrist): up to \
          2 x 2 x 2 = 8 configurations give the same flange pose.",
     );
-    let Some(branches) = solvers.closed_form(&model, "link6", &state.target) else {
+    let home = model.home_configuration();
+    let Some(branches) = solvers.closed_form(&model, "link6", &state.target, &home) else {
         r.pending(
             "task 4 closed-form branches",
             "The closed-form solver (`armlab::ik::analytic`) is not in this build yet, so the \
@@ -929,7 +930,16 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
         );
         return Ok(());
     };
-    let branches: Vec<Branch> = branches?;
+    let branches: Vec<Branch> = match branches {
+        Ok(b) => b,
+        Err(e) => {
+            r.pending(
+                "task 4 closed-form branches",
+                &format!("The closed-form solver could not solve this target: {e}"),
+            );
+            return Ok(());
+        }
+    };
     let weights = Weights::new(LAB_WEIGHTS)?;
     let f6 = model.frame("link6")?;
     let mut ws = model.workspace();

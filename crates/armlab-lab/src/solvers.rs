@@ -32,13 +32,16 @@ pub trait Task4Solvers {
         params: &IkParams,
     ) -> Option<armlab::Result<IkSolution>>;
 
-    /// Every closed-form branch for `target`, whether or not inside the joint limits.
+    /// Every closed-form branch for `target`, whether or not inside the joint limits, computed
+    /// with `reference` as the reference configuration (free joints of a continuum keep its
+    /// values). Errors are the solver's message.
     fn closed_form(
         &self,
         model: &Model,
         end_effector: &str,
         target: &Pose,
-    ) -> Option<armlab::Result<Vec<Branch>>>;
+        reference: &[f64],
+    ) -> Option<Result<Vec<Branch>, String>>;
 }
 
 /// No solver at all: every IK part of Task 4 is reported as pending.
@@ -62,7 +65,13 @@ impl Task4Solvers for Pending {
         None
     }
 
-    fn closed_form(&self, _: &Model, _: &str, _: &Pose) -> Option<armlab::Result<Vec<Branch>>> {
+    fn closed_form(
+        &self,
+        _: &Model,
+        _: &str,
+        _: &Pose,
+        _: &[f64],
+    ) -> Option<Result<Vec<Branch>, String>> {
         None
     }
 }
@@ -100,7 +109,8 @@ impl Task4Solvers for LibrarySolvers {
         model: &Model,
         end_effector: &str,
         target: &Pose,
-    ) -> Option<armlab::Result<Vec<Branch>>> {
-        Pending.closed_form(model, end_effector, target)
+        reference: &[f64],
+    ) -> Option<Result<Vec<Branch>, String>> {
+        Pending.closed_form(model, end_effector, target, reference)
     }
 }

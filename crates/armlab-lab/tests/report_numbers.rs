@@ -451,3 +451,82 @@ fn an_output_folder_that_cannot_be_made_is_one_clear_error() {
     assert!(!msg.contains('\n'));
     std::fs::remove_file(&file).unwrap();
 }
+
+/// A closed-form stand-in for the report's branch section: the target's own configuration and
+/// its wrist flip `(q4 + pi, -q5, q6 + pi)`, which reach the same flange pose on the Mover6
+/// (`Rz(pi) Ry(-a) Rz(pi) = Ry(a)`, and the flange offset lies on axis 6).
+struct FlipOnly;
+
+impl Task4Solvers for FlipOnly {
+    fn numeric_name(&self) -> String {
+        LibrarySolvers.numeric_name()
+    }
+    fn numeric(
+        &self,
+        model: &Model,
+        ee: &str,
+        target: &armlab::spatial::Pose,
+        w: &Weights,
+        q0: &[f64],
+        p: &armlab::ik::IkParams,
+    ) -> Option<armlab::Result<IkSolution>> {
+        LibrarySolvers.numeric(model, ee, target, w, q0, p)
+    }
+    fn closed_form(
+        &self,
+        model: &Model,
+        _: &str,
+        _: &armlab::spatial::Pose,
+        _: &[f64],
+    ) -> Option<Result<Vec<armlab_lab::Branch>, String>> {
+        let q = task4_random(model, 11);
+        let mut f = q.clone();
+        f[3] += PI;
+        f[4] = -f[4];
+        f[5] += PI;
+        Some(Ok(vec![
+            armlab_lab::Branch {
+                config: q,
+                label: Some("own".into()),
+            },
+            armlab_lab::Branch {
+                config: f,
+                label: Some("flipped".into()),
+            },
+        ]))
+    }
+}
+
+#[test]
+fn closed_form_branches_get_a_row_a_check_and_a_picture() {
+    let (out, md) = run("branches", 11, &FlipOnly);
+    assert!(out.pending.is_empty(), "{:?}", out.pending);
+    let v: BTreeMap<String, Vec<Vec<f64>>> = parse_values(&md).into_iter().collect();
+    let m = mover6_urdf_tree().unwrap().compile().unwrap();
+    let q = task4_random(&m, 11);
+    let b = &v["task4.branches"];
+    close("branch 1", &b[..1], std::slice::from_ref(&q));
+    assert!((b[1][4] + q[4]).abs() < 1e-6);
+    // Both reach the target: the recomputed errors are tiny.
+    for e in &v["task4.branch-errors"][0] {
+        assert!(*e < 1e-9, "{e}");
+    }
+    // Opposite signs of q5: one wrist flipped, one not.
+    let p1 = posture(&m, &b[0]).unwrap();
+    let p2 = posture(&m, &b[1]).unwrap();
+    assert_ne!(p1.wrist_positive, p2.wrist_positive);
+    assert_eq!(
+        (p1.shoulder_front, p1.elbow_up),
+        (p2.shoulder_front, p2.elbow_up)
+    );
+    for k in 1..=2 {
+        assert!(out
+            .dir
+            .join(format!("figures/task4-branch-{k}.png"))
+            .exists());
+        assert!(md.contains(&format!("figures/task4-branch-{k}.png")));
+    }
+    assert!(md.contains("| 1 | own |") && md.contains("| 2 | flipped |"));
+    assert!(md.contains("**Wrist or flipped wrist.**"));
+    std::fs::remove_dir_all(&out.dir).unwrap();
+}
