@@ -40,6 +40,8 @@ enum Command {
     Robot(commands::robot::Args),
     /// A simulated Mover6 served over socketcand (TCP) for `armlab robot`.
     Sim(commands::sim::Args),
+    /// Run the whole lab sheet and write its report with figures (default folder lab-report/).
+    Lab(commands::lab::Args),
     /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
     Show(commands::show::Args),
 }
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Robot(a) => commands::robot::run(a),
         Command::Sim(a) => commands::sim::run(a),
         Command::Show(a) => commands::show::run(a),
+        Command::Lab(a) => commands::lab::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ pub mod ik;
 pub mod import;
 pub mod ik_analytic;
 pub mod jacobian;
+pub mod lab;
 pub mod random;
 pub mod robot;
 pub mod show;
