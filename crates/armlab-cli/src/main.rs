@@ -28,6 +28,10 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
+    /// The Mover6 bridge node on ROS 2 (ros2-client over RustDDS; no ROS install needed).
+    Ros2(commands::ros::Args),
+    /// The Mover6 bridge node on ROS 1 (rosrust; needs a ROS master).
+    Ros1(commands::ros::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +41,8 @@ fn main() -> ExitCode {
         Command::Fk(a) => commands::fk::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
+        Command::Ros2(a) => commands::ros::run(a, commands::ros::Flavour::Ros2),
+        Command::Ros1(a) => commands::ros::run(a, commands::ros::Flavour::Ros1),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,3 +4,4 @@ pub mod details;
 pub mod fk;
 pub mod jacobian;
 pub mod random;
+pub mod ros;

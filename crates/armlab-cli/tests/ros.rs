@@ -1,0 +1,430 @@
+//! `armlab ros2` and `armlab ros1` against independent peers, each inside a network namespace
+//! that the test creates (so all traffic stays on that namespace's loopback):
+//!
+//! - ROS 2: Eclipse Cyclone DDS (PyPI `cyclonedds`, `tests/ros_peers/ros2_peer.py`) reads
+//!   `rt/joint_states` as `sensor_msgs::msg::dds_::JointState_` and sees the arm move after it
+//!   publishes a JointJog, and the node ignores bad jogs with a reason.
+//! - ROS 1: Debian's `roscore` and `rostopic`: `rostopic echo /joint_states` sees the arm move
+//!   after `rostopic pub /JointJog`.
+//!
+//! Needs root (network namespaces) and what `scripts/setup.d/50-ros.sh` installs. Every process
+//! started here is killed and the namespace deleted when the test ends, pass or fail.
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+const ARMLAB: &str = env!("CARGO_BIN_EXE_armlab");
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A network namespace with loopback up (multicast on, multicast routed to lo) and the processes
+/// started in it; dropping it kills the processes and deletes the namespace.
+struct Netns {
+    name: String,
+    children: Vec<Child>,
+}
+
+impl Netns {
+    fn new(tag: &str) -> Netns {
+        let name = format!("armlab-{tag}-{}", std::process::id());
+        let ip = |args: &[&str]| {
+            let out = Command::new("ip").args(args).output().expect("run ip");
+            assert!(
+                out.status.success(),
+                "ip {args:?}: {} (these tests need root and iproute2: scripts/setup.d/50-ros.sh)",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        };
+        ip(&["netns", "add", &name]);
+        let ns = Netns {
+            name,
+            children: Vec::new(),
+        };
+        let n = ns.name.clone();
+        ip(&["netns", "exec", &n, "ip", "link", "set", "lo", "up"]);
+        ip(&[
+            "netns",
+            "exec",
+            &n,
+            "ip",
+            "link",
+            "set",
+            "lo",
+            "multicast",
+            "on",
+        ]);
+        ip(&[
+            "netns",
+            "exec",
+            &n,
+            "ip",
+            "route",
+            "add",
+            "224.0.0.0/4",
+            "dev",
+            "lo",
+        ]);
+        ns
+    }
+
+    /// A command that runs `program` inside the namespace (`ip netns exec` execs it, so the
+    /// child's pid is the program's).
+    fn command(&self, program: &str) -> Command {
+        let mut c = Command::new("ip");
+        c.args(["netns", "exec", &self.name, program]);
+        c
+    }
+
+    fn spawn(&mut self, mut c: Command) -> usize {
+        let child = c.spawn().expect("spawn in netns");
+        self.children.push(child);
+        self.children.len() - 1
+    }
+}
+
+impl Drop for Netns {
+    fn drop(&mut self) {
+        for c in self.children.iter_mut().rev() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+        // Anything else still in the namespace (e.g. roscore's children rosmaster, rosout).
+        if let Ok(out) = Command::new("ip")
+            .args(["netns", "pids", &self.name])
+            .output()
+        {
+            for pid in String::from_utf8_lossy(&out.stdout).split_whitespace() {
+                let _ = Command::new("kill").args(["-9", pid]).status();
+            }
+        }
+        let _ = Command::new("ip")
+            .args(["netns", "del", &self.name])
+            .status();
+    }
+}
+
+/// Collect a child's stderr lines in the background.
+fn collect(r: impl Read + Send + 'static) -> mpsc::Receiver<String> {
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(r).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+fn drain(rx: &mpsc::Receiver<String>, into: &mut Vec<String>) {
+    while let Ok(l) = rx.try_recv() {
+        into.push(l);
+    }
+}
+
+#[test]
+fn ros2_node_against_cyclone_dds() {
+    let python = std::env::var("ARMLAB_ROS_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| workspace_root().join("target/venv-ros/bin/python"));
+    assert!(
+        python.exists(),
+        "{} missing: run scripts/setup.d/50-ros.sh (PyPI cyclonedds)",
+        python.display()
+    );
+    let peer = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/ros_peers/ros2_peer.py");
+    let domain = "42";
+    let mut ns = Netns::new("ros2");
+
+    let mut node = ns.command(ARMLAB);
+    node.args([
+        "ros2",
+        "--backend",
+        "fake",
+        "--domain",
+        domain,
+        "--only-network",
+        "127.0.0.1",
+        "--duration",
+        "120",
+    ])
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
+    let i = ns.spawn(node);
+    let node_log = collect(ns.children[i].stderr.take().unwrap());
+
+    // Cyclone on loopback only, multicast allowed on it (Cyclone avoids multicast on lo by
+    // default).
+    let cyclone = r#"<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces><AllowMulticast>true</AllowMulticast></General></Domain></CycloneDDS>"#;
+    let mut py = ns.command(python.to_str().unwrap());
+    py.arg(&peer)
+        .arg(domain)
+        .env("CYCLONEDDS_URI", cyclone)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    let j = ns.spawn(py);
+    let py_out = collect(ns.children[j].stdout.take().unwrap());
+    let py_err = collect(ns.children[j].stderr.take().unwrap());
+
+    let deadline = Instant::now() + Duration::from_secs(90);
+    let status = loop {
+        if let Some(s) = ns.children[j].try_wait().unwrap() {
+            break Some(s);
+        }
+        if Instant::now() > deadline {
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    std::thread::sleep(Duration::from_millis(200));
+    let (mut out, mut err, mut nlog) = (Vec::new(), Vec::new(), Vec::new());
+    drain(&py_out, &mut out);
+    drain(&py_err, &mut err);
+    drain(&node_log, &mut nlog);
+    let report = format!(
+        "peer stdout:\n{}\npeer stderr:\n{}\nnode log:\n{}",
+        out.join("\n"),
+        err.join("\n"),
+        nlog.join("\n")
+    );
+    let status = status.unwrap_or_else(|| panic!("Cyclone peer timed out\n{report}"));
+    assert!(status.success(), "Cyclone peer failed\n{report}");
+    // The node is still up after the bad input.
+    assert!(
+        ns.children[i].try_wait().unwrap().is_none(),
+        "node exited\n{report}"
+    );
+    // Each check the peer ran is in its output; all passed (exit 0), and the core ones ran.
+    for check in [
+        "joint_states_well_formed",
+        "robot_description_latched",
+        "enabled_by_command",
+        "bad_jogs_ignored_with_reason",
+        "jog_moves_joint1_by_7_5_deg",
+        "jog_velocity_reported",
+        "pose_goal_answered",
+    ] {
+        assert!(
+            out.iter()
+                .any(|l| l.contains(&format!("\"check\": \"{check}\", \"ok\": true"))),
+            "check {check} missing\n{report}"
+        );
+    }
+    // The node logged the reasons too.
+    assert!(
+        nlog.iter()
+            .any(|l| l.contains("WARN ignored: JointJog") && l.contains("unknown joint name")),
+        "{report}"
+    );
+}
+
+/// Python code for `control_msgs/JointJog`, which Debian does not package, generated with
+/// Debian's genpy from the message definition (control_msgs' `JointJog.msg`, comments dropped).
+fn generate_control_msgs(dir: &Path) -> PathBuf {
+    let src = dir.join("src/control_msgs/msg");
+    let out = dir.join("py/control_msgs/msg");
+    std::fs::create_dir_all(&src).unwrap();
+    std::fs::create_dir_all(&out).unwrap();
+    let msg = src.join("JointJog.msg");
+    std::fs::write(
+        &msg,
+        "Header header\nstring[] joint_names\nfloat64[] displacements\nfloat64[] velocities\nfloat64 duration\n",
+    )
+    .unwrap();
+    let genpy = "/usr/lib/genpy/genmsg_py.py";
+    let run = |args: &[&str]| {
+        let o = Command::new("/usr/bin/python3")
+            .arg(genpy)
+            .args(args)
+            .output()
+            .expect("genpy (python3-genpy, scripts/setup.d/50-ros.sh)");
+        assert!(
+            o.status.success(),
+            "genpy: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    let inc = format!("-Icontrol_msgs:{}", src.display());
+    run(&[
+        "-p",
+        "control_msgs",
+        "-o",
+        out.to_str().unwrap(),
+        &inc,
+        "-Istd_msgs:/usr/share/std_msgs/msg",
+        msg.to_str().unwrap(),
+    ]);
+    run(&[
+        "--initpy",
+        "-p",
+        "control_msgs",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    std::fs::write(dir.join("py/control_msgs/__init__.py"), "").unwrap();
+    dir.join("py")
+}
+
+/// `position: [a, b, ...]` of a `rostopic echo` YAML document.
+fn parse_positions(line: &str) -> Option<Vec<f64>> {
+    let rest = line.trim().strip_prefix("position: [")?.strip_suffix(']')?;
+    rest.split(',').map(|s| s.trim().parse().ok()).collect()
+}
+
+#[test]
+fn ros1_node_against_roscore_and_rostopic() {
+    for tool in [
+        "/usr/bin/roscore",
+        "/usr/bin/rostopic",
+        "/usr/lib/genpy/genmsg_py.py",
+    ] {
+        assert!(
+            Path::new(tool).exists(),
+            "{tool} missing: run scripts/setup.d/50-ros.sh (Debian ros-core, python3-genpy)"
+        );
+    }
+    let tmp = std::env::temp_dir().join(format!("armlab-ros1-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let pypath = generate_control_msgs(&tmp);
+    let mut ns = Netns::new("ros1");
+    let env = |c: &mut Command| {
+        c.env("ROS_MASTER_URI", "http://127.0.0.1:11311")
+            .env("ROS_IP", "127.0.0.1")
+            .env("ROS_HOSTNAME", "127.0.0.1")
+            .env("ROS_HOME", &tmp)
+            .env("PYTHONPATH", &pypath);
+    };
+
+    let mut core = ns.command("/usr/bin/roscore");
+    core.args(["-p", "11311"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    env(&mut core);
+    ns.spawn(core);
+    // Wait for the master: `rostopic list` succeeds once it is up.
+    let up = (0..100).any(|_| {
+        std::thread::sleep(Duration::from_millis(200));
+        let mut c = ns.command("/usr/bin/rostopic");
+        c.arg("list").stdout(Stdio::null()).stderr(Stdio::null());
+        env(&mut c);
+        c.status().map(|s| s.success()).unwrap_or(false)
+    });
+    assert!(up, "roscore did not come up");
+
+    let mut node = ns.command(ARMLAB);
+    node.args(["ros1", "--backend", "fake", "--enable", "--duration", "120"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    env(&mut node);
+    let i = ns.spawn(node);
+    let node_log = collect(ns.children[i].stderr.take().unwrap());
+
+    // `rostopic echo /joint_states`, running throughout.
+    let mut echo = ns.command("/usr/bin/rostopic");
+    echo.args(["echo", "/joint_states"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null());
+    env(&mut echo);
+    let e = ns.spawn(echo);
+    let echo_out = collect(ns.children[e].stdout.take().unwrap());
+
+    let mut nlog = Vec::new();
+    let mut echoed = Vec::new();
+    let latest = |echoed: &Vec<String>| echoed.iter().rev().find_map(|l| parse_positions(l));
+    let wait_echo = |echoed: &mut Vec<String>, pred: &dyn Fn(&[f64]) -> bool, secs: u64| {
+        let end = Instant::now() + Duration::from_secs(secs);
+        while Instant::now() < end {
+            drain(&echo_out, echoed);
+            if latest(echoed).is_some_and(|q| pred(&q)) {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        false
+    };
+    let got = wait_echo(&mut echoed, &|q| q.len() == 6, 30);
+    drain(&node_log, &mut nlog);
+    assert!(
+        got,
+        "no /joint_states from rostopic echo\nnode log:\n{}",
+        nlog.join("\n")
+    );
+    let q0 = latest(&echoed).unwrap();
+    assert!(
+        echoed
+            .iter()
+            .any(|l| l.contains("name: [joint1, joint2, joint3, joint4, joint5, joint6]")),
+        "{echoed:?}"
+    );
+    assert!(
+        !echoed.iter().any(|l| l.trim() == "name: []"),
+        "an empty JointState was published"
+    );
+
+    let publish = |topic: &str, ty: &str, yaml: &str| {
+        let mut c = ns.command("/usr/bin/rostopic");
+        c.args(["pub", "-1", topic, ty, yaml])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        env(&mut c);
+        let o = c.output().expect("rostopic pub");
+        assert!(
+            o.status.success(),
+            "rostopic pub {topic}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    // The override through the command topic, then bad jogs: ignored, no motion.
+    publish("/robot_command", "std_msgs/String", "data: 'override 0.5'");
+    publish(
+        "/JointJog",
+        "control_msgs/JointJog",
+        "{joint_names: [joint1, wrist], velocities: [1.0, 1.0], duration: 1.0}",
+    );
+    publish(
+        "/JointJog",
+        "control_msgs/JointJog",
+        "{joint_names: [joint1], velocities: [.nan], duration: 1.0}",
+    );
+    std::thread::sleep(Duration::from_millis(500));
+    drain(&echo_out, &mut echoed);
+    drain(&node_log, &mut nlog);
+    let log = nlog.join("\n");
+    assert!(log.contains("command Override(0.5) done"), "{log}");
+    assert!(
+        log.contains("ignored: JointJog: unknown joint name \"wrist\""),
+        "{log}"
+    );
+    assert!(
+        log.contains("ignored: JointJog: velocities is not finite"),
+        "{log}"
+    );
+    assert_eq!(latest(&echoed).unwrap(), q0, "a bad jog moved the arm");
+
+    // A good jog: joint1 at full stick for 1 s with override 0.5. Expected, independently:
+    // 1.0 * 30 deg/s * 0.5 * 1 s = 15 deg.
+    publish(
+        "/JointJog",
+        "control_msgs/JointJog",
+        "{joint_names: [joint1], velocities: [1.0], duration: 1.0}",
+    );
+    let want = q0[0] + 15f64.to_radians();
+    let moved = wait_echo(&mut echoed, &|q| (q[0] - want).abs() < 1e-9, 10);
+    drain(&node_log, &mut nlog);
+    assert!(
+        moved,
+        "joint1 did not reach {want}: last {:?}\nnode log:\n{}",
+        latest(&echoed),
+        nlog.join("\n")
+    );
+    assert_eq!(&latest(&echoed).unwrap()[1..], &q0[1..]);
+    assert!(ns.children[i].try_wait().unwrap().is_none(), "node exited");
+    drop(ns);
+    let _ = std::fs::remove_dir_all(&tmp);
+}

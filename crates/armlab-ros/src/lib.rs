@@ -1,0 +1,121 @@
+//! `armlab-ros`: the Mover6 (real, simulated or fake) and armlab's kinematics on ROS 2 and ROS 1,
+//! as a drop-in for CPR's ROS driver, without a ROS installation to build.
+//!
+//! # Layout
+//!
+//! - [`backend`]: the [`ArmBackend`](backend::ArmBackend) trait the nodes drive (joint
+//!   samples, status flags as CPR's `/robot_state`, jog, move, trajectory, driver commands), its
+//!   error and command types.
+//! - [`fake`]: [`FakeArm`](fake::FakeArm), an exact kinematic stand-in used by the tests and by
+//!   `armlab ros2|ros1 --backend fake`.
+//! - [`msgs`]: the incoming requests, independent of the ROS flavour.
+//! - [`bridge`]: [`Bridge`](bridge::Bridge), the flavour-independent core: validates every
+//!   request (joint names, lengths, NaN, limits, velocity fractions, time order, quaternion norm)
+//!   and either starts it on the backend or returns an [`InputError`](bridge::InputError) with
+//!   the reason; the arm never moves on a rejected request.
+//! - [`urdf`]: the URDF string published as the robot description.
+//! - [`ros2`]: the ROS 2 node over `ros2-client` / RustDDS (topic table there).
+//! - [`ros1`]: the ROS 1 node over `rosrust`, against a ROS master (topic table there).
+//!
+//! Both nodes run the same loop at [`NodeOptions::rate_hz`]: take every queued request, hand it
+//! to the bridge, log the outcome (and publish it on `/bridge_log`), advance the backend by the
+//! elapsed time, publish `/joint_states` (always six named joints with positions and velocities,
+//! stamped; never an empty message) and `/robot_state`.
+//!
+//! ```
+//! use armlab_ros::{bridge::Bridge, fake::FakeArm, msgs::JointJog};
+//! use std::time::Duration;
+//! let mut b = Bridge::new(FakeArm::new());
+//! b.on_command("connect").unwrap();
+//! b.on_command("enable").unwrap();
+//! // A jog with an unknown joint is ignored, with the reason.
+//! let bad = JointJog { joint_names: vec!["elbow".into()], velocities: vec![0.5], ..Default::default() };
+//! assert!(b.on_jog(&bad).unwrap_err().to_string().contains("unknown joint name"));
+//! ```
+
+// Joint-indexed parallel arrays (limits, speeds, positions) read best with an index.
+#![allow(clippy::needless_range_loop)]
+
+pub mod backend;
+pub mod bridge;
+pub mod fake;
+pub mod msgs;
+pub mod ros1;
+pub mod ros2;
+pub mod urdf;
+
+use std::net::IpAddr;
+
+/// Severity of a node's log line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogLevel {
+    /// A request was carried out, or the node changed state.
+    Info,
+    /// A request was ignored (with its reason), or the backend reported a problem.
+    Warn,
+}
+
+/// Settings shared by the ROS 2 and ROS 1 nodes.
+#[derive(Debug, Clone)]
+pub struct NodeOptions {
+    /// The node's name (without namespace), e.g. `armlab_mover6`.
+    pub node_name: String,
+    /// Cycle rate (Hz) of the node loop and of `/joint_states`.
+    pub rate_hz: f64,
+    /// ROS 2: the DDS domain id (`ROS_DOMAIN_ID`).
+    pub domain_id: u16,
+    /// ROS 2: restrict RustDDS to the interfaces with these addresses (empty: all), e.g.
+    /// `127.0.0.1` to keep the traffic on loopback.
+    pub only_networks: Vec<IpAddr>,
+    /// The URDF published as the robot description.
+    pub robot_description: String,
+}
+
+impl NodeOptions {
+    /// Defaults: node `armlab_mover6`, 20 Hz (the driver's 50 ms cycle), domain 0, all
+    /// interfaces, the Mover6 URDF with the driver's limits.
+    pub fn mover6() -> Self {
+        let urdf = armlab::robots::mover6()
+            .ok()
+            .and_then(|t| urdf::to_urdf(&t, "mover6").ok())
+            .unwrap_or_default();
+        Self {
+            node_name: "armlab_mover6".into(),
+            rate_hz: 20.0,
+            domain_id: 0,
+            only_networks: Vec::new(),
+            robot_description: urdf,
+        }
+    }
+}
+
+/// Why a node could not start or had to stop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NodeError {
+    /// Creating the middleware entities failed (DDS participant, topic, master registration).
+    #[error("ROS setup failed: {0}")]
+    Setup(String),
+}
+
+/// A logger for the nodes that writes one line per event on stderr:
+/// `[armlab-ros] INFO|WARN <text>`.
+pub fn stderr_logger(level: LogLevel, line: &str) {
+    let tag = match level {
+        LogLevel::Info => "INFO",
+        LogLevel::Warn => "WARN",
+    };
+    eprintln!("[armlab-ros] {tag} {line}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_options_carry_the_mover6_urdf() {
+        let o = NodeOptions::mover6();
+        assert!(o.robot_description.starts_with("<?xml"));
+        assert_eq!(o.robot_description.matches("<joint ").count(), 6);
+        assert!(o.rate_hz > 0.0);
+    }
+}

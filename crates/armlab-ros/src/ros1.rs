@@ -1,0 +1,605 @@
+//! The ROS 1 node, over the pure-Rust `rosrust` client, against a ROS master
+//! (`ROS_MASTER_URI`, `ROS_IP` / `ROS_HOSTNAME` as usual).
+//!
+//! | topic | type | direction |
+//! |---|---|---|
+//! | `/joint_states` | `sensor_msgs/JointState` | published every cycle |
+//! | `/robot_state` | `armlab_msgs/RobotState` (`Header header`, `float64 Override`, `uint32 StatusFlags`) | published every cycle |
+//! | `/robot_description` | parameter (string, the URDF), and the same on a latched `std_msgs/String` topic | set once |
+//! | `/bridge_log` | `std_msgs/String` | one line per accepted or ignored request |
+//! | `/JointJog` | `control_msgs/JointJog` | subscribed |
+//! | `/joint_trajectory` | `trajectory_msgs/JointTrajectory` | subscribed |
+//! | `/pose_goal` | `geometry_msgs/PoseStamped` | subscribed |
+//! | `/robot_command` | `std_msgs/String` (see [`parse_command`](crate::bridge::parse_command)) | subscribed |
+//!
+//! The message types are written here by hand (no `rosrust_msg`, which needs the `.msg` files
+//! at build time): TCPROS little-endian serialisation field by field, and each type's MD5 sum
+//! as `rosmsg md5` prints it (ROS's hash of the definition with its dependencies' hashes). The
+//! sums are checked by the tests against Debian's ROS tools, which refuse a mismatch.
+
+use crate::backend::{ArmBackend, JOINT_NAMES};
+use crate::bridge::Bridge;
+use crate::msgs;
+use crate::{LogLevel, NodeError, NodeOptions};
+use rosrust::{Duration as RosDuration, Message, RosMsg, Time};
+use std::io;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+const HEADER_DEF: &str = "uint32 seq\ntime stamp\nstring frame_id\n";
+
+fn full_definition(own: &str, deps: &[(&str, &str)]) -> String {
+    let mut s = own.to_string();
+    for (name, def) in deps {
+        s.push_str("\n================================================================================\nMSG: ");
+        s.push_str(name);
+        s.push('\n');
+        s.push_str(def);
+    }
+    s
+}
+
+/// TCPROS serialisation of one field: primitives as `rosrust` writes them, variable-length
+/// arrays as a `u32` count then the elements, nested messages field by field.
+trait Wire: Sized {
+    fn put<W: io::Write>(&self, w: &mut W) -> io::Result<()>;
+    fn get<R: io::Read>(r: &mut R) -> io::Result<Self>;
+}
+
+macro_rules! wire_via_rosmsg {
+    ($($t:ty),*) => {$(
+        impl Wire for $t {
+            fn put<W: io::Write>(&self, w: &mut W) -> io::Result<()> {
+                RosMsg::encode(self, w)
+            }
+            fn get<R: io::Read>(r: &mut R) -> io::Result<Self> {
+                RosMsg::decode(r)
+            }
+        }
+    )*};
+}
+wire_via_rosmsg!(u32, f64, String, Time, RosDuration);
+
+impl<T: Wire> Wire for Vec<T> {
+    fn put<W: io::Write>(&self, w: &mut W) -> io::Result<()> {
+        let n = u32::try_from(self.len())
+            .map_err(|_| io::Error::new(io::ErrorKind::InvalidInput, "array too long"))?;
+        n.put(w)?;
+        self.iter().try_for_each(|x| x.put(w))
+    }
+    fn get<R: io::Read>(r: &mut R) -> io::Result<Self> {
+        let n = u32::get(r)? as usize;
+        // Do not trust the count for the allocation: grow as elements actually arrive.
+        let mut v = Vec::with_capacity(n.min(4096));
+        for _ in 0..n {
+            v.push(T::get(r)?);
+        }
+        Ok(v)
+    }
+}
+
+/// Implements `Wire`, `RosMsg` (fields in order) and `Message` for a struct.
+macro_rules! ros1_message {
+    ($ty:ident, $name:expr, $md5:expr, $def:expr, [$($field:ident),*]) => {
+        impl Wire for $ty {
+            fn put<W: io::Write>(&self, w: &mut W) -> io::Result<()> {
+                $( self.$field.put(w)?; )*
+                Ok(())
+            }
+            fn get<R: io::Read>(r: &mut R) -> io::Result<Self> {
+                Ok(Self { $( $field: Wire::get(r)?, )* })
+            }
+        }
+        impl RosMsg for $ty {
+            fn encode<W: io::Write>(&self, mut w: W) -> io::Result<()> {
+                self.put(&mut w)
+            }
+            fn decode<R: io::Read>(mut r: R) -> io::Result<Self> {
+                Self::get(&mut r)
+            }
+        }
+        impl Message for $ty {
+            fn msg_definition() -> String {
+                $def
+            }
+            fn md5sum() -> String {
+                $md5.to_string()
+            }
+            fn msg_type() -> String {
+                $name.to_string()
+            }
+        }
+    };
+}
+
+/// `std_msgs/Header` (ROS 1: with `seq`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Header {
+    /// Sequence number.
+    pub seq: u32,
+    /// Stamp.
+    pub stamp: Time,
+    /// Frame.
+    pub frame_id: String,
+}
+ros1_message!(
+    Header,
+    "std_msgs/Header",
+    "2176decaecbce78abc3b96ef049fabed",
+    HEADER_DEF.to_string(),
+    [seq, stamp, frame_id]
+);
+
+/// `std_msgs/String`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StringMsg {
+    /// The text.
+    pub data: String,
+}
+ros1_message!(
+    StringMsg,
+    "std_msgs/String",
+    "992ce8a1687cec8c8bd883ec73ca41d1",
+    "string data\n".to_string(),
+    [data]
+);
+
+/// `sensor_msgs/JointState`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct JointState {
+    /// Header.
+    pub header: Header,
+    /// Joint names.
+    pub name: Vec<String>,
+    /// Positions (rad).
+    pub position: Vec<f64>,
+    /// Velocities (rad/s).
+    pub velocity: Vec<f64>,
+    /// Efforts (empty).
+    pub effort: Vec<f64>,
+}
+ros1_message!(
+    JointState,
+    "sensor_msgs/JointState",
+    "3066dcd76a6cfaef579bd0f34173e9fd",
+    full_definition(
+        "Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
+        &[("std_msgs/Header", HEADER_DEF)]
+    ),
+    [header, name, position, velocity, effort]
+);
+
+/// `armlab_msgs/RobotState`: CPR's `/robot_state` content.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RobotState {
+    /// Header.
+    pub header: Header,
+    /// Speed override `0..1`.
+    pub override_factor: f64,
+    /// Status flags.
+    pub status_flags: u32,
+}
+ros1_message!(
+    RobotState,
+    "armlab_msgs/RobotState",
+    "a5314d1c1ed0af49e669cdb19404123e",
+    full_definition(
+        "Header header\nfloat64 Override\nuint32 StatusFlags\n",
+        &[("std_msgs/Header", HEADER_DEF)]
+    ),
+    [header, override_factor, status_flags]
+);
+
+/// `control_msgs/JointJog`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct JointJog {
+    /// Header.
+    pub header: Header,
+    /// Joint names.
+    pub joint_names: Vec<String>,
+    /// Displacements (rad).
+    pub displacements: Vec<f64>,
+    /// Velocities (fractions of the maximum).
+    pub velocities: Vec<f64>,
+    /// Duration (s).
+    pub duration: f64,
+}
+ros1_message!(
+    JointJog,
+    "control_msgs/JointJog",
+    "1685da700c8c2e1254afc92a5fb89c96",
+    full_definition(
+        "Header header\nstring[] joint_names\nfloat64[] displacements\nfloat64[] velocities\nfloat64 duration\n",
+        &[("std_msgs/Header", HEADER_DEF)]
+    ),
+    [header, joint_names, displacements, velocities, duration]
+);
+
+const POINT_DEF: &str = "float64[] positions\nfloat64[] velocities\nfloat64[] accelerations\nfloat64[] effort\nduration time_from_start\n";
+
+/// `trajectory_msgs/JointTrajectoryPoint`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct JointTrajectoryPoint {
+    /// Positions (rad).
+    pub positions: Vec<f64>,
+    /// Velocities (ignored).
+    pub velocities: Vec<f64>,
+    /// Accelerations (ignored).
+    pub accelerations: Vec<f64>,
+    /// Efforts (ignored).
+    pub effort: Vec<f64>,
+    /// Time from the start.
+    pub time_from_start: RosDuration,
+}
+ros1_message!(
+    JointTrajectoryPoint,
+    "trajectory_msgs/JointTrajectoryPoint",
+    "f3cd1e1c4d320c79d6985c904ae5dcd3",
+    POINT_DEF.to_string(),
+    [
+        positions,
+        velocities,
+        accelerations,
+        effort,
+        time_from_start
+    ]
+);
+
+/// `trajectory_msgs/JointTrajectory`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct JointTrajectory {
+    /// Header.
+    pub header: Header,
+    /// Joint names.
+    pub joint_names: Vec<String>,
+    /// Points.
+    pub points: Vec<JointTrajectoryPoint>,
+}
+ros1_message!(
+    JointTrajectory,
+    "trajectory_msgs/JointTrajectory",
+    "65b4f94a94d1ed67169da35a02f33d3f",
+    full_definition(
+        "Header header\nstring[] joint_names\nJointTrajectoryPoint[] points\n",
+        &[
+            ("std_msgs/Header", HEADER_DEF),
+            ("trajectory_msgs/JointTrajectoryPoint", POINT_DEF)
+        ]
+    ),
+    [header, joint_names, points]
+);
+
+/// `geometry_msgs/Point`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Point {
+    /// x (m).
+    pub x: f64,
+    /// y (m).
+    pub y: f64,
+    /// z (m).
+    pub z: f64,
+}
+ros1_message!(
+    Point,
+    "geometry_msgs/Point",
+    "4a842b65f413084dc2b10fb484ea7f17",
+    "float64 x\nfloat64 y\nfloat64 z\n".to_string(),
+    [x, y, z]
+);
+
+/// `geometry_msgs/Quaternion`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Quaternion {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+    /// w.
+    pub w: f64,
+}
+ros1_message!(
+    Quaternion,
+    "geometry_msgs/Quaternion",
+    "a779879fadf0160734f906b8c19c7004",
+    "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n".to_string(),
+    [x, y, z, w]
+);
+
+/// `geometry_msgs/Pose`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Pose {
+    /// Position.
+    pub position: Point,
+    /// Orientation.
+    pub orientation: Quaternion,
+}
+ros1_message!(
+    Pose,
+    "geometry_msgs/Pose",
+    "e45d45a5a1ce597b249e23fb30fc871f",
+    "Point position\nQuaternion orientation\n".to_string(),
+    [position, orientation]
+);
+
+/// `geometry_msgs/PoseStamped`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PoseStamped {
+    /// Header.
+    pub header: Header,
+    /// Pose.
+    pub pose: Pose,
+}
+ros1_message!(
+    PoseStamped,
+    "geometry_msgs/PoseStamped",
+    "d3812c3cbc69362b77dc0b19b345f8f5",
+    full_definition(
+        "Header header\nPose pose\n",
+        &[
+            ("std_msgs/Header", HEADER_DEF),
+            (
+                "geometry_msgs/Pose",
+                "Point position\nQuaternion orientation\n"
+            ),
+            ("geometry_msgs/Point", "float64 x\nfloat64 y\nfloat64 z\n"),
+            (
+                "geometry_msgs/Quaternion",
+                "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"
+            )
+        ]
+    ),
+    [header, pose]
+);
+
+impl From<&JointJog> for msgs::JointJog {
+    fn from(m: &JointJog) -> Self {
+        msgs::JointJog {
+            joint_names: m.joint_names.clone(),
+            displacements: m.displacements.clone(),
+            velocities: m.velocities.clone(),
+            duration: m.duration,
+        }
+    }
+}
+
+impl From<&JointTrajectory> for msgs::JointTrajectory {
+    fn from(m: &JointTrajectory) -> Self {
+        msgs::JointTrajectory {
+            joint_names: m.joint_names.clone(),
+            points: m
+                .points
+                .iter()
+                .map(|p| msgs::JointTrajectoryPoint {
+                    positions: p.positions.clone(),
+                    time_from_start: f64::from(p.time_from_start.sec)
+                        + f64::from(p.time_from_start.nsec) * 1e-9,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl From<&PoseStamped> for msgs::PoseGoal {
+    fn from(m: &PoseStamped) -> Self {
+        let p = &m.pose;
+        msgs::PoseGoal {
+            frame_id: m.header.frame_id.clone(),
+            position: [p.position.x, p.position.y, p.position.z],
+            orientation: [
+                p.orientation.x,
+                p.orientation.y,
+                p.orientation.z,
+                p.orientation.w,
+            ],
+        }
+    }
+}
+
+fn now_stamp() -> Time {
+    let d = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap_or_default();
+    Time {
+        sec: u32::try_from(d.as_secs()).unwrap_or(u32::MAX),
+        nsec: d.subsec_nanos(),
+    }
+}
+
+fn err(what: &str, e: impl std::fmt::Display) -> NodeError {
+    NodeError::Setup(format!("{what}: {e}"))
+}
+
+enum Incoming {
+    Jog(msgs::JointJog),
+    Trajectory(msgs::JointTrajectory),
+    Pose(msgs::PoseGoal),
+    Command(String),
+}
+
+/// Run the ROS 1 node until `stop` is set or the master shuts it down. `rosrust` keeps one
+/// global node per process, so this can run once per process.
+pub fn run<B: ArmBackend>(
+    bridge: &mut Bridge<B>,
+    opts: &NodeOptions,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(LogLevel, &str),
+) -> Result<(), NodeError> {
+    rosrust::try_init_with_options(&opts.node_name, false).map_err(|e| err("rosrust init", e))?;
+    let result = run_inner(bridge, opts, stop, log);
+    rosrust::shutdown();
+    result
+}
+
+fn run_inner<B: ArmBackend>(
+    bridge: &mut Bridge<B>,
+    opts: &NodeOptions,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(LogLevel, &str),
+) -> Result<(), NodeError> {
+    if let Some(p) = rosrust::param("/robot_description") {
+        p.set(&opts.robot_description)
+            .map_err(|e| err("set /robot_description", e))?;
+    }
+    let mut desc = rosrust::publish::<StringMsg>("/robot_description", 1)
+        .map_err(|e| err("advertise /robot_description", e))?;
+    desc.set_latching(true);
+    desc.send(StringMsg {
+        data: opts.robot_description.clone(),
+    })
+    .map_err(|e| err("publish /robot_description", e))?;
+    let js = rosrust::publish::<JointState>("/joint_states", 10)
+        .map_err(|e| err("advertise /joint_states", e))?;
+    let rs = rosrust::publish::<RobotState>("/robot_state", 10)
+        .map_err(|e| err("advertise /robot_state", e))?;
+    let blog = rosrust::publish::<StringMsg>("/bridge_log", 50)
+        .map_err(|e| err("advertise /bridge_log", e))?;
+
+    let (tx, rx) = mpsc::channel::<Incoming>();
+    let t = tx.clone();
+    let _s1 = rosrust::subscribe("/JointJog", 10, move |m: JointJog| {
+        let _ = t.send(Incoming::Jog((&m).into()));
+    })
+    .map_err(|e| err("subscribe /JointJog", e))?;
+    let t = tx.clone();
+    let _s2 = rosrust::subscribe("/joint_trajectory", 10, move |m: JointTrajectory| {
+        let _ = t.send(Incoming::Trajectory((&m).into()));
+    })
+    .map_err(|e| err("subscribe /joint_trajectory", e))?;
+    let t = tx.clone();
+    let _s3 = rosrust::subscribe("/pose_goal", 10, move |m: PoseStamped| {
+        let _ = t.send(Incoming::Pose((&m).into()));
+    })
+    .map_err(|e| err("subscribe /pose_goal", e))?;
+    let t = tx;
+    let _s4 = rosrust::subscribe("/robot_command", 10, move |m: StringMsg| {
+        let _ = t.send(Incoming::Command(m.data));
+    })
+    .map_err(|e| err("subscribe /robot_command", e))?;
+
+    log(
+        LogLevel::Info,
+        &format!(
+            "ROS 1 node {} up, master {} (backend {})",
+            rosrust::name(),
+            rosrust::uri(),
+            bridge.backend().name()
+        ),
+    );
+    let period = Duration::from_secs_f64(1.0 / opts.rate_hz);
+    let mut last = Instant::now();
+    let mut next = last + period;
+    let mut seq: u32 = 0;
+    while !stop.load(Ordering::Relaxed) && rosrust::is_ok() {
+        while let Ok(m) = rx.try_recv() {
+            let r = match &m {
+                Incoming::Command(c) => bridge.on_command(c),
+                Incoming::Jog(j) => bridge.on_jog(j),
+                Incoming::Trajectory(t) => bridge.on_trajectory(t),
+                Incoming::Pose(p) => bridge.on_pose_goal(p),
+            };
+            let (level, line) = match r {
+                Ok(s) => (LogLevel::Info, s),
+                Err(e) => (LogLevel::Warn, format!("ignored: {e}")),
+            };
+            log(level, &line);
+            let _ = blog.send(StringMsg { data: line });
+        }
+        let now = Instant::now();
+        if let Err(e) = bridge.tick(now - last) {
+            log(LogLevel::Warn, &format!("backend: {e}"));
+        }
+        last = now;
+        seq = seq.wrapping_add(1);
+        let header = Header {
+            seq,
+            stamp: now_stamp(),
+            frame_id: String::new(),
+        };
+        match bridge.joint_state() {
+            Ok(s) => {
+                let msg = JointState {
+                    header: header.clone(),
+                    name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+                    position: s.positions.to_vec(),
+                    velocity: s.velocities.to_vec(),
+                    effort: Vec::new(),
+                };
+                if let Err(e) = js.send(msg) {
+                    log(LogLevel::Warn, &format!("publish /joint_states: {e}"));
+                }
+            }
+            Err(e) => log(LogLevel::Warn, &format!("no joint state: {e}")),
+        }
+        if let Ok(st) = bridge.status() {
+            let _ = rs.send(RobotState {
+                header,
+                override_factor: st.override_factor,
+                status_flags: st.flags(),
+            });
+        }
+        let now = Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+            next += period;
+        } else {
+            next = now + period;
+        }
+    }
+    log(LogLevel::Info, "ROS 1 node stopping");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn joint_state_serialises_as_tcpros() {
+        let m = JointState {
+            header: Header {
+                seq: 7,
+                stamp: Time { sec: 1, nsec: 2 },
+                frame_id: "a".into(),
+            },
+            name: vec!["j".into()],
+            position: vec![1.0],
+            velocity: vec![],
+            effort: vec![],
+        };
+        let mut b = Vec::new();
+        m.encode(&mut b).unwrap();
+        // Little endian: seq, secs, nsecs, "a" (len 1), names [1 x "j"], position [1.0], 2 empty.
+        let mut want = vec![7, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, b'a'];
+        want.extend([1, 0, 0, 0, 1, 0, 0, 0, b'j']);
+        want.extend([1, 0, 0, 0]);
+        want.extend(1.0f64.to_le_bytes());
+        want.extend([0; 8]);
+        assert_eq!(b, want);
+        assert_eq!(JointState::decode(&b[..]).unwrap(), m);
+    }
+
+    #[test]
+    fn trajectory_roundtrip() {
+        let m = JointTrajectory {
+            header: Header::default(),
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            points: vec![JointTrajectoryPoint {
+                positions: vec![0.1; 6],
+                time_from_start: RosDuration {
+                    sec: 1,
+                    nsec: 500_000_000,
+                },
+                ..Default::default()
+            }],
+        };
+        let mut b = Vec::new();
+        m.encode(&mut b).unwrap();
+        let back = JointTrajectory::decode(&b[..]).unwrap();
+        assert_eq!(back, m);
+        let t: msgs::JointTrajectory = (&back).into();
+        assert_eq!(t.points[0].time_from_start, 1.5);
+    }
+}

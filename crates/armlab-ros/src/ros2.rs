@@ -1,0 +1,458 @@
+//! The ROS 2 node, over the pure-Rust `ros2-client` (RustDDS): no ROS 2 installation needed.
+//!
+//! | topic (DDS name) | type | direction | QoS |
+//! |---|---|---|---|
+//! | `/joint_states` (`rt/joint_states`) | `sensor_msgs/msg/JointState` | published every cycle | reliable, volatile, keep last 10 |
+//! | `/robot_state` | `armlab_msgs/msg/RobotState` (`header`, `float64 override`, `uint32 status_flags`) | published every cycle | reliable, volatile |
+//! | `/robot_description` | `std_msgs/msg/String` (URDF) | published once | reliable, **transient local**, keep last 1 |
+//! | `/bridge_log` | `std_msgs/msg/String` | one line per accepted or ignored request | reliable, volatile |
+//! | `/JointJog` | `control_msgs/msg/JointJog` | subscribed | best effort (matches any writer) |
+//! | `/joint_trajectory` | `trajectory_msgs/msg/JointTrajectory` | subscribed | reliable |
+//! | `/pose_goal` | `geometry_msgs/msg/PoseStamped` | subscribed | reliable |
+//! | `/robot_command` | `std_msgs/msg/String` (see [`parse_command`](crate::bridge::parse_command)) | subscribed | reliable |
+//!
+//! DDS type names follow the ROS 2 convention `pkg::msg::dds_::Type_`; payloads are CDR,
+//! written by serde from the `wire` structs below, field for field as the `.msg` files define them.
+
+use crate::backend::{ArmBackend, JOINT_NAMES};
+use crate::bridge::Bridge;
+use crate::msgs;
+use crate::{LogLevel, NodeError, NodeOptions};
+use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::qos::{Durability, History};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions as R2NodeOptions, Publisher,
+    QosProfile, Subscription,
+};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// ROS 2 wire types (CDR via serde), field order exactly as in the ROS 2 `.msg` definitions.
+pub mod wire {
+    use serde::{Deserialize, Serialize};
+
+    /// `builtin_interfaces/msg/Time`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Time {
+        /// Seconds since the epoch.
+        pub sec: i32,
+        /// Nanoseconds, `0..1e9`.
+        pub nanosec: u32,
+    }
+
+    /// `builtin_interfaces/msg/Duration`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct RosDuration {
+        /// Seconds.
+        pub sec: i32,
+        /// Nanoseconds, `0..1e9`.
+        pub nanosec: u32,
+    }
+
+    /// `std_msgs/msg/Header`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Header {
+        /// Stamp.
+        pub stamp: Time,
+        /// Frame.
+        pub frame_id: String,
+    }
+
+    /// `std_msgs/msg/String`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct StringMsg {
+        /// The text.
+        pub data: String,
+    }
+
+    /// `sensor_msgs/msg/JointState`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct JointState {
+        /// Header.
+        pub header: Header,
+        /// Joint names.
+        pub name: Vec<String>,
+        /// Positions (rad).
+        pub position: Vec<f64>,
+        /// Velocities (rad/s).
+        pub velocity: Vec<f64>,
+        /// Efforts (empty: not measured).
+        pub effort: Vec<f64>,
+    }
+
+    /// `armlab_msgs/msg/RobotState`: CPR's `/robot_state` content.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct RobotState {
+        /// Header.
+        pub header: Header,
+        /// Speed override `0..1`.
+        pub override_factor: f64,
+        /// Status flags (see [`ArmStatus::flags`](crate::backend::ArmStatus::flags)).
+        pub status_flags: u32,
+    }
+
+    /// `control_msgs/msg/JointJog`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct JointJog {
+        /// Header.
+        pub header: Header,
+        /// Joint names.
+        pub joint_names: Vec<String>,
+        /// Displacements (rad).
+        pub displacements: Vec<f64>,
+        /// Velocities (fractions of the maximum).
+        pub velocities: Vec<f64>,
+        /// Duration (s).
+        pub duration: f64,
+    }
+
+    /// `trajectory_msgs/msg/JointTrajectoryPoint`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct JointTrajectoryPoint {
+        /// Positions (rad).
+        pub positions: Vec<f64>,
+        /// Velocities (ignored).
+        pub velocities: Vec<f64>,
+        /// Accelerations (ignored).
+        pub accelerations: Vec<f64>,
+        /// Efforts (ignored).
+        pub effort: Vec<f64>,
+        /// Time from the start of the trajectory.
+        pub time_from_start: RosDuration,
+    }
+
+    /// `trajectory_msgs/msg/JointTrajectory`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct JointTrajectory {
+        /// Header.
+        pub header: Header,
+        /// Joint names.
+        pub joint_names: Vec<String>,
+        /// Points.
+        pub points: Vec<JointTrajectoryPoint>,
+    }
+
+    /// `geometry_msgs/msg/Point`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Point {
+        /// x (m).
+        pub x: f64,
+        /// y (m).
+        pub y: f64,
+        /// z (m).
+        pub z: f64,
+    }
+
+    /// `geometry_msgs/msg/Quaternion`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Quaternion {
+        /// x.
+        pub x: f64,
+        /// y.
+        pub y: f64,
+        /// z.
+        pub z: f64,
+        /// w.
+        pub w: f64,
+    }
+
+    /// `geometry_msgs/msg/Pose`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Pose {
+        /// Position.
+        pub position: Point,
+        /// Orientation.
+        pub orientation: Quaternion,
+    }
+
+    /// `geometry_msgs/msg/PoseStamped`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct PoseStamped {
+        /// Header.
+        pub header: Header,
+        /// Pose.
+        pub pose: Pose,
+    }
+}
+
+impl From<&wire::JointJog> for msgs::JointJog {
+    fn from(m: &wire::JointJog) -> Self {
+        msgs::JointJog {
+            joint_names: m.joint_names.clone(),
+            displacements: m.displacements.clone(),
+            velocities: m.velocities.clone(),
+            duration: m.duration,
+        }
+    }
+}
+
+impl From<&wire::JointTrajectory> for msgs::JointTrajectory {
+    fn from(m: &wire::JointTrajectory) -> Self {
+        msgs::JointTrajectory {
+            joint_names: m.joint_names.clone(),
+            points: m
+                .points
+                .iter()
+                .map(|p| msgs::JointTrajectoryPoint {
+                    positions: p.positions.clone(),
+                    time_from_start: f64::from(p.time_from_start.sec)
+                        + f64::from(p.time_from_start.nanosec) * 1e-9,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl From<&wire::PoseStamped> for msgs::PoseGoal {
+    fn from(m: &wire::PoseStamped) -> Self {
+        let p = &m.pose;
+        msgs::PoseGoal {
+            frame_id: m.header.frame_id.clone(),
+            position: [p.position.x, p.position.y, p.position.z],
+            orientation: [
+                p.orientation.x,
+                p.orientation.y,
+                p.orientation.z,
+                p.orientation.w,
+            ],
+        }
+    }
+}
+
+fn now_stamp() -> wire::Time {
+    let d = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap_or_default();
+    wire::Time {
+        sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
+        nanosec: d.subsec_nanos(),
+    }
+}
+
+fn err(what: &str, e: impl std::fmt::Debug) -> NodeError {
+    NodeError::Setup(format!("{what}: {e:?}"))
+}
+
+struct Io {
+    joint_states: Publisher<wire::JointState>,
+    robot_state: Publisher<wire::RobotState>,
+    bridge_log: Publisher<wire::StringMsg>,
+    _description: Publisher<wire::StringMsg>,
+    jog: Subscription<wire::JointJog>,
+    trajectory: Subscription<wire::JointTrajectory>,
+    pose: Subscription<wire::PoseStamped>,
+    command: Subscription<wire::StringMsg>,
+}
+
+fn make_io(node: &mut Node, urdf: &str) -> Result<Io, NodeError> {
+    let reliable = QosProfile::publisher_default()
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 10 });
+    let best_effort = QosProfile::subscription_default().history(History::KeepLast { depth: 10 });
+    let latched = QosProfile::publisher_default()
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 });
+    let topic = |name: &str, pkg: &str, ty: &str, qos: &QosProfile| {
+        let n = Name::new("/", name).map_err(|e| err(name, e))?;
+        node.create_topic(&n, MessageTypeName::new(pkg, ty), qos)
+            .map_err(|e| err(name, e))
+    };
+    let t_js = topic("joint_states", "sensor_msgs", "JointState", &reliable)?;
+    let t_rs = topic("robot_state", "armlab_msgs", "RobotState", &reliable)?;
+    let t_log = topic("bridge_log", "std_msgs", "String", &reliable)?;
+    let t_desc = topic("robot_description", "std_msgs", "String", &latched)?;
+    let t_jog = topic("JointJog", "control_msgs", "JointJog", &best_effort)?;
+    let t_traj = topic(
+        "joint_trajectory",
+        "trajectory_msgs",
+        "JointTrajectory",
+        &reliable,
+    )?;
+    let t_pose = topic("pose_goal", "geometry_msgs", "PoseStamped", &reliable)?;
+    let t_cmd = topic("robot_command", "std_msgs", "String", &reliable)?;
+    let description = node
+        .create_publisher::<wire::StringMsg>(&t_desc, None)
+        .map_err(|e| err("robot_description", e))?;
+    description
+        .publish(wire::StringMsg {
+            data: urdf.to_string(),
+        })
+        .map_err(|e| err("publish robot_description", e))?;
+    Ok(Io {
+        joint_states: node
+            .create_publisher(&t_js, None)
+            .map_err(|e| err("joint_states", e))?,
+        robot_state: node
+            .create_publisher(&t_rs, None)
+            .map_err(|e| err("robot_state", e))?,
+        bridge_log: node
+            .create_publisher(&t_log, None)
+            .map_err(|e| err("bridge_log", e))?,
+        _description: description,
+        jog: node
+            .create_subscription(&t_jog, None)
+            .map_err(|e| err("JointJog", e))?,
+        trajectory: node
+            .create_subscription(&t_traj, None)
+            .map_err(|e| err("joint_trajectory", e))?,
+        pose: node
+            .create_subscription(&t_pose, None)
+            .map_err(|e| err("pose_goal", e))?,
+        command: node
+            .create_subscription(&t_cmd, None)
+            .map_err(|e| err("robot_command", e))?,
+    })
+}
+
+/// Drain a subscription, handing each message to `f`; read errors (undecodable samples) are
+/// logged and skipped.
+fn drain<M: serde::de::DeserializeOwned + 'static>(
+    sub: &Subscription<M>,
+    what: &str,
+    mut f: impl FnMut(&M),
+    log: &mut dyn FnMut(LogLevel, &str),
+) {
+    for _ in 0..100 {
+        match sub.take() {
+            Ok(Some((m, _info))) => f(&m),
+            Ok(None) => break,
+            Err(e) => {
+                log(
+                    LogLevel::Warn,
+                    &format!("{what}: undecodable message ignored: {e:?}"),
+                );
+            }
+        }
+    }
+}
+
+/// Run the ROS 2 node until `stop` is set: publish the description once, then every cycle take
+/// the incoming requests, advance the backend and publish `/joint_states` and `/robot_state`.
+/// Every accepted or ignored request is passed to `log` (and published on `/bridge_log`).
+pub fn run<B: ArmBackend>(
+    bridge: &mut Bridge<B>,
+    opts: &NodeOptions,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(LogLevel, &str),
+) -> Result<(), NodeError> {
+    let mut dpb = DomainParticipantBuilder::new(opts.domain_id);
+    if !opts.only_networks.is_empty() {
+        dpb = dpb.with_only_networks(opts.only_networks.iter().copied());
+    }
+    let dp = dpb.build().map_err(|e| err("DDS participant", e))?;
+    let ctx = Context::from_domain_participant(dp).map_err(|e| err("ROS 2 context", e))?;
+    let mut node = ctx
+        .new_node(
+            NodeName::new("/", &opts.node_name).map_err(|e| err("node name", e))?,
+            R2NodeOptions::new().enable_rosout(false),
+        )
+        .map_err(|e| err("node", e))?;
+    let io = make_io(&mut node, &opts.robot_description)?;
+    log(
+        LogLevel::Info,
+        &format!(
+            "ROS 2 node /{} up on DDS domain {} (backend {})",
+            opts.node_name,
+            opts.domain_id,
+            bridge.backend().name()
+        ),
+    );
+    let period = Duration::from_secs_f64(1.0 / opts.rate_hz);
+    let mut last = Instant::now();
+    let mut next = last + period;
+    while !stop.load(Ordering::Relaxed) {
+        let mut outcomes: Vec<(LogLevel, String)> = Vec::new();
+        let mut record = |r: Result<String, crate::bridge::InputError>| match r {
+            Ok(s) => outcomes.push((LogLevel::Info, s)),
+            Err(e) => outcomes.push((LogLevel::Warn, format!("ignored: {e}"))),
+        };
+        let mut jogs = Vec::new();
+        drain(
+            &io.jog,
+            "JointJog",
+            |m| jogs.push(msgs::JointJog::from(m)),
+            log,
+        );
+        let mut trajs = Vec::new();
+        drain(
+            &io.trajectory,
+            "JointTrajectory",
+            |m| trajs.push(msgs::JointTrajectory::from(m)),
+            log,
+        );
+        let mut poses = Vec::new();
+        drain(
+            &io.pose,
+            "pose goal",
+            |m| poses.push(msgs::PoseGoal::from(m)),
+            log,
+        );
+        let mut cmds = Vec::new();
+        drain(
+            &io.command,
+            "robot_command",
+            |m| cmds.push(m.data.clone()),
+            log,
+        );
+        for c in &cmds {
+            record(bridge.on_command(c));
+        }
+        for j in &jogs {
+            record(bridge.on_jog(j));
+        }
+        for t in &trajs {
+            record(bridge.on_trajectory(t));
+        }
+        for p in &poses {
+            record(bridge.on_pose_goal(p));
+        }
+        for (level, line) in outcomes {
+            log(level, &line);
+            let _ = io.bridge_log.publish(wire::StringMsg { data: line });
+        }
+
+        let now = Instant::now();
+        if let Err(e) = bridge.tick(now - last) {
+            log(LogLevel::Warn, &format!("backend: {e}"));
+        }
+        last = now;
+        let stamp = now_stamp();
+        match bridge.joint_state() {
+            Ok(s) => {
+                let msg = wire::JointState {
+                    header: wire::Header {
+                        stamp,
+                        frame_id: String::new(),
+                    },
+                    name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+                    position: s.positions.to_vec(),
+                    velocity: s.velocities.to_vec(),
+                    effort: Vec::new(),
+                };
+                if let Err(e) = io.joint_states.publish(msg) {
+                    log(LogLevel::Warn, &format!("publish joint_states: {e:?}"));
+                }
+            }
+            Err(e) => log(LogLevel::Warn, &format!("no joint state: {e}")),
+        }
+        if let Ok(st) = bridge.status() {
+            let _ = io.robot_state.publish(wire::RobotState {
+                header: wire::Header {
+                    stamp,
+                    frame_id: String::new(),
+                },
+                override_factor: st.override_factor,
+                status_flags: st.flags(),
+            });
+        }
+        let now = Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+            next += period;
+        } else {
+            next = now + period;
+        }
+    }
+    log(LogLevel::Info, "ROS 2 node stopping");
+    Ok(())
+}
