@@ -108,6 +108,15 @@ impl Drop for Netns {
     }
 }
 
+/// A scratch directory removed when dropped (after the namespace's processes are gone).
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 /// Collect a child's stderr lines in the background.
 fn collect(r: impl Read + Send + 'static) -> mpsc::Receiver<String> {
     let (tx, rx) = mpsc::channel();
@@ -291,6 +300,7 @@ fn ros1_node_against_roscore_and_rostopic() {
     let tmp = std::env::temp_dir().join(format!("armlab-ros1-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
+    let _scratch = Scratch(tmp.clone()); // dropped after `ns` (declared first, dropped last)
     let pypath = generate_control_msgs(&tmp);
     let mut ns = Netns::new("ros1");
     let env = |c: &mut Command| {
@@ -356,10 +366,17 @@ fn ros1_node_against_roscore_and_rostopic() {
         nlog.join("\n")
     );
     let q0 = latest(&echoed).unwrap();
-    assert!(
-        echoed
-            .iter()
-            .any(|l| l.contains("name: [joint1, joint2, joint3, joint4, joint5, joint6]")),
+    // rostopic prints the names as a YAML block list after `name: `.
+    let names: Vec<&str> = echoed
+        .iter()
+        .skip_while(|l| l.trim() != "name:")
+        .skip(1)
+        .take(6)
+        .map(|l| l.trim())
+        .collect();
+    assert_eq!(
+        names,
+        ["- joint1", "- joint2", "- joint3", "- joint4", "- joint5", "- joint6"],
         "{echoed:?}"
     );
     assert!(
@@ -425,6 +442,4 @@ fn ros1_node_against_roscore_and_rostopic() {
     );
     assert_eq!(&latest(&echoed).unwrap()[1..], &q0[1..]);
     assert!(ns.children[i].try_wait().unwrap().is_none(), "node exited");
-    drop(ns);
-    let _ = std::fs::remove_dir_all(&tmp);
 }
