@@ -49,6 +49,18 @@ pub(crate) enum Motion {
     Prismatic(Vector3<f64>),
 }
 
+/// Everything forward kinematics needs of one frame, packed together.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Step {
+    pub(crate) parent: usize,
+    pub(crate) jtp: Pose,
+    pub(crate) motion: Motion,
+    pub(crate) q: QSource,
+    /// The placement's rotation is the identity.
+    pub(crate) pure_translation: bool,
+    pub(crate) ctj_identity: bool,
+}
+
 /// Where a joint's value comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum QSource {
@@ -76,6 +88,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         jtp: Vec::with_capacity(n),
         ctj: Vec::with_capacity(n),
         ctj_identity: Vec::with_capacity(n),
+        steps: Vec::with_capacity(n),
         motion: Vec::with_capacity(n),
         qsrc: Vec::with_capacity(n),
         q_frame: Vec::new(),
@@ -160,5 +173,15 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
             };
         }
     }
+    m.steps = (0..n)
+        .map(|i| Step {
+            parent: m.parent[i],
+            jtp: m.jtp[i],
+            motion: m.motion[i],
+            q: m.qsrc[i],
+            pure_translation: m.jtp[i].rotation == nalgebra::Rotation3::identity(),
+            ctj_identity: m.ctj_identity[i],
+        })
+        .collect();
     Ok(m)
 }
