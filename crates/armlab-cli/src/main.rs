@@ -42,6 +42,10 @@ enum Command {
     Sim(commands::sim::Args),
     /// Run the whole lab sheet and write its report with figures (default folder lab-report/).
     Lab(commands::lab::Args),
+    /// The Mover6 bridge node on ROS 2 (ros2-client over RustDDS; no ROS install needed).
+    Ros2(commands::ros::Args),
+    /// The Mover6 bridge node on ROS 1 (rosrust; needs a ROS master).
+    Ros1(commands::ros::Args),
     /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
     Show(commands::show::Args),
 }
@@ -59,6 +63,8 @@ fn main() -> ExitCode {
         Command::Random(a) => commands::random::run(a),
         Command::Robot(a) => commands::robot::run(a),
         Command::Sim(a) => commands::sim::run(a),
+        Command::Ros2(a) => commands::ros::run(a, commands::ros::Flavour::Ros2),
+        Command::Ros1(a) => commands::ros::run(a, commands::ros::Flavour::Ros1),
         Command::Show(a) => commands::show::run(a),
         Command::Lab(a) => commands::lab::run(a),
     };

@@ -11,5 +11,6 @@ pub mod jacobian;
 pub mod lab;
 pub mod random;
 pub mod robot;
+pub mod ros;
 pub mod show;
 pub mod sim;
