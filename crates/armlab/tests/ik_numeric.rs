@@ -185,6 +185,7 @@ fn round_trips(model: &Model, body: &str, alg: Algorithm, n: usize, seed: u64, w
         assert!(within_limits(model, &out), "limits violated: {out:?}");
         assert!(r.iterations <= 1500);
         if r.status == IkStatus::Success {
+            assert_eq!(r.exit_flag, ExitFlag::LocalMinimumFound);
             ok += 1;
         }
     }

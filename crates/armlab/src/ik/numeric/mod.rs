@@ -430,7 +430,7 @@ where
             deadline,
         };
         let RunOutcome {
-            exit_flag,
+            mut exit_flag,
             iterations,
             mut norm,
         } = run(c, ev, p, budget);
@@ -454,6 +454,9 @@ where
             );
             total += polished.iterations;
             norm = polished.norm;
+            if norm < p.solution_tolerance {
+                exit_flag = ExitFlag::LocalMinimumFound;
+            }
         }
         if norm < best_norm || best_norm.is_infinite() {
             best_norm = norm;

@@ -1,0 +1,199 @@
+//! `armlab ik` and `armlab bench` end to end: FK -> IK -> FK round trips through the program
+//! (built-in robot and the lab's URDF through the importer), the JSON schema, errors.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn armlab() -> Command {
+    Command::cargo_bin("armlab").unwrap()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = armlab().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = armlab().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    err
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn tform(robot: &str, q: &[f64]) -> Vec<f64> {
+    let q: Vec<String> = q.iter().map(|v| v.to_string()).collect();
+    let v = json(&[
+        "fk",
+        robot,
+        "--body",
+        "link6",
+        "--config",
+        &q.join(","),
+        "--json",
+    ]);
+    v["tform"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(numbers)
+        .collect()
+}
+
+fn urdf() -> String {
+    format!("{}/../../robots/mover6.urdf", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn round_trip(robot: &str, q: &[f64], extra: &[&str]) {
+    let t = tform(robot, q);
+    let t_arg: Vec<String> = t.iter().map(|v| v.to_string()).collect();
+    let t_arg = t_arg.join(",");
+    let mut args = vec!["ik", robot, "--body", "link6", "--target", &t_arg, "--json"];
+    args.extend_from_slice(extra);
+    let v = json(&args);
+    let info = &v["info"];
+    assert_eq!(info["status"], "success", "{v}");
+    assert_eq!(info["exit_flag"], 1);
+    assert!(info["pose_error_norm"].as_f64().unwrap() < 1e-6);
+    assert!(info["iterations"].as_u64().is_some());
+    assert!(info["num_random_restarts"].as_u64().is_some());
+    let sol = numbers(&v["config"]);
+    assert_eq!(sol.len(), 6);
+    // FK of the answer, computed by the program's own fk command, matches the target: a
+    // weighted norm below 1e-6 with weights >= 0.25 bounds each error by 4e-6.
+    let back = tform(robot, &sol);
+    for (a, b) in t.iter().zip(&back) {
+        assert!((a - b).abs() < 5e-6, "{t:?} vs {back:?}");
+    }
+}
+
+#[test]
+fn ik_round_trips_builtin_and_urdf() {
+    let configs = [
+        [0.3, 0.2, -0.4, 0.5, 0.6, -0.7],
+        [-1.2, -0.5, 0.8, -2.0, -1.0, 1.5],
+        [2.0, 0.9, -1.5, 1.0, 0.2, 2.0],
+    ];
+    for q in &configs {
+        round_trip("mover6", q, &[]);
+        round_trip("mover6", q, &["--solver", "lm", "--seed", "3"]);
+        round_trip(&urdf(), q, &["--weights", "0.25,0.25,0.25,1,1,1"]);
+    }
+}
+
+#[test]
+fn ik_accepts_xyz_rpy_and_is_reproducible() {
+    let args = [
+        "ik",
+        "mover6",
+        "--target",
+        "0.3,0.1,0.3,0,1.5707963267948966,0",
+        "--initial-guess",
+        "0,0.5,0,0,0,0",
+        "--seed",
+        "9",
+        "--json",
+    ];
+    let a = json(&args);
+    let b = json(&args);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn ik_errors_are_one_line() {
+    let e = fails(&[
+        "ik",
+        "mover6",
+        "--target",
+        "0,0,0,0,0,0",
+        "--solver",
+        "analytic",
+    ]);
+    assert!(e.contains("closed-form solver not available"), "{e}");
+    let e = fails(&["ik", "mover6", "--target", "1,2,3"]);
+    assert!(e.contains("--target"), "{e}");
+    let e = fails(&[
+        "ik",
+        "mover6",
+        "--target",
+        "1,0,0,0, 0,2,0,0, 0,0,1,0, 0,0,0,1",
+    ]);
+    assert!(e.contains("not a rigid transform"), "{e}");
+    let e = fails(&[
+        "ik",
+        "mover6",
+        "--target",
+        "0,0,0,0,0,0",
+        "--weights",
+        "1,1,1,1,1,-1",
+    ]);
+    assert!(e.contains("weights"), "{e}");
+    let e = fails(&[
+        "ik",
+        "mover6",
+        "--target",
+        "0,0,0,0,0,0",
+        "--body",
+        "base_link",
+    ]);
+    assert!(e.contains("base"), "{e}");
+    let e = fails(&["ik", "mover6", "--target", "0,0,0,0,0,0", "--body", "nope"]);
+    assert!(e.contains("nope"), "{e}");
+    let e = fails(&[
+        "ik",
+        "mover6",
+        "--target",
+        "0,0,0,0,0,0",
+        "--initial-guess",
+        "1,2",
+    ]);
+    assert!(e.contains("6 moving joints"), "{e}");
+}
+
+#[test]
+fn unreachable_target_reports_best_available() {
+    let v = json(&["ik", "mover6", "--target", "2,0,0.5,0,0,0", "--json"]);
+    assert_eq!(v["info"]["status"], "best available");
+    assert!(v["info"]["pose_error_norm"].as_f64().unwrap() > 1.0);
+}
+
+#[test]
+fn bench_reports_both_solvers() {
+    let v = json(&[
+        "bench",
+        "mover6",
+        "--samples",
+        "30",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(v["samples"], 30);
+    let solvers = v["solvers"].as_array().unwrap();
+    assert_eq!(solvers.len(), 2);
+    for s in solvers {
+        let rate = s["success_rate"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&rate));
+        assert_eq!(s["successes"].as_u64().unwrap() as f64 / 30.0, rate, "{s}");
+        assert!(s["worst_success_error"].as_f64().unwrap() < 1e-6);
+        let (med, p95) = (
+            s["median_us"].as_f64().unwrap(),
+            s["p95_us"].as_f64().unwrap(),
+        );
+        assert!(med > 0.0 && p95 >= med);
+    }
+    assert!(v["fk_ns"].as_f64().unwrap() > 0.0);
+}
