@@ -229,3 +229,18 @@ where
         std::mem::swap(&mut c.g, &mut c.g_new);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, Dyn};
+
+    #[test]
+    fn projecting_out_a_bound_zeroes_its_row_and_column() {
+        // H = [[2, 1], [1, 2]]; H - H e0 e0^T H / H00 = [[0, 0], [0, 2 - 1/2]] by hand.
+        let mut c = Core::<Dyn>::new(Dyn(2));
+        c.h = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0]);
+        project_out(&mut c, 0);
+        assert_eq!(c.h, DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.5]));
+    }
+}
