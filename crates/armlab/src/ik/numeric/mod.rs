@@ -1,8 +1,8 @@
 //! Numeric inverse kinematics: the toolbox's `inverseKinematics` with BFGS gradient projection
 //! (the default) and error-damped Levenberg-Marquardt.
 //!
-//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (its own FK along the body's path, the
-//! inverse Hessian, the Jacobians, the random-restart generator), so that
+//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (its own FK along
+//! the body's path, the inverse Hessian, the Jacobians, the random-restart generator), so that
 //! [`IkSolver::solve_into`] allocates nothing. Six-joint robots run on stack-allocated 6x6
 //! matrices; other sizes on matrices allocated once in [`IkSolver::new`].
 //!
@@ -30,8 +30,13 @@
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
-//! The pose error, cost and gradient are in [`cost`](self) (`e = [log(R_d R^T); p_d - p]`, the
-//! exact gradient through the inverse right Jacobian of SO(3)); the algorithms in `bfgs` and `lm`.
+//! The pose error, cost and gradient are in the private module `cost`
+//! (`e = [log(R_d R^T); p_d - p]`, the exact gradient through the inverse right Jacobian of
+//! SO(3)); the algorithms in `bfgs` (the toolbox's method step by step, Armijo constants
+//! [`ARMIJO_BETA`] and [`ARMIJO_SIGMA`]) and `lm`. Besides the polish, LM differs from the
+//! toolbox in three documented ways: the bias is divided by 2.5 after an accepted step (never
+//! below `DampingBias`), a joint on a bound that the step pushes outwards is held for that
+//! iteration, and a run whose cost does not halve within 50 iterations ends with flag 5.
 //!
 //! ```
 //! use armlab::ik::{numeric::IkSolver, Algorithm, IkParams, IkStatus, Weights};
