@@ -211,7 +211,7 @@ fn refusals_send_no_motion_command() {
     assert!(matches!(e, RobotError::TooFast { joint: 1, .. }), "{e}");
     assert!(
         e.to_string()
-            .contains("between trajectory point 0 and point 1"),
+            .contains("between trajectory point 0 and trajectory point 1"),
         "{e}"
     );
     // Times not increasing; a point out of limits.
@@ -398,7 +398,13 @@ fn real_time_over_the_virtual_bus_with_a_sim_thread() {
     let bus = VirtualBus::new();
     let mut sim_end = bus.endpoint();
     let drv_end = bus.endpoint();
-    let arm = Arc::new(Mutex::new(SimArm::referenced_at([0.0; 6])));
+    // Real threads on a shared 2-core machine can stall past 50 ms; the watchdog's timing is
+    // tested on the virtual clock above, so here it gets 250 ms.
+    let config = SimConfig {
+        watchdog: Duration::from_millis(250),
+        ..SimConfig::mover6()
+    };
+    let arm = Arc::new(Mutex::new(SimArm::referenced_with([0.0; 6], config)));
     let stop = Arc::new(AtomicBool::new(false));
     let clock = RealClock::new();
     let t = {
@@ -416,4 +422,62 @@ fn real_time_over_the_virtual_bus_with_a_sim_thread() {
     assert_eq!(t.join().unwrap(), sim::ServeOutcome::Stopped);
     let a = arm.lock().unwrap();
     assert_eq!(a.joint(1).errors, 0, "{}", a.dump());
+}
+
+#[test]
+fn windowed_peak_speed_by_hand() {
+    use armlab_robot::driver::{windowed_peak_speed, Sample};
+    // Joint 1 at 0, 0, 1, 3 rad at t = 0, 0.1, 0.2, 0.3 s; window 0.2 s: pairs (0, 0.2) ->
+    // 5 rad/s and (0.1, 0.3) -> 15 rad/s.
+    let s = |t: f64, q: f64| Sample {
+        t_s: t,
+        commanded: [0.0; 6],
+        measured: [q, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
+    let samples = [s(0.0, 0.0), s(0.1, 0.0), s(0.2, 1.0), s(0.3, 3.0)];
+    let p = windowed_peak_speed(&samples, 0.2);
+    assert!((p[0] - 15.0).abs() < 1e-9, "{p:?}");
+    assert_eq!(p[1], 0.0);
+}
+
+#[test]
+fn move_to_an_ik_solution_reaches_the_pose() {
+    use armlab::ik::{numeric::IkSolver, Algorithm, IkParams, IkStatus, Weights};
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let body = model.frame("link6").unwrap();
+    let mut ws = model.workspace();
+    for seed in [1u64, 2, 3] {
+        // A reachable pose: the flange at a random configuration within the driver's limits.
+        let q_true = model.random_configuration_seeded(seed);
+        let target = *model
+            .forward_kinematics(&mut ws, &q_true)
+            .unwrap()
+            .pose(body);
+        let mut d = lockstep([0.0; 6]);
+        d.reset_and_enable().unwrap();
+        let here = d.positions().unwrap();
+        let mut ik = IkSolver::new(&model, Algorithm::Bfgs, IkParams::bfgs()).unwrap();
+        let sol = ik.solve(body, &target, &Weights::ONES, &here).unwrap();
+        assert_eq!(sol.report.status, IkStatus::Success);
+        let r = d.move_to(&sol.config, &mut |_| {}).unwrap();
+        // FK of the joints the arm reported against the target pose.
+        let reached = *model
+            .forward_kinematics(&mut ws, &r.final_position)
+            .unwrap()
+            .pose(body);
+        let dp = (reached.translation.vector - target.translation.vector).norm();
+        let dr = (reached.rotation.inverse() * target.rotation).angle();
+        assert!(dp < 1e-3, "seed {seed}: {dp} m from the target");
+        assert!(
+            dr < 0.5f64.to_radians(),
+            "seed {seed}: {dr} rad from the target"
+        );
+        assert_within_velocity_limits(&r, d.config());
+        let arm = d.transport().arm();
+        let arm = arm.lock().unwrap();
+        for j in 1..=6 {
+            assert_eq!(arm.joint(j).overspeed_commands, 0);
+            assert_eq!(arm.joint(j).errors, 0);
+        }
+    }
 }
