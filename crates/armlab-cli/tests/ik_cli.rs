@@ -114,15 +114,8 @@ fn ik_accepts_xyz_rpy_and_is_reproducible() {
 
 #[test]
 fn ik_errors_are_one_line() {
-    let e = fails(&[
-        "ik",
-        "mover6",
-        "--target",
-        "0,0,0,0,0,0",
-        "--solver",
-        "analytic",
-    ]);
-    assert!(e.contains("closed-form solver not available"), "{e}");
+    let e = fails(&["ik", "mover6", "--target", "0,0,0,0,0,0", "--all"]);
+    assert!(e.contains("--solver analytic"), "{e}");
     let e = fails(&["ik", "mover6", "--target", "1,2,3"]);
     assert!(e.contains("--target"), "{e}");
     let e = fails(&[
@@ -161,6 +154,31 @@ fn ik_errors_are_one_line() {
         "1,2",
     ]);
     assert!(e.contains("6 moving joints"), "{e}");
+}
+
+#[test]
+fn analytic_solver_is_reached_through_ik() {
+    // The closed form of a pose from FK: its answer maps back to the same pose.
+    let q = [0.3, 0.2, -0.4, 0.5, 0.6, -0.7];
+    let t = tform("mover6", &q);
+    let t_arg: Vec<String> = t.iter().map(|v| v.to_string()).collect();
+    let v = json(&[
+        "ik",
+        "mover6",
+        "--body",
+        "link6",
+        "--target",
+        &t_arg.join(","),
+        "--solver",
+        "analytic",
+        "--json",
+    ]);
+    assert_eq!(v["solver"], "analytic");
+    assert_eq!(v["status"], "success");
+    let back = tform("mover6", &numbers(&v["config"]));
+    for (a, b) in t.iter().zip(&back) {
+        assert!((a - b).abs() < 1e-6, "{t:?} vs {back:?}");
+    }
 }
 
 #[test]

@@ -109,13 +109,15 @@ pub fn run(a: Args) -> Result<()> {
         Solver::Bfgs => Algorithm::Bfgs,
         Solver::Lm => Algorithm::LevenbergMarquardt,
         Solver::Analytic => {
-            // ==== HOOK: closed-form IK =================================================
-            // The lead wires this to the closed-form helper's command:
-            //   crate::commands::ik_analytic::run(&model, &body, &target_pose,
-            //                                     &initial_guess, a.all, a.json)
-            // Until that module is on this branch, say so.
-            return analytic(&model, &body, &target_pose, &initial_guess, a.all, a.json);
-            // ============================================================================
+            // The closed-form solver (every branch with --all) has its own command module.
+            return crate::commands::ik_analytic::run(
+                &model,
+                &body,
+                &target_pose,
+                &initial_guess,
+                a.all,
+                a.json,
+            );
         }
     };
     if a.all {
@@ -165,18 +167,6 @@ pub fn run(a: Args) -> Result<()> {
         );
         Ok(())
     }
-}
-
-/// The closed-form solver's entry point, until `commands::ik_analytic` is merged.
-fn analytic(
-    _model: &Model,
-    _body: &str,
-    _target: &Pose,
-    _initial_guess: &[f64],
-    _all: bool,
-    _json: bool,
-) -> Result<()> {
-    bail!("closed-form solver not available")
 }
 
 #[cfg(test)]
