@@ -194,8 +194,8 @@ impl Chain {
                 QSource::Index(i) => i,
                 _ => unreachable!("moving, not mimic"),
             };
-            h[k] = ws.axis_w[f].normalize();
-            o[k] = ws.origin_w[f];
+            h[k] = ws.joint_w[f][0].normalize();
+            o[k] = ws.joint_w[f][1];
         }
         Ok(Chain {
             body,
