@@ -35,7 +35,9 @@ pub enum Shoulder {
     Back,
 }
 
-/// The elbow branch.
+/// The elbow branch. For [`Arrangement::TwoIntersecting`] the names only tell the two roots of
+/// `q3` apart (up: `phi + alpha`, down: `phi - alpha`), since no line plays the part of the
+/// shoulder-to-wrist line there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Elbow {
     /// The elbow (joint 3's axis) lies above the line from the shoulder (joint 2's axis) to
