@@ -374,6 +374,34 @@ fn builtin_lab_task1_round_trip() {
     );
 }
 
+const TRI_DAE: &str = r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="tri" name="tri">
+      <mesh>
+        <source id="tri-pos">
+          <float_array id="tri-pos-array" count="9">0 0 0 1 0 0 0 1 0</float_array>
+          <technique_common>
+            <accessor source="#tri-pos-array" count="3" stride="3">
+              <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+            </accessor>
+          </technique_common>
+        </source>
+        <vertices id="tri-vtx"><input semantic="POSITION" source="#tri-pos"/></vertices>
+        <triangles count="1"><input semantic="VERTEX" source="#tri-vtx" offset="0"/><p>0 1 2</p></triangles>
+      </mesh>
+    </geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="Scene">
+      <node id="n"><instance_geometry url="#tri"/></node>
+    </visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#Scene"/></scene>
+</COLLADA>
+"##;
+
 #[test]
 fn meshes_resolve_and_load_with_scale() {
     let dir = std::env::temp_dir().join(format!("armlab-urdf-mesh-{}", std::process::id()));
@@ -393,12 +421,15 @@ fn meshes_resolve_and_load_with_scale() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
     )
     .unwrap();
+    // A COLLADA file with one triangle, the same as the STL.
+    std::fs::write(dir.join("urdf/tri.dae"), TRI_DAE).unwrap();
     let urdf = dir.join("urdf/r.urdf");
     std::fs::write(
         &urdf,
         r#"<robot name="r"><link name="a">
         <visual><geometry><mesh filename="package://tetra_pkg/meshes/tri.stl" scale="2 3 4"/></geometry></visual>
         <visual><geometry><mesh filename="tet.obj" scale="0.5 0.5 0.5"/></geometry></visual>
+        <visual><geometry><mesh filename="tri.dae" scale="1 2 1"/></geometry></visual>
         </link></robot>"#,
     )
     .unwrap();
@@ -428,6 +459,13 @@ fn meshes_resolve_and_load_with_scale() {
     for t in &tet.triangles {
         assert!(t.iter().all(|&i| (i as usize) < tet.vertices.len()));
     }
+    let dae = load_shape(&imp.tree.base_visuals[2].shape)
+        .unwrap()
+        .unwrap();
+    assert_eq!(dae.triangles.len(), 1);
+    let mut v = dae.vertices.clone();
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    assert_eq!(v, vec![[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [1.0, 0.0, 0.0]]);
     // Not a mesh: None; a mesh that is not found: an error naming it.
     assert!(load_shape(&Shape::Sphere { radius: 1.0 }).is_none());
     let missing = Shape::Mesh {
