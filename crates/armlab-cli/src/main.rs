@@ -28,12 +28,20 @@ enum Command {
     Import(commands::import::Args),
     /// Forward kinematics: the pose of a body, optionally relative to another frame.
     Fk(commands::fk::Args),
+    /// Inverse kinematics: a configuration that puts a body at a target pose.
+    Ik(commands::ik::Args),
+    /// Reliability and speed of the IK solvers on random reachable poses.
+    Bench(commands::bench::Args),
     /// The geometric Jacobian of a body (6 x n, angular rows first, base frame).
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
     /// Run the whole lab sheet and write its report with figures (default folder lab-report/).
     Lab(commands::lab::Args),
+    /// Drive the Mover6 (or a simulated one): status, enable, reference, jog, move.
+    Robot(commands::robot::Args),
+    /// A simulated Mover6 served over socketcand (TCP) for `armlab robot`.
+    Sim(commands::sim::Args),
     /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
     Show(commands::show::Args),
 }
@@ -45,8 +53,12 @@ fn main() -> ExitCode {
         Command::Export(a) => commands::export::run(a),
         Command::Import(a) => commands::import::run(a),
         Command::Fk(a) => commands::fk::run(a),
+        Command::Ik(a) => commands::ik::run(a),
+        Command::Bench(a) => commands::bench::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
         Command::Random(a) => commands::random::run(a),
+        Command::Robot(a) => commands::robot::run(a),
+        Command::Sim(a) => commands::sim::run(a),
         Command::Show(a) => commands::show::run(a),
         Command::Lab(a) => commands::lab::run(a),
     };

@@ -1,10 +1,15 @@
 //! One module per subcommand: each has `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 
+pub mod bench;
 pub mod details;
 pub mod export;
 pub mod fk;
+pub mod ik;
 pub mod import;
+pub mod ik_analytic;
 pub mod jacobian;
 pub mod lab;
 pub mod random;
+pub mod robot;
 pub mod show;
+pub mod sim;
