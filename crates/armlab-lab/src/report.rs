@@ -960,9 +960,38 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
             if inside { "yes" } else { "no" }.into(),
         ]);
     }
+    // The solver's own names against the classification from the frames.
+    let mut disagree = Vec::new();
+    for (k, (b, row)) in branches.iter().zip(&table).enumerate() {
+        if let Some(label) = &b.label {
+            let words = [
+                format!("shoulder {}", row[2]),
+                format!("elbow {}", row[3]),
+                if row[4].starts_with("flipped") {
+                    "wrist flipped".to_string()
+                } else {
+                    "wrist not flipped".to_string()
+                },
+            ];
+            if !words.iter().all(|w| label.contains(w.as_str())) {
+                disagree.push((k + 1).to_string());
+            }
+        }
+    }
+    let agreement = if disagree.is_empty() {
+        "The solver's own branch names agree with the posture read from the frames on every \
+         branch."
+            .to_string()
+    } else {
+        format!(
+            "The solver's branch names and the posture read from the frames differ on branch(es) \
+             {}.",
+            disagree.join(", ")
+        )
+    };
     r.para(&format!(
         "{} branches for the Task 4 target (values `task4.branches`, one row each, rad; \
-         `task4.branch-errors`: each branch's weighted pose error, recomputed by FK):",
+         `task4.branch-errors`: each branch's weighted pose error, recomputed by FK). {agreement}",
         branches.len()
     ));
     r.values(

@@ -1,5 +1,6 @@
 //! The inverse kinematics Task 4 needs, behind one trait.
 
+use armlab::ik::analytic::AnalyticSolver;
 use armlab::ik::numeric::IkSolver;
 use armlab::ik::{Algorithm, IkParams, IkSolution, Weights};
 use armlab::spatial::Pose;
@@ -77,8 +78,8 @@ impl Task4Solvers for Pending {
 }
 
 /// The solvers of the `armlab` library: `armlab::ik::numeric` (BFGS gradient projection) for
-/// the numeric solves; the closed form (`armlab::ik::analytic`) answers `None` (pending) until it
-/// is wired here.
+/// the numeric solves, `armlab::ik::analytic` (every branch of a 6R spherical-wrist arm) for the
+/// closed form.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LibrarySolvers;
 
@@ -111,6 +112,32 @@ impl Task4Solvers for LibrarySolvers {
         target: &Pose,
         reference: &[f64],
     ) -> Option<Result<Vec<Branch>, String>> {
-        Pending.closed_form(model, end_effector, target, reference)
+        let run = || -> Result<Vec<Branch>, String> {
+            let solver = AnalyticSolver::new(model, end_effector).map_err(|e| e.to_string())?;
+            let mut ws = model.workspace();
+            let sols = solver
+                .solve(&mut ws, target, reference)
+                .map_err(|e| e.to_string())?;
+            let idx = solver.q_indices();
+            Ok(sols
+                .as_slice()
+                .iter()
+                .map(|s| {
+                    let mut q = reference.to_vec();
+                    for (k, &i) in idx.iter().enumerate() {
+                        q[i] = s.q[k];
+                    }
+                    let mut label = s.branch.to_string();
+                    if s.singular.any() {
+                        label.push_str(&format!(" (singular: {})", s.singular));
+                    }
+                    Branch {
+                        config: q,
+                        label: Some(label),
+                    }
+                })
+                .collect())
+        };
+        Some(run())
     }
 }

@@ -1,6 +1,7 @@
 //! The report's numbers, parsed back and compared with the library (and, where the lab gives
 //! them, with values worked out by hand); determinism; pending parts; bad output folders.
 
+use armlab::ik::analytic::AnalyticSolver;
 use armlab::ik::numeric::IkSolver;
 use armlab::ik::{pose_error_norm, Algorithm, IkSolution, Weights};
 use armlab::spatial::{tform_to_pose, trvec2tform, Tform};
@@ -346,13 +347,64 @@ fn every_number_in_the_report_is_the_librarys() {
         assert!(md.contains(&row), "4b table row {row}");
     }
 
+    // Every closed-form branch, from the analytic solver itself.
+    let an = AnalyticSolver::new(&m, "link6").unwrap();
+    let sols = an.solve(&mut ws, &target, &home).unwrap();
+    let idx = an.q_indices();
+    let want: Vec<Vec<f64>> = sols
+        .as_slice()
+        .iter()
+        .map(|s| {
+            let mut q = home.clone();
+            for (k, &i) in idx.iter().enumerate() {
+                q[i] = s.q[k];
+            }
+            q
+        })
+        .collect();
+    assert!(!want.is_empty() && want.len() <= 8);
+    close("branches", &take("task4.branches"), &want);
+    let errs = take("task4.branch-errors");
+    assert_eq!(errs[0].len(), want.len());
+    for (q, e) in want.iter().zip(&errs[0]) {
+        let p = *m
+            .forward_kinematics(&mut ws, q)
+            .unwrap()
+            .pose(m.frame("link6").unwrap());
+        let x = pose_error_norm(&target, &p, &Weights::new(LAB_WEIGHTS).unwrap());
+        assert!(x < 1e-9 && (e - x).abs() <= 5e-3 * x + 1e-300, "{e} vs {x}");
+    }
+    // The solver's names and the posture from the frames: both in the table, and they agree.
+    for (k, s) in sols.as_slice().iter().enumerate() {
+        let w = posture(&m, &want[k]).unwrap().words();
+        let mut name = s.branch.to_string();
+        if s.singular.any() {
+            name.push_str(&format!(" (singular: {})", s.singular));
+        }
+        let row = format!(
+            "| {} | {} | {} | {} | {} | {} |",
+            k + 1,
+            name,
+            w[0],
+            w[1],
+            w[2],
+            if inside_driver_limits(&want[k]) {
+                "yes"
+            } else {
+                "no"
+            }
+        );
+        assert!(md.contains(&row), "branch table row {row}");
+    }
+    assert!(md.contains("agree with the posture read from the frames on every branch"));
+
     // Nothing left unchecked.
     assert!(
         v.is_empty(),
         "ids not checked: {:?}",
         v.keys().collect::<Vec<_>>()
     );
-    assert_eq!(out.pending, vec!["task 4 closed-form branches".to_string()]);
+    assert!(out.pending.is_empty(), "{:?}", out.pending);
     std::fs::remove_dir_all(&out.dir).unwrap();
 }
 

@@ -459,7 +459,9 @@ fn meshes_resolve_and_load_with_scale() {
     for t in &tet.triangles {
         assert!(t.iter().all(|&i| (i as usize) < tet.vertices.len()));
     }
-    let dae = load_shape(&imp.tree.base_visuals[2].shape).unwrap().unwrap();
+    let dae = load_shape(&imp.tree.base_visuals[2].shape)
+        .unwrap()
+        .unwrap();
     assert_eq!(dae.triangles.len(), 1);
     let mut v = dae.vertices.clone();
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
