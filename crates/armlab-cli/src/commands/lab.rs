@@ -55,9 +55,9 @@ pub fn run(a: Args) -> Result<()> {
         }))
     } else {
         println!(
-            "lab report written to {}/ (report.md, report.html, {} figures)",
-            out.dir.display(),
-            out.figures.len()
+            "lab report written to {}/ (report.md, report.html, figures/: {} pictures as SVG and PNG)",
+            out.dir.display().to_string().trim_end_matches('/'),
+            out.figures.len() / 2
         );
         Ok(())
     }
