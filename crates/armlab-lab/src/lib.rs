@@ -109,8 +109,9 @@ pub struct LabOutput {
 }
 
 /// Runs the lab: writes the report and its figures into `opts.out_dir`, calling `progress`
-/// before each step. The reports are written last, each through a temporary file and a
-/// rename, so an interrupted run never leaves a report that looks complete.
+/// before each step. A report from an earlier run in the folder is removed first, and the new
+/// one is written last, each file through a temporary file and a rename, so an interrupted run
+/// never leaves a report that looks complete.
 pub fn run_lab(
     opts: &LabOptions,
     solvers: &dyn Task4Solvers,
@@ -121,6 +122,19 @@ pub fn run_lab(
         path: opts.out_dir.clone(),
         error,
     })?;
+    // A report left from an earlier run would look complete beside this run's figures if this
+    // run failed half way: remove it first (it is written again at the end).
+    for name in ["report.md", "report.html"] {
+        match std::fs::remove_file(opts.out_dir.join(name)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(LabError::Folder {
+                    path: opts.out_dir.clone(),
+                    error: e,
+                })
+            }
+            _ => {}
+        }
+    }
     let mut r = report::Report::new(opts.out_dir.clone(), opts.seed);
     let steps: [(&str, report::Step); 6] = [
         ("steps 1-2: a body, a joint, a tree", report::steps_1_2),

@@ -485,6 +485,54 @@ fn without_solvers_task4_is_pending_not_faked() {
     std::fs::remove_dir_all(&out.dir).unwrap();
 }
 
+/// A solver that fails: the run stops with the error and leaves no report behind, not even the
+/// one an earlier run wrote.
+struct Broken;
+
+impl Task4Solvers for Broken {
+    fn numeric_name(&self) -> String {
+        "broken".into()
+    }
+    fn numeric(
+        &self,
+        _: &Model,
+        _: &str,
+        _: &armlab::spatial::Pose,
+        _: &Weights,
+        _: &[f64],
+        _: &armlab::ik::IkParams,
+    ) -> Option<armlab::Result<IkSolution>> {
+        Some(Err(armlab::Error::Invalid("solver exploded".into())))
+    }
+    fn closed_form(
+        &self,
+        _: &Model,
+        _: &str,
+        _: &armlab::spatial::Pose,
+        _: &[f64],
+    ) -> Option<Result<Vec<armlab_lab::Branch>, String>> {
+        None
+    }
+}
+
+#[test]
+fn a_failed_run_leaves_no_report() {
+    let (out, _) = run("broken", 1, &Pending);
+    assert!(out.markdown.exists());
+    let e = run_lab(
+        &LabOptions {
+            out_dir: out.dir.clone(),
+            seed: 1,
+        },
+        &Broken,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("solver exploded"), "{e}");
+    assert!(!out.markdown.exists() && !out.html.exists());
+    std::fs::remove_dir_all(&out.dir).unwrap();
+}
+
 #[test]
 fn an_output_folder_that_cannot_be_made_is_one_clear_error() {
     let file = tmp("file");
