@@ -36,12 +36,12 @@ enum Command {
     Jacobian(commands::jacobian::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
-    /// Run the whole lab sheet and write its report with figures (default folder lab-report/).
-    Lab(commands::lab::Args),
     /// Drive the Mover6 (or a simulated one): status, enable, reference, jog, move.
     Robot(commands::robot::Args),
     /// A simulated Mover6 served over socketcand (TCP) for `armlab robot`.
     Sim(commands::sim::Args),
+    /// Run the whole lab sheet and write its report with figures (default folder lab-report/).
+    Lab(commands::lab::Args),
     /// Draw the robot (the toolbox's `show`) to an SVG or PNG file.
     Show(commands::show::Args),
 }
