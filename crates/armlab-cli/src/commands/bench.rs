@@ -38,7 +38,7 @@ pub struct Args {
 /// One solver's figures.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SolverReport {
-    /// `bfgs` or `lm`.
+    /// `bfgs`, `lm` or `analytic`.
     pub solver: &'static str,
     /// Solves with status `success`.
     pub successes: usize,
@@ -173,6 +173,43 @@ pub fn run(a: Args) -> Result<()> {
     }
     bar.finish_and_clear();
 
+    // The closed form, where the chain fits it: every solution of each pose, checked by FK;
+    // a success is a solution within the limits that reproduces the pose to the numeric
+    // solvers' default SolutionTolerance.
+    let analytic = armlab::ik::analytic::AnalyticSolver::new(&model, &body);
+    let analytic_refused = analytic.as_ref().err().map(|e| e.to_string());
+    if let Ok(solver) = &analytic {
+        let mut ws2 = model.workspace();
+        let tol = IkParams::bfgs().solution_tolerance;
+        let mut times = Vec::with_capacity(a.samples);
+        let (mut ok, mut worst) = (0, 0.0f64);
+        for t in &targets {
+            let t0 = Instant::now();
+            let sols = solver.solve(&mut ws2, t, &home)?;
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            if let Some(best) = sols.nearest() {
+                let e = best.pose_error_norm();
+                if e < tol {
+                    ok += 1;
+                    worst = worst.max(e);
+                }
+            }
+        }
+        let mean = times.iter().sum::<f64>() / times.len() as f64;
+        times.sort_by(f64::total_cmp);
+        reports.push(SolverReport {
+            solver: "analytic",
+            successes: ok,
+            success_rate: ok as f64 / a.samples as f64,
+            median_us: percentile(&times, 0.5),
+            mean_us: mean,
+            p95_us: percentile(&times, 0.95),
+            worst_success_error: worst,
+            median_iterations: 0,
+            random_restarts: 0,
+        });
+    }
+
     if a.json {
         common::print_json(&serde_json::json!({
             "robot": a.robot,
@@ -182,6 +219,7 @@ pub fn run(a: Args) -> Result<()> {
             "fk_ns": fk_ns,
             "jacobian_ns": jacobian_ns,
             "solvers": reports,
+            "analytic_refused": analytic_refused,
         }))
     } else {
         println!(
@@ -205,6 +243,11 @@ pub fn run(a: Args) -> Result<()> {
                 r.median_iterations,
                 r.random_restarts
             );
+        }
+        if let Some(why) = &analytic_refused {
+            println!("analytic: not available for this chain ({why})");
+        } else {
+            println!("analytic: all solutions per pose (time per pose), success = a solution within limits");
         }
         println!("forward kinematics: {fk_ns:.1} ns per call; Jacobian (after FK): {jacobian_ns:.1} ns per call");
         Ok(())

@@ -14,7 +14,6 @@
 //! "exit_flag": 0, "status": "success"}`.
 
 // `commands/ik.rs` calls `run` for `--solver analytic`; until that is merged nothing else does.
-#![allow(dead_code)]
 
 use anyhow::{bail, Result};
 use armlab::ik::analytic::{AnalyticSolver, Singularities, Solution, Solutions};
