@@ -30,6 +30,17 @@ pub fn load_model(robot: &str) -> Result<Model> {
         .with_context(|| format!("robot '{robot}' does not compile"))
 }
 
+/// The body named by `--body`, or the model's last body (the toolbox's usual end effector).
+pub fn body_or_last(model: &Model, body: Option<&str>) -> Result<String> {
+    match body {
+        Some(b) => Ok(b.to_string()),
+        None => model
+            .last_body()
+            .map(|f| model.frame_name(f).to_string())
+            .context("the robot has no bodies"),
+    }
+}
+
 /// Parses `--config`: `home` or comma-separated numbers (radians, or degrees with `degrees`).
 /// Checks the length and finiteness, and warns on stderr for values outside the limits.
 pub fn parse_config(model: &Model, text: Option<&str>, degrees: bool) -> Result<Vec<f64>> {

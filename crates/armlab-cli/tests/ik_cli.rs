@@ -189,7 +189,7 @@ fn unreachable_target_reports_best_available() {
 }
 
 #[test]
-fn bench_reports_both_solvers() {
+fn bench_reports_every_solver() {
     let v = json(&[
         "bench",
         "mover6",
@@ -201,7 +201,16 @@ fn bench_reports_both_solvers() {
     ]);
     assert_eq!(v["samples"], 30);
     let solvers = v["solvers"].as_array().unwrap();
-    assert_eq!(solvers.len(), 2);
+    // BFGS, LM and, since the Mover6 fits it, the closed form.
+    let names: Vec<&str> = solvers
+        .iter()
+        .map(|s| s["solver"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["bfgs", "lm", "analytic"]);
+    assert!(v["analytic_refused"].is_null());
+    // Every target is the pose of a configuration within the limits, so the closed form always
+    // has a solution within the limits.
+    assert_eq!(solvers[2]["successes"], 30);
     for s in solvers {
         let rate = s["success_rate"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&rate));
@@ -214,4 +223,17 @@ fn bench_reports_both_solvers() {
         assert!(med > 0.0 && p95 >= med);
     }
     assert!(v["fk_ns"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bench_says_why_the_closed_form_does_not_apply() {
+    let v = json(&["bench", "lab-task1", "--samples", "5", "--json"]);
+    assert_eq!(v["solvers"].as_array().unwrap().len(), 2);
+    assert!(
+        v["analytic_refused"]
+            .as_str()
+            .unwrap()
+            .contains("closed-form"),
+        "{v}"
+    );
 }

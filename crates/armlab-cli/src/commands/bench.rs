@@ -8,7 +8,7 @@
 //! plus the time per forward-kinematics and per Jacobian call.
 
 use crate::common;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use armlab::ik::{pose_error_norm, Algorithm, IkParams, IkSolver, IkStatus, Weights};
 use armlab::JacobianFrame;
 use rand::SeedableRng;
@@ -69,13 +69,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot)?;
-    let body = match &a.body {
-        Some(b) => b.clone(),
-        None => model
-            .last_body()
-            .map(|f| model.frame_name(f).to_string())
-            .context("the robot has no bodies")?,
-    };
+    let body = common::body_or_last(&model, a.body.as_deref())?;
     let frame = model.body_frame(&body, "it cannot be the end effector of inverse kinematics")?;
     if a.samples == 0 {
         anyhow::bail!("--samples must be at least 1");

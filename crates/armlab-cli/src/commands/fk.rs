@@ -1,7 +1,7 @@
 //! `armlab fk ROBOT [--config ..] [--body B] [--relative-to F]`.
 
 use crate::common;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use armlab::spatial::{rotm2quat, tform2rotm, tform2trvec};
 
 /// Arguments of `armlab fk`.
@@ -31,13 +31,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot)?;
     let q = common::parse_config(&model, a.config.as_deref(), a.degrees)?;
-    let body = match &a.body {
-        Some(b) => b.clone(),
-        None => model
-            .last_body()
-            .map(|f| model.frame_name(f).to_string())
-            .context("the robot has no bodies")?,
-    };
+    let body = common::body_or_last(&model, a.body.as_deref())?;
     let target = a
         .relative_to
         .clone()

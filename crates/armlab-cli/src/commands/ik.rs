@@ -93,13 +93,7 @@ pub fn parse_initial_guess(model: &Model, s: &str) -> Result<Vec<f64>> {
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot)?;
-    let body = match &a.body {
-        Some(b) => b.clone(),
-        None => model
-            .last_body()
-            .map(|f| model.frame_name(f).to_string())
-            .context("the robot has no bodies")?,
-    };
+    let body = common::body_or_last(&model, a.body.as_deref())?;
     let frame = model.body_frame(&body, "it cannot be the end effector of inverse kinematics")?;
     let target_pose = parse_target(&a.target)?;
     let weights = parse_weights(&a.weights)?;

@@ -1,7 +1,7 @@
 //! `armlab jacobian ROBOT [--config ..] [--body B]`.
 
 use crate::common;
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 /// Arguments of `armlab jacobian`.
 #[derive(Debug, clap::Args)]
@@ -30,13 +30,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot)?;
     let q = common::parse_config(&model, a.config.as_deref(), a.degrees)?;
-    let body = match &a.body {
-        Some(b) => b.clone(),
-        None => model
-            .last_body()
-            .map(|f| model.frame_name(f).to_string())
-            .context("the robot has no bodies")?,
-    };
+    let body = common::body_or_last(&model, a.body.as_deref())?;
     let f = model.body_frame(&body, "it has no Jacobian")?;
     let frame = if a.body_frame {
         armlab::JacobianFrame::Body

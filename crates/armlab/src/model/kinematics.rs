@@ -19,7 +19,7 @@ pub enum JacobianFrame {
 /// Right-multiplies `r` by the rotation of angle `(s, c)` about principal axis `I`, in place:
 /// `R * Rx(q)` mixes columns y and z, `R * Ry(q)` columns z and x, `R * Rz(q)` columns x and y.
 #[inline(always)]
-fn rotate_columns<const I: usize>(r: &mut Matrix3<f64>, s: f64, c: f64) {
+pub(crate) fn rotate_columns<const I: usize>(r: &mut Matrix3<f64>, s: f64, c: f64) {
     let (u, v) = match I {
         0 => (1, 2),
         1 => (2, 0),

@@ -13,6 +13,8 @@ mod kinematics;
 mod workspace;
 
 pub use kinematics::{JacobianFrame, Kinematics};
+
+pub(crate) use kinematics::rotate_columns;
 pub use workspace::Workspace;
 
 pub(crate) use compile::{Axis, Motion, QSource};

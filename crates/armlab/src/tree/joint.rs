@@ -71,6 +71,26 @@ impl DhParams {
     }
 }
 
+/// Elementary poses for the DH tables.
+fn tz(d: f64) -> Pose {
+    Pose::from_parts(Translation3::new(0.0, 0.0, d), Rotation3::identity())
+}
+fn tx(a: f64) -> Pose {
+    Pose::from_parts(Translation3::new(a, 0.0, 0.0), Rotation3::identity())
+}
+fn rx(a: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::identity(),
+        Rotation3::from_matrix_unchecked(rotx(a)),
+    )
+}
+fn rz(a: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::identity(),
+        Rotation3::from_matrix_unchecked(rotz(a)),
+    )
+}
+
 /// A joint that copies another joint's value: `q = multiplier * q_other + offset` (URDF `<mimic>`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mimic {
@@ -302,20 +322,6 @@ impl Joint {
     /// With a z axis this gives the standard `Rz(q) Tz(d) Tx(a) Rx(alpha)` per link.
     pub fn set_fixed_transform_dh(&mut self, p: DhParams) -> Result<()> {
         self.check_dh(&p)?;
-        let tz = |d: f64| Pose::from_parts(Translation3::new(0.0, 0.0, d), Rotation3::identity());
-        let tx = |a: f64| Pose::from_parts(Translation3::new(a, 0.0, 0.0), Rotation3::identity());
-        let rx = |a: f64| {
-            Pose::from_parts(
-                Translation3::identity(),
-                Rotation3::from_matrix_unchecked(rotx(a)),
-            )
-        };
-        let rz = |a: f64| {
-            Pose::from_parts(
-                Translation3::identity(),
-                Rotation3::from_matrix_unchecked(rotz(a)),
-            )
-        };
         let ctj = match self.kind {
             JointType::Revolute => tz(p.d) * tx(p.a) * rx(p.alpha),
             JointType::Prismatic => rz(p.theta) * tx(p.a) * rx(p.alpha),
@@ -336,20 +342,6 @@ impl Joint {
     /// With a z axis this gives `Tx(a) Rx(alpha) Tz(d) Rz(q)` per link.
     pub fn set_fixed_transform_mdh(&mut self, p: DhParams) -> Result<()> {
         self.check_dh(&p)?;
-        let tz = |d: f64| Pose::from_parts(Translation3::new(0.0, 0.0, d), Rotation3::identity());
-        let tx = |a: f64| Pose::from_parts(Translation3::new(a, 0.0, 0.0), Rotation3::identity());
-        let rx = |a: f64| {
-            Pose::from_parts(
-                Translation3::identity(),
-                Rotation3::from_matrix_unchecked(rotx(a)),
-            )
-        };
-        let rz = |a: f64| {
-            Pose::from_parts(
-                Translation3::identity(),
-                Rotation3::from_matrix_unchecked(rotz(a)),
-            )
-        };
         let jtp = match self.kind {
             JointType::Revolute => tx(p.a) * rx(p.alpha) * tz(p.d),
             JointType::Prismatic => tx(p.a) * rx(p.alpha) * rz(p.theta),

@@ -41,20 +41,14 @@ pub(crate) struct PathFk {
     pub p: Vector3<f64>,
 }
 
-/// Rotation of `q` about principal axis `k` (sign `s`), applied on the right of `r`.
+/// Rotation of `q` about principal axis `k`, applied on the right of `r` (the model's FK kernel).
 #[inline(always)]
 fn rotate_columns(r: &mut Matrix3<f64>, k: usize, q: f64) {
     let (s, c) = crate::spatial::trig::sin_cos(q);
-    let (u, v) = match k {
-        0 => (1, 2),
-        1 => (2, 0),
-        _ => (0, 1),
-    };
-    for row in 0..3 {
-        let a = r[(row, u)];
-        let b = r[(row, v)];
-        r[(row, u)] = c * a + s * b;
-        r[(row, v)] = c * b - s * a;
+    match k {
+        0 => crate::model::rotate_columns::<0>(r, s, c),
+        1 => crate::model::rotate_columns::<1>(r, s, c),
+        _ => crate::model::rotate_columns::<2>(r, s, c),
     }
 }
 
