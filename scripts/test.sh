@@ -8,5 +8,5 @@ for s in scripts/setup.d/*.sh; do
   echo "== setup: $s"
   bash "$s"
 done
-cargo test --workspace --all-targets
+cargo test --workspace --all-targets --no-fail-fast
 cargo test --workspace --doc
