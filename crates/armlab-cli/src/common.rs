@@ -30,6 +30,26 @@ pub fn load_model(robot: &str) -> Result<Model> {
         .with_context(|| format!("robot '{robot}' does not compile"))
 }
 
+/// `ROBOT [--config ..] [--degrees]`, shared by the commands that evaluate one configuration.
+#[derive(Debug, clap::Args)]
+pub struct RobotAt {
+    /// A built-in robot name (mover6, lab-task1) or a URDF file.
+    pub robot: String,
+    /// Joint values q1,...,qn (radians unless --degrees), or `home` (the default).
+    #[arg(long, allow_hyphen_values = true)]
+    pub config: Option<String>,
+    /// Read --config in degrees.
+    #[arg(long)]
+    pub degrees: bool,
+}
+
+impl RobotAt {
+    /// The configuration, checked against `model` (see [`parse_config`]).
+    pub fn config(&self, model: &Model) -> Result<Vec<f64>> {
+        parse_config(model, self.config.as_deref(), self.degrees)
+    }
+}
+
 /// The body named by `--body`, or the model's last body (the toolbox's usual end effector).
 pub fn body_or_last(model: &Model, body: Option<&str>) -> Result<String> {
     match body {

@@ -7,14 +7,9 @@ use armlab::spatial::{rotm2quat, tform2rotm, tform2trvec};
 /// Arguments of `armlab fk`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A built-in robot name (mover6, lab-task1) or a URDF file.
-    pub robot: String,
-    /// Joint values q1,...,qn (radians unless --degrees), or `home` (the default).
-    #[arg(long, allow_hyphen_values = true)]
-    pub config: Option<String>,
-    /// Read --config in degrees.
-    #[arg(long)]
-    pub degrees: bool,
+    /// The robot and its configuration.
+    #[command(flatten)]
+    pub at: common::RobotAt,
     /// The body whose pose is wanted (default: the last body).
     #[arg(long)]
     pub body: Option<String>,
@@ -29,8 +24,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
-    let model = common::load_model(&a.robot)?;
-    let q = common::parse_config(&model, a.config.as_deref(), a.degrees)?;
+    let model = common::load_model(&a.at.robot)?;
+    let q = a.at.config(&model)?;
     let body = common::body_or_last(&model, a.body.as_deref())?;
     let target = a
         .relative_to
@@ -42,7 +37,7 @@ pub fn run(a: Args) -> Result<()> {
         let p = tform2trvec(&t);
         let quat = rotm2quat(&tform2rotm(&t));
         common::print_json(&serde_json::json!({
-            "robot": a.robot,
+            "robot": a.at.robot,
             "body": body,
             "relative_to": target,
             "config": q,

@@ -6,14 +6,9 @@ use anyhow::Result;
 /// Arguments of `armlab jacobian`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A built-in robot name (mover6, lab-task1) or a URDF file.
-    pub robot: String,
-    /// Joint values q1,...,qn (radians unless --degrees), or `home` (the default).
-    #[arg(long, allow_hyphen_values = true)]
-    pub config: Option<String>,
-    /// Read --config in degrees.
-    #[arg(long)]
-    pub degrees: bool,
+    /// The robot and its configuration.
+    #[command(flatten)]
+    pub at: common::RobotAt,
     /// The body (default: the last body).
     #[arg(long)]
     pub body: Option<String>,
@@ -28,8 +23,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
-    let model = common::load_model(&a.robot)?;
-    let q = common::parse_config(&model, a.config.as_deref(), a.degrees)?;
+    let model = common::load_model(&a.at.robot)?;
+    let q = a.at.config(&model)?;
     let body = common::body_or_last(&model, a.body.as_deref())?;
     let f = model.body_frame(&body, "it has no Jacobian")?;
     let frame = if a.body_frame {
@@ -45,7 +40,7 @@ pub fn run(a: Args) -> Result<()> {
             .map(|r| (0..j.ncols()).map(|c| j[(r, c)]).collect())
             .collect();
         common::print_json(&serde_json::json!({
-            "robot": a.robot,
+            "robot": a.at.robot,
             "body": body,
             "frame": if a.body_frame { "body" } else { "base" },
             "config": q,
