@@ -1,21 +1,7 @@
 //! The core commands from a terminal: JSON schemas, values against the library, bad input.
 
-use assert_cmd::Command;
-use serde_json::Value;
-
-fn armlab() -> Command {
-    Command::cargo_bin("armlab").unwrap()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = armlab().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{armlab, json};
 
 /// Runs a command that must fail with exactly one line on stderr, no panic, exit code 1 or 2.
 fn fails(args: &[&str]) -> String {

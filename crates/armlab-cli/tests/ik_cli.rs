@@ -1,22 +1,10 @@
 //! `armlab ik` and `armlab bench` end to end: FK -> IK -> FK round trips through the program
 //! (built-in robot and the lab's URDF through the importer), the JSON schema, errors.
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn armlab() -> Command {
-    Command::cargo_bin("armlab").unwrap()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = armlab().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{armlab, json};
 
 fn fails(args: &[&str]) -> String {
     let out = armlab().args(args).output().unwrap();

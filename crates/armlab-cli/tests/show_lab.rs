@@ -1,11 +1,9 @@
 //! `armlab show` and `armlab lab` from a terminal: files written, their content, bad input.
 
-use assert_cmd::Command;
 use std::path::{Path, PathBuf};
 
-fn armlab() -> Command {
-    Command::cargo_bin("armlab").unwrap()
-}
+mod common;
+use common::armlab;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("armlab-cli-{name}-{}", std::process::id()));

@@ -1,24 +1,10 @@
 //! The CLI with URDF files: ROBOT as a path, `import`, `export`.
 
-use assert_cmd::Command;
+mod common;
+use common::{armlab, json};
 
 fn repo(rel: &str) -> String {
     format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn armlab() -> Command {
-    Command::cargo_bin("armlab").unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = armlab()
-        .args(args)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    serde_json::from_slice(&out).unwrap()
 }
 
 #[test]
