@@ -13,6 +13,9 @@
 //!   request (joint names, lengths, NaN, limits, velocity fractions, time order, quaternion norm)
 //!   and either starts it on the backend or returns an [`InputError`](bridge::InputError) with
 //!   the reason; the arm never moves on a rejected request.
+//! - [`ik`]: pose goals solved with armlab's numeric IK, checked by forward kinematics.
+//! - [`robot`]: [`DriverBackend`](robot::DriverBackend), the backend over `armlab-robot`'s
+//!   Mover6 driver (simulated arm, SocketCAN, socketcand) on a worker thread.
 //! - [`urdf`]: the URDF string published as the robot description.
 //! - [`ros2`]: the ROS 2 node over `ros2-client` / RustDDS (topic table there).
 //! - [`ros1`]: the ROS 1 node over `rosrust`, against a ROS master (topic table there).
@@ -39,7 +42,9 @@
 pub mod backend;
 pub mod bridge;
 pub mod fake;
+pub mod ik;
 pub mod msgs;
+pub mod robot;
 pub mod ros1;
 pub mod ros2;
 pub mod urdf;

@@ -16,9 +16,14 @@ use std::sync::Arc;
 /// Arguments of `armlab ros2` / `armlab ros1`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The arm behind the node: `fake` (armlab-ros's kinematic fake arm).
-    #[arg(long, default_value = "fake")]
+    /// The arm behind the node: `sim` (the simulated Mover6 in-process, referenced at zero,
+    /// through the CAN driver), `socketcand:HOST:PORT` (e.g. an `armlab sim --listen`),
+    /// `socketcan:IFACE` (the real arm), or `fake` (armlab-ros's exact kinematic fake).
+    #[arg(long, default_value = "sim")]
     pub backend: String,
+    /// The socketcand bus name (with `--backend socketcand:..`).
+    #[arg(long, default_value = "can0")]
+    pub channel: String,
     /// Send `connect` then `enable` to the arm at start-up.
     #[arg(long)]
     pub enable: bool,
@@ -52,11 +57,74 @@ pub enum Flavour {
     Ros1,
 }
 
-fn backend(name: &str) -> Result<Box<dyn ArmBackend>> {
-    match name {
-        "fake" => Ok(Box::new(FakeArm::new())),
-        other => bail!("unknown backend {other:?} (expected: fake)"),
-    }
+fn backend(name: &str, channel: &str) -> Result<Box<dyn ArmBackend>> {
+    use armlab_robot::clock::{Clock, RealClock};
+    use armlab_robot::driver::{Driver, DriverConfig};
+    use armlab_robot::transport::Transport;
+    use armlab_ros::robot::{DriverBackend, Opener};
+    let config = DriverConfig::mover6();
+    let cycle = config.cycle;
+    let opener: Opener = if name == "fake" {
+        return Ok(Box::new(FakeArm::new()));
+    } else if name == "sim" {
+        // One simulated arm for the node's lifetime: a reconnect finds it where it was.
+        let clock = RealClock::new();
+        let link = armlab_robot::sim::SimLink::new(
+            armlab_robot::sim::SimArm::referenced_at([0.0; 6]),
+            clock,
+        );
+        let mut link = Some(link);
+        Box::new(move || {
+            let t: Box<dyn Transport> = match link.take() {
+                Some(l) => Box::new(l),
+                None => {
+                    return Err(armlab_robot::RobotError::InvalidRequest(
+                        "the in-process simulated arm can be connected once".into(),
+                    ))
+                }
+            };
+            let c: Arc<dyn Clock> = Arc::new(clock);
+            Driver::connect(t, c, config.clone())
+        })
+    } else if let Some(addr) = name.strip_prefix("socketcand:") {
+        let (addr, channel) = (addr.to_string(), channel.to_string());
+        Box::new(move || {
+            let t = armlab_robot::transport::socketcand::SocketcandClient::connect(
+                &addr,
+                &channel,
+                std::time::Duration::from_secs(3),
+            )?;
+            let c: Arc<dyn Clock> = Arc::new(RealClock::new());
+            Driver::connect(Box::new(t) as Box<dyn Transport>, c, config.clone())
+        })
+    } else if let Some(iface) = name.strip_prefix("socketcan:") {
+        socketcan_opener(iface.to_string(), config)?
+    } else {
+        bail!("--backend {name:?}: expected sim, socketcand:HOST:PORT, socketcan:IFACE or fake");
+    };
+    Ok(Box::new(DriverBackend::new(name, opener, cycle)))
+}
+
+#[cfg(target_os = "linux")]
+fn socketcan_opener(
+    iface: String,
+    config: armlab_robot::driver::DriverConfig,
+) -> Result<armlab_ros::robot::Opener> {
+    use armlab_robot::clock::{Clock, RealClock};
+    use armlab_robot::transport::Transport;
+    Ok(Box::new(move || {
+        let t = armlab_robot::transport::socketcan::SocketCan::open(&iface)?;
+        let c: Arc<dyn Clock> = Arc::new(RealClock::new());
+        armlab_robot::driver::Driver::connect(Box::new(t) as Box<dyn Transport>, c, config.clone())
+    }))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn socketcan_opener(
+    _iface: String,
+    _config: armlab_robot::driver::DriverConfig,
+) -> Result<armlab_ros::robot::Opener> {
+    bail!("SocketCAN exists on Linux only")
 }
 
 /// Runs `armlab ros2` or `armlab ros1`.
@@ -77,7 +145,11 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
             _ => 0,
         },
     };
-    let mut bridge = Bridge::new(backend(&a.backend)?);
+    let mut bridge = Bridge::new(backend(&a.backend, &a.channel)?);
+    bridge.set_pose_solver(
+        armlab_ros::ik::mover6_pose_solver()
+            .map_err(|e| anyhow::anyhow!("building the IK solver: {e}"))?,
+    );
     let json = a.json;
     let mut log = move |level: LogLevel, line: &str| {
         if json {

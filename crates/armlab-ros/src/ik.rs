@@ -1,0 +1,146 @@
+//! Pose goals solved with armlab's numeric IK ([`armlab::ik::numeric::IkSolver`], BFGS gradient
+//! projection within the driver's joint limits).
+//!
+//! The solve starts from the current configuration (so the arm takes the nearest branch it
+//! finds), with the lab's weights `[0.25 0.25 0.25 1 1 1]` (orientation xyz, position xyz) and a
+//! time budget of [`MAX_SOLVE_TIME`] so that an unreachable goal does not stall the node. A
+//! solution is accepted only if the solver reports success **and** an independent forward
+//! kinematics check puts `link6` within [`POSITION_TOLERANCE`] and [`ORIENTATION_TOLERANCE`] of
+//! the goal.
+
+use crate::backend::NUM_JOINTS;
+use crate::bridge::PoseSolver;
+use armlab::ik::numeric::IkSolver;
+use armlab::ik::{pose_error, Algorithm, IkParams, IkStatus, Weights};
+use armlab::spatial::Pose;
+use std::time::Duration;
+
+/// Wall-clock budget of one pose-goal solve (random restarts included).
+pub const MAX_SOLVE_TIME: Duration = Duration::from_millis(500);
+/// Largest accepted distance of `link6` from the goal position (m).
+pub const POSITION_TOLERANCE: f64 = 1e-3;
+/// Largest accepted rotation angle between `link6` and the goal orientation (rad).
+pub const ORIENTATION_TOLERANCE: f64 = 1e-2;
+
+/// A [`PoseSolver`] for the Mover6 with the driver's limits (for
+/// [`Bridge::set_pose_solver`](crate::bridge::Bridge::set_pose_solver)).
+pub fn mover6_pose_solver() -> Result<PoseSolver, String> {
+    let model = armlab::robots::mover6()
+        .and_then(|t| t.compile())
+        .map_err(|e| e.to_string())?;
+    let ee = model
+        .body_frame("link6", "it is the end effector of pose goals")
+        .map_err(|e| e.to_string())?;
+    let mut ws = model.workspace();
+    let mut params = IkParams::for_algorithm(Algorithm::Bfgs);
+    params.max_time = MAX_SOLVE_TIME;
+    let weights = Weights::new([0.25, 0.25, 0.25, 1.0, 1.0, 1.0]).map_err(|e| e.to_string())?;
+    Ok(Box::new(move |target: &Pose, q0: &[f64; NUM_JOINTS]| {
+        // Start inside the limits (the arm is, but a sample may sit on a bound after rounding).
+        let q0: Vec<f64> = q0
+            .iter()
+            .zip(model.lower_limits().iter().zip(model.upper_limits()))
+            .map(|(q, (lo, hi))| q.clamp(*lo, *hi))
+            .collect();
+        let mut solver =
+            IkSolver::new(&model, Algorithm::Bfgs, params.clone()).map_err(|e| e.to_string())?;
+        let sol = solver
+            .solve(ee, target, &weights, &q0)
+            .map_err(|e| format!("IK failed: {e}"))?;
+        if sol.report.status != IkStatus::Success {
+            return Err(format!(
+                "unreachable: IK found no solution (best pose error norm {:.3e} after {} iterations, {} restarts)",
+                sol.report.pose_error_norm, sol.report.iterations, sol.report.num_random_restarts
+            ));
+        }
+        let reached = *model
+            .forward_kinematics(&mut ws, &sol.config)
+            .map_err(|e| e.to_string())?
+            .pose(ee);
+        let e = pose_error(target, &reached);
+        let rot = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+        let pos = (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]).sqrt();
+        if pos > POSITION_TOLERANCE || rot > ORIENTATION_TOLERANCE {
+            return Err(format!(
+                "unreachable: the IK solution misses the goal by {pos:.2e} m and {rot:.2e} rad"
+            ));
+        }
+        let mut q = [0.0; NUM_JOINTS];
+        q.copy_from_slice(&sol.config);
+        Ok(q)
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bridge::Bridge;
+    use crate::fake::FakeArm;
+    use crate::msgs::PoseGoal;
+
+    fn goal_from(q: [f64; 6]) -> PoseGoal {
+        // The goal is the FK pose of a known configuration, so it is reachable by construction.
+        let model = armlab::robots::mover6().unwrap().compile().unwrap();
+        let mut ws = model.workspace();
+        let ee = model.body_frame("link6", "test").unwrap();
+        let p = *model.forward_kinematics(&mut ws, &q).unwrap().pose(ee);
+        let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&p.rotation);
+        let t = p.translation.vector;
+        PoseGoal {
+            frame_id: "base_link".into(),
+            position: [t.x, t.y, t.z],
+            orientation: [uq.i, uq.j, uq.k, uq.w],
+        }
+    }
+
+    #[test]
+    fn reachable_goal_moves_the_arm_onto_the_pose() {
+        let mut b = Bridge::new(FakeArm::new());
+        b.set_pose_solver(mover6_pose_solver().unwrap());
+        b.on_command("connect").unwrap();
+        b.on_command("enable").unwrap();
+        b.on_command("override 1").unwrap();
+        let qd = [0.3, 0.2, -0.4, 0.5, 0.6, -0.2];
+        let g = goal_from(qd);
+        b.on_pose_goal(&g).unwrap();
+        for _ in 0..200 {
+            b.tick(Duration::from_millis(50)).unwrap();
+        }
+        // Where the arm ended, by FK, is the goal (the joints may differ: another branch).
+        let q = b.joint_state().unwrap().positions;
+        let reached = goal_from(q);
+        for k in 0..3 {
+            assert!(
+                (reached.position[k] - g.position[k]).abs() < POSITION_TOLERANCE,
+                "{reached:?} vs {g:?}"
+            );
+        }
+        let dot: f64 = (0..4)
+            .map(|k| reached.orientation[k] * g.orientation[k])
+            .sum();
+        assert!(
+            dot.abs() > (ORIENTATION_TOLERANCE / 2.0).cos() - 1e-9,
+            "{reached:?} vs {g:?}"
+        );
+    }
+
+    #[test]
+    fn unreachable_goal_is_ignored_and_the_arm_stays() {
+        let mut b = Bridge::new(FakeArm::new());
+        b.set_pose_solver(mover6_pose_solver().unwrap());
+        b.on_command("connect").unwrap();
+        b.on_command("enable").unwrap();
+        // 2 m away: the arm reaches about 0.6 m from its shoulder.
+        let g = PoseGoal {
+            frame_id: String::new(),
+            position: [2.0, 0.0, 0.5],
+            orientation: [0.0, 0.0, 0.0, 1.0],
+        };
+        let err = b.on_pose_goal(&g).unwrap_err().to_string();
+        assert!(err.contains("unreachable"), "{err}");
+        for _ in 0..20 {
+            b.tick(Duration::from_millis(50)).unwrap();
+        }
+        assert_eq!(b.joint_state().unwrap().positions, [0.0; 6]);
+    }
+}

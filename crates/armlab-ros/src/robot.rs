@@ -1,0 +1,434 @@
+//! [`DriverBackend`]: an [`ArmBackend`] over `armlab-robot`'s Mover6 [`Driver`] (any
+//! transport: the simulated arm, SocketCAN, socketcand).
+//!
+//! The driver's motions block until they end (they send every cycle and feed the watchdog), so
+//! the driver lives on a worker thread: motion requests are handed over and return at once;
+//! while idle the worker polls the arm every cycle (a hold setpoint when enabled, which keeps
+//! the watchdog fed; a ping otherwise) and publishes the latest positions, velocities and
+//! status for the node. Driver commands wait for the worker's answer.
+//!
+//! Limits of this adapter (of the driver's blocking API): a motion cannot be pre-empted, so a
+//! new motion request or `stop` while a motion runs is refused with a reason ("a motion is
+//! running") and the running motion completes; a jog is the driver's ramped jog (ramp up and
+//! down within its duration), so a stream of short JointJogs moves in steps; the override
+//! scales jogs (as CPR's) but not moves, which run at the driver's `speed_fraction`.
+
+use crate::backend::{
+    ArmBackend, ArmStatus, BackendError, DriverCommand, JointSample, TrajectoryPoint, NUM_JOINTS,
+};
+use armlab_robot::clock::Clock;
+use armlab_robot::driver::{self, Driver, Progress};
+use armlab_robot::transport::Transport;
+use armlab_robot::RobotError;
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// The driver type the backend runs: any transport, any clock.
+pub type DynDriver = Driver<Box<dyn Transport>, Arc<dyn Clock>>;
+
+/// Opens the connection to the arm (called on `connect`, on the worker thread).
+pub type Opener = Box<dyn FnMut() -> Result<DynDriver, RobotError> + Send>;
+
+enum Req {
+    Jog([f64; NUM_JOINTS], Duration),
+    Move([f64; NUM_JOINTS]),
+    Follow(Vec<TrajectoryPoint>),
+    Cmd(DriverCommand, mpsc::Sender<Result<(), BackendError>>),
+    Quit,
+}
+
+#[derive(Debug, Clone)]
+struct Shared {
+    sample: JointSample,
+    last_t: Option<Instant>,
+    connected: bool,
+    enabled: bool,
+    errors: [u8; NUM_JOINTS],
+    referenced: [bool; NUM_JOINTS],
+    override_factor: f64,
+    busy: bool,
+    failures: Vec<String>,
+    last_failure: Option<String>,
+}
+
+fn lock(sh: &Mutex<Shared>) -> std::sync::MutexGuard<'_, Shared> {
+    sh.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn backend_err(e: RobotError) -> BackendError {
+    match e {
+        RobotError::Closed(m) => BackendError::Transport(format!("closed: {m}")),
+        e @ (RobotError::Io { .. } | RobotError::Timeout { .. }) => {
+            BackendError::Transport(e.to_string())
+        }
+        e => BackendError::Refused(e.to_string()),
+    }
+}
+
+impl Shared {
+    fn record_status(&mut self, s: &driver::ArmStatus) {
+        let now = Instant::now();
+        let q = s.positions();
+        if let Some(t) = self.last_t {
+            let dt = (now - t).as_secs_f64();
+            if dt > 1e-4 {
+                for i in 0..NUM_JOINTS {
+                    self.sample.velocities[i] = (q[i] - self.sample.positions[i]) / dt;
+                }
+            }
+        }
+        self.sample.positions = q;
+        self.last_t = Some(now);
+        for (i, j) in s.joints.iter().enumerate().take(NUM_JOINTS) {
+            self.errors[i] = j.errors.0;
+            self.referenced[i] = j.referenced;
+        }
+        self.enabled = s.all_enabled();
+    }
+
+    fn record_progress(&mut self, p: &Progress) {
+        let now = Instant::now();
+        let q = p.sample.measured;
+        if let Some(t) = self.last_t {
+            let dt = (now - t).as_secs_f64();
+            if dt > 1e-4 {
+                for i in 0..NUM_JOINTS {
+                    self.sample.velocities[i] = (q[i] - self.sample.positions[i]) / dt;
+                }
+            }
+        }
+        self.sample.positions = q;
+        self.last_t = Some(now);
+    }
+}
+
+/// An [`ArmBackend`] over the Mover6 driver on a worker thread.
+pub struct DriverBackend {
+    tx: mpsc::Sender<Req>,
+    shared: Arc<Mutex<Shared>>,
+    worker: Option<JoinHandle<()>>,
+    name: String,
+}
+
+impl std::fmt::Debug for DriverBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DriverBackend")
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+impl DriverBackend {
+    /// A backend that opens the arm with `opener` on `connect`, polling every `cycle` while
+    /// idle (at most 50 ms, the joints' watchdog). `name` is shown in logs.
+    pub fn new(name: impl Into<String>, mut opener: Opener, cycle: Duration) -> Self {
+        let shared = Arc::new(Mutex::new(Shared {
+            sample: JointSample {
+                positions: [0.0; NUM_JOINTS],
+                velocities: [0.0; NUM_JOINTS],
+            },
+            last_t: None,
+            connected: false,
+            enabled: false,
+            errors: [0; NUM_JOINTS],
+            referenced: [false; NUM_JOINTS],
+            override_factor: 0.25,
+            busy: false,
+            failures: Vec::new(),
+            last_failure: None,
+        }));
+        let (tx, rx) = mpsc::channel::<Req>();
+        let sh = shared.clone();
+        let cycle = cycle.min(Duration::from_millis(50));
+        let worker = std::thread::spawn(move || {
+            let mut drv: Option<DynDriver> = None;
+            loop {
+                let req = match rx.recv_timeout(cycle) {
+                    Ok(r) => r,
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if let Some(d) = drv.as_mut() {
+                            let enabled = lock(&sh).enabled;
+                            let r = if enabled { d.hold(1) } else { d.status() };
+                            match r {
+                                Ok(s) => {
+                                    let mut g = lock(&sh);
+                                    g.record_status(&s);
+                                    g.last_failure = None;
+                                }
+                                Err(e) => {
+                                    let mut s = lock(&sh);
+                                    if matches!(e, RobotError::Closed(_)) {
+                                        s.connected = false;
+                                        s.enabled = false;
+                                        drv = None;
+                                    }
+                                    // Once per distinct problem, not every cycle.
+                                    let m = e.to_string();
+                                    if s.last_failure.as_deref() != Some(m.as_str()) {
+                                        s.failures.push(m.clone());
+                                        s.last_failure = Some(m);
+                                    }
+                                }
+                            }
+                        }
+                        continue;
+                    }
+                    Err(mpsc::RecvTimeoutError::Disconnected) => Req::Quit,
+                };
+                match req {
+                    Req::Quit => {
+                        if let Some(d) = drv.as_mut() {
+                            let _ = d.stop();
+                        }
+                        break;
+                    }
+                    Req::Cmd(c, reply) => {
+                        let r = Self::command_on(&mut drv, &mut opener, c, &sh);
+                        let _ = reply.send(r);
+                    }
+                    motion => {
+                        let result = match drv.as_mut() {
+                            None => Err(BackendError::NotConnected),
+                            Some(d) => {
+                                let sh2 = sh.clone();
+                                let mut progress = |p: &Progress| lock(&sh2).record_progress(p);
+                                let r = match motion {
+                                    Req::Jog(v, hold) => d.jog(&v, hold, &mut progress),
+                                    Req::Move(q) => d.move_to(&q, &mut progress),
+                                    Req::Follow(pts) => {
+                                        let pts: Vec<driver::TrajectoryPoint> = pts
+                                            .iter()
+                                            .map(|p| driver::TrajectoryPoint {
+                                                time_s: p.time,
+                                                q: p.positions,
+                                            })
+                                            .collect();
+                                        d.follow(&pts, &mut progress)
+                                    }
+                                    _ => unreachable!("commands handled above"),
+                                };
+                                r.map(|_| ()).map_err(backend_err)
+                            }
+                        };
+                        let mut s = lock(&sh);
+                        s.busy = false;
+                        if let Err(e) = result {
+                            s.failures.push(format!("motion failed: {e}"));
+                        }
+                    }
+                }
+            }
+        });
+        Self {
+            tx,
+            shared,
+            worker: Some(worker),
+            name: name.into(),
+        }
+    }
+
+    fn command_on(
+        drv: &mut Option<DynDriver>,
+        opener: &mut Opener,
+        c: DriverCommand,
+        sh: &Arc<Mutex<Shared>>,
+    ) -> Result<(), BackendError> {
+        let lock = || sh.lock().unwrap_or_else(|p| p.into_inner());
+        if let DriverCommand::Override(f) = c {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(BackendError::Refused(format!(
+                    "override {f} outside [0, 1]"
+                )));
+            }
+            lock().override_factor = f;
+            return Ok(());
+        }
+        if c == DriverCommand::Connect {
+            if drv.is_none() {
+                let mut d = opener().map_err(backend_err)?;
+                let s = d.status().map_err(backend_err)?;
+                *drv = Some(d);
+                let mut sh = lock();
+                sh.connected = true;
+                sh.record_status(&s);
+            }
+            return Ok(());
+        }
+        let d = drv.as_mut().ok_or(BackendError::NotConnected)?;
+        let status = match c {
+            DriverCommand::Disconnect => {
+                let _ = d.stop();
+                *drv = None;
+                let mut s = lock();
+                s.connected = false;
+                s.enabled = false;
+                return Ok(());
+            }
+            DriverCommand::Enable => d.reset_and_enable(),
+            DriverCommand::Disable => d.disable(),
+            DriverCommand::Reference => d.reference(&mut |s| lock().record_status(s)),
+            DriverCommand::Zero => d.set_zero(),
+            DriverCommand::Stop => d.stop(),
+            DriverCommand::DigitalOutput { channel, on } => {
+                d.set_output(1, channel, on).map_err(backend_err)?;
+                d.status()
+            }
+            DriverCommand::Connect | DriverCommand::Override(_) => unreachable!("handled above"),
+        }
+        .map_err(backend_err)?;
+        lock().record_status(&status);
+        Ok(())
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Shared> {
+        self.shared.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn start(&mut self, req: Req) -> Result<(), BackendError> {
+        {
+            let mut s = self.lock();
+            if !s.connected {
+                return Err(BackendError::NotConnected);
+            }
+            if s.busy {
+                return Err(BackendError::Refused(
+                    "a motion is running (the driver cannot pre-empt it)".into(),
+                ));
+            }
+            s.busy = true;
+        }
+        self.tx
+            .send(req)
+            .map_err(|_| BackendError::Transport("driver thread ended".into()))
+    }
+}
+
+impl Drop for DriverBackend {
+    fn drop(&mut self) {
+        let _ = self.tx.send(Req::Quit);
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
+    }
+}
+
+impl ArmBackend for DriverBackend {
+    fn joint_state(&mut self) -> Result<JointSample, BackendError> {
+        let s = self.lock();
+        if s.last_t.is_none() {
+            return Err(BackendError::NotConnected);
+        }
+        Ok(s.sample)
+    }
+
+    fn status(&mut self) -> Result<ArmStatus, BackendError> {
+        let s = self.lock();
+        Ok(ArmStatus {
+            connected: s.connected,
+            enabled: s.enabled,
+            errors: s.errors,
+            referenced: s.referenced,
+            override_factor: s.override_factor,
+        })
+    }
+
+    fn jog(&mut self, velocities: [f64; NUM_JOINTS], hold: Duration) -> Result<(), BackendError> {
+        self.start(Req::Jog(velocities, hold))
+    }
+
+    fn move_to(&mut self, positions: [f64; NUM_JOINTS]) -> Result<(), BackendError> {
+        self.start(Req::Move(positions))
+    }
+
+    fn follow(&mut self, points: &[TrajectoryPoint]) -> Result<(), BackendError> {
+        self.start(Req::Follow(points.to_vec()))
+    }
+
+    fn command(&mut self, cmd: DriverCommand) -> Result<(), BackendError> {
+        if self.lock().busy {
+            return Err(BackendError::Refused(format!(
+                "{cmd:?}: a motion is running (the driver cannot pre-empt it)"
+            )));
+        }
+        let (tx, rx) = mpsc::channel();
+        self.tx
+            .send(Req::Cmd(cmd, tx))
+            .map_err(|_| BackendError::Transport("driver thread ended".into()))?;
+        rx.recv_timeout(Duration::from_secs(60))
+            .map_err(|_| BackendError::Transport(format!("{cmd:?}: no answer from the driver")))?
+    }
+
+    fn tick(&mut self, _dt: Duration) -> Result<(), BackendError> {
+        let mut s = self.lock();
+        if s.failures.is_empty() {
+            return Ok(());
+        }
+        let all = std::mem::take(&mut s.failures);
+        Err(BackendError::Refused(all.join("; ")))
+    }
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armlab_robot::clock::RealClock;
+    use armlab_robot::driver::DriverConfig;
+    use armlab_robot::sim::{SimArm, SimLink};
+
+    fn sim_backend() -> DriverBackend {
+        let mut link = Some(SimLink::new(
+            SimArm::referenced_at([0.0; 6]),
+            RealClock::new(),
+        ));
+        let opener: Opener = Box::new(move || {
+            let t: Box<dyn Transport> = Box::new(link.take().expect("connected once"));
+            let c: Arc<dyn Clock> = Arc::new(RealClock::new());
+            Driver::connect(t, c, DriverConfig::mover6())
+        });
+        DriverBackend::new("sim", opener, DriverConfig::mover6().cycle)
+    }
+
+    fn wait_idle(b: &mut DriverBackend, secs: f64) {
+        let end = Instant::now() + Duration::from_secs_f64(secs);
+        while Instant::now() < end && b.lock().busy {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+
+    #[test]
+    fn drives_the_simulated_arm_through_the_driver() {
+        let mut b = sim_backend();
+        assert_eq!(b.move_to([0.1; 6]), Err(BackendError::NotConnected));
+        b.command(DriverCommand::Connect).unwrap();
+        let s = b.status().unwrap();
+        assert!(s.connected && s.referenced.iter().all(|r| *r));
+        b.command(DriverCommand::Enable).unwrap();
+        assert!(b.status().unwrap().enabled);
+        // A move to a configuration: the sim reports it within an encoder tick or so.
+        let target = [0.1, -0.05, 0.08, 0.0, 0.05, -0.1];
+        b.move_to(target).unwrap();
+        // A second motion while the first runs is refused with a reason.
+        assert!(matches!(b.move_to([0.0; 6]), Err(BackendError::Refused(_))));
+        wait_idle(&mut b, 10.0);
+        b.tick(Duration::ZERO).unwrap();
+        let q = b.joint_state().unwrap().positions;
+        for (qi, ti) in q.iter().zip(target) {
+            assert!((qi - ti).abs() < 0.01, "{q:?} vs {target:?}");
+        }
+        // Out of limits: the driver refuses, the arm stays (reported on the next tick).
+        b.move_to([0.0, 2.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+        wait_idle(&mut b, 2.0);
+        assert!(b.tick(Duration::ZERO).is_err());
+        let q2 = b.joint_state().unwrap().positions;
+        assert!((q2[1] - target[1]).abs() < 0.01, "{q2:?}");
+        b.command(DriverCommand::Disable).unwrap();
+        assert!(!b.status().unwrap().enabled);
+    }
+}
