@@ -170,9 +170,22 @@ fn ros2_node_against_cyclone_dds() {
     // Cyclone on loopback only, multicast allowed on it (Cyclone avoids multicast on lo by
     // default).
     let cyclone = r#"<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces><AllowMulticast>true</AllowMulticast></General></Domain></CycloneDDS>"#;
+    // A reachable pose goal by construction: FK of a known configuration (within the limits).
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let ee = model.body_frame("link6", "test").unwrap();
+    let mut ws = model.workspace();
+    let q_goal = [0.3, 0.2, -0.4, 0.5, 0.6, -0.2];
+    let goal = *model.forward_kinematics(&mut ws, &q_goal).unwrap().pose(ee);
+    let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&goal.rotation);
+    let t = goal.translation.vector;
+    let pose_arg = format!(
+        "{},{},{},{},{},{},{}",
+        t.x, t.y, t.z, uq.i, uq.j, uq.k, uq.w
+    );
     let mut py = ns.command(python.to_str().unwrap());
     py.arg(&peer)
         .arg(domain)
+        .arg(&pose_arg)
         .env("CYCLONEDDS_URI", cyclone)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped());
@@ -216,7 +229,9 @@ fn ros2_node_against_cyclone_dds() {
         "bad_jogs_ignored_with_reason",
         "jog_moves_joint1_by_7_5_deg",
         "jog_velocity_reported",
-        "pose_goal_answered",
+        "unreachable_pose_ignored",
+        "pose_goal_accepted",
+        "pose_goal_moved_and_settled",
     ] {
         assert!(
             out.iter()
@@ -224,6 +239,25 @@ fn ros2_node_against_cyclone_dds() {
             "check {check} missing\n{report}"
         );
     }
+    // After the pose goal the arm's link6 is on the goal: FK of the joints Cyclone saw last.
+    let q_final: Vec<f64> = out
+        .iter()
+        .find_map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).ok()?;
+            serde_json::from_value(v.get("q_after_pose")?.clone()).ok()
+        })
+        .unwrap_or_else(|| panic!("no q_after_pose\n{report}"));
+    let reached = *model
+        .forward_kinematics(&mut ws, &q_final)
+        .unwrap()
+        .pose(ee);
+    let e = armlab::ik::pose_error(&goal, &reached);
+    let pos = (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]).sqrt();
+    let rot = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+    assert!(
+        pos < 1e-3 && rot < 1e-2,
+        "missed the goal by {pos} m, {rot} rad\n{report}"
+    );
     // The node logged the reasons too.
     assert!(
         nlog.iter()
@@ -328,7 +362,8 @@ fn ros1_node_against_roscore_and_rostopic() {
     assert!(up, "roscore did not come up");
 
     let mut node = ns.command(ARMLAB);
-    node.args(["ros1", "--backend", "fake", "--enable", "--duration", "120"])
+    // The simulated Mover6 behind the CAN driver (armlab-robot), referenced at zero.
+    node.args(["ros1", "--backend", "sim", "--enable", "--duration", "120"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
     env(&mut node);
@@ -422,17 +457,28 @@ fn ros1_node_against_roscore_and_rostopic() {
         log.contains("ignored: JointJog: velocities is not finite"),
         "{log}"
     );
-    assert_eq!(latest(&echoed).unwrap(), q0, "a bad jog moved the arm");
+    let q_bad = latest(&echoed).unwrap();
+    for (a, b) in q_bad.iter().zip(&q0) {
+        assert!(
+            (a - b).abs() < 1e-4,
+            "a bad jog moved the arm: {q_bad:?} vs {q0:?}"
+        );
+    }
 
-    // A good jog: joint1 at full stick for 1 s with override 0.5. Expected, independently:
-    // 1.0 * 30 deg/s * 0.5 * 1 s = 15 deg.
+    // A good jog: joint1 at full stick for 1 s with override 0.5: 1.0 * 30 deg/s * 0.5 =
+    // 15 deg/s. The driver ramps up and down within the jog (mover6-wire-independent: its
+    // documented trapezoid, ramp t_a = min(ramp, T/2)), so joint1 travels 15 deg/s * (T - t_a).
     publish(
         "/JointJog",
         "control_msgs/JointJog",
         "{joint_names: [joint1], velocities: [1.0], duration: 1.0}",
     );
-    let want = q0[0] + 15f64.to_radians();
-    let moved = wait_echo(&mut echoed, &|q| (q[0] - want).abs() < 1e-9, 10);
+    let ramp = armlab_robot::driver::DriverConfig::mover6()
+        .ramp
+        .as_secs_f64();
+    let want = q0[0] + 15f64.to_radians() * (1.0 - ramp.min(0.5));
+    // Within a few encoder ticks (joint1: 528.2 * 1440 ticks per turn, ~8e-6 rad each).
+    let moved = wait_echo(&mut echoed, &|q| (q[0] - want).abs() < 1e-4, 10);
     drain(&node_log, &mut nlog);
     assert!(
         moved,
@@ -440,6 +486,8 @@ fn ros1_node_against_roscore_and_rostopic() {
         latest(&echoed),
         nlog.join("\n")
     );
-    assert_eq!(&latest(&echoed).unwrap()[1..], &q0[1..]);
+    for (a, b) in latest(&echoed).unwrap()[1..].iter().zip(&q0[1..]) {
+        assert!((a - b).abs() < 1e-4, "another joint moved: {a} vs {b}");
+    }
     assert!(ns.children[i].try_wait().unwrap().is_none(), "node exited");
 }

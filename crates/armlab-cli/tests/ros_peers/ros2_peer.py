@@ -265,19 +265,41 @@ def main():
         velocities=moving_v[:5],
     )
 
-    # 6. A pose goal: solved with armlab's IK if this build has it, else ignored with a reason.
+    # 6. Pose goals (argv[2]: x,y,z,qx,qy,qz,qw, reachable by construction). First one
+    # 2 m away: ignored as unreachable, no motion. Then the reachable one: the arm moves and
+    # settles; the test checks FK of the final joints against the goal.
     report("pose_writer_matched", wait_matched(pose_writer))
+    x, y, z, qx, qy, qz, qw = [float(v) for v in sys.argv[2].split(",")]
     n_before = len(logs)
+    q_before = list(state["js"].position)
     pose_writer.write(
-        PoseStamped(
-            Header(Time(0, 0), "base_link"),
-            Pose(Point(0.3, 0.1, 0.35), Quaternion(0.0, 0.0, 0.0, 1.0)),
-        )
+        PoseStamped(Header(Time(0, 0), "base_link"),
+                    Pose(Point(2.0, 0.0, 0.5), Quaternion(0.0, 0.0, 0.0, 1.0)))
     )
     wait_for(lambda: any("pose goal" in l for l in logs[n_before:]), 5)
-    pose_logs = [l for l in logs[n_before:] if "pose goal" in l or "IK solution" in l]
-    report("pose_goal_answered", bool(pose_logs), logs=pose_logs)
-    print(json.dumps({"pose_goal_log": pose_logs, "q_after_jog": q1}), flush=True)
+    pump(0.5)
+    unreachable = [l for l in logs[n_before:] if "pose goal" in l]
+    report(
+        "unreachable_pose_ignored",
+        any("ignored: pose goal: unreachable" in l for l in unreachable)
+        and list(state["js"].position) == q_before,
+        logs=unreachable,
+    )
+    n_before = len(logs)
+    pose_writer.write(
+        PoseStamped(Header(Time(0, 0), "base_link"),
+                    Pose(Point(x, y, z), Quaternion(qx, qy, qz, qw)))
+    )
+    ok = wait_for(lambda: any("IK solution" in l for l in logs[n_before:]), 5)
+    report("pose_goal_accepted", ok, logs=logs[n_before:])
+    # Wait until it has moved and come to rest.
+    def settled():
+        js = state["js"]
+        return js.position != q_before and all(abs(v) < 1e-9 for v in js.velocity)
+    ok = wait_for(settled, 30)
+    pump(0.3)
+    report("pose_goal_moved_and_settled", ok and settled())
+    print(json.dumps({"q_after_pose": list(state["js"].position)}), flush=True)
 
 
 if __name__ == "__main__":
