@@ -44,21 +44,13 @@ pub enum VizError {
     /// The SVG could not be rasterised.
     #[error("cannot rasterise the figure: {0}")]
     Raster(String),
-    /// A mesh file could not be read.
-    #[error("mesh '{path}': {reason}")]
-    Mesh {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        reason: String,
-    },
     /// Writing the output failed.
-    #[error("cannot write '{path}': {source}")]
+    #[error("cannot write '{path}': {error}")]
     Write {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, not as a source, so it prints once).
+        error: std::io::Error,
     },
 }
 

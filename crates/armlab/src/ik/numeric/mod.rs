@@ -1,7 +1,7 @@
 //! Numeric inverse kinematics: the toolbox's `inverseKinematics` with BFGS gradient projection
 //! (the default) and error-damped Levenberg-Marquardt.
 //!
-//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (a [`Workspace`], the
+//! An [`IkSolver`] is bound to one [`Model`] and owns every buffer it needs (its own FK along the body's path, the
 //! inverse Hessian, the Jacobians, the random-restart generator), so that
 //! [`IkSolver::solve_into`] allocates nothing. Six-joint robots run on stack-allocated 6x6
 //! matrices; other sizes on matrices allocated once in [`IkSolver::new`].
@@ -20,6 +20,13 @@
 //!    against a finite bound), so continuous joints never overflow. The stream is ChaCha8 seeded
 //!    by `params.seed` at the start of every solve: the same inputs give the same answer.
 //!    Restarts share `max_iterations` and `max_time`; a run that hits either limit ends the solve.
+//!    A run that stops (other than on a budget) with `PoseErrorNorm` below
+//!    [`POLISH_BELOW`] but above the tolerance is first polished by at most
+//!    [`POLISH_ITERATIONS`] error-damped Gauss-Newton iterations (LM with bias [`POLISH_BIAS`]),
+//!    counted in `iterations`. This is armlab's addition to the toolbox's method: near a wrist
+//!    singularity the toolbox's exits (`|H g| < GradientTolerance` for BFGS, a damping bias of
+//!    0.0025 for LM) stop a few micro-radians short of a solution that exists, and every random
+//!    restart would stop there again.
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
@@ -48,6 +55,7 @@ mod bfgs;
 mod core;
 pub(crate) mod cost;
 mod lm;
+mod path;
 
 pub use bfgs::{BETA as ARMIJO_BETA, SIGMA as ARMIJO_SIGMA};
 
@@ -55,7 +63,7 @@ use self::core::{Budget, Core, RunFn, RunOutcome};
 use self::cost::Evaluator;
 use super::{Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkStatus, IkWarning, Weights};
 use crate::error::{join_names, Error, Result};
-use crate::model::{FrameId, Model, QSource, Workspace};
+use crate::model::{FrameId, Model, QSource};
 use crate::spatial::Pose;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, Dyn, U6};
 use rand::{Rng, SeedableRng};
@@ -64,7 +72,7 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 /// A run that stops with `PoseErrorNorm` below this (but above the tolerance) is polished.
-pub const POLISH_BELOW: f64 = 1e-3;
+pub const POLISH_BELOW: f64 = 1e-2;
 /// Iterations a polish may take at most.
 pub const POLISH_ITERATIONS: usize = 20;
 /// The damping bias of the polish (against `DampingBias = 0.0025` for LM itself).
@@ -135,7 +143,7 @@ impl<'m> IkSolver<'m> {
             params,
             eval: Evaluator {
                 model,
-                ws: Workspace::new(model),
+                path: path::PathFk::new(model),
                 body: usize::MAX,
                 r_d: nalgebra::Matrix3::identity(),
                 p_d: nalgebra::Vector3::zeros(),
@@ -323,6 +331,7 @@ impl<'m> IkSolver<'m> {
                 model.base_name()
             )));
         }
+        self.eval.path.build(model, body);
         self.path_body = body;
         Ok(())
     }
