@@ -93,6 +93,16 @@ impl Model {
         }
     }
 
+    /// The joint axis of frame `f` in the base frame and the joint frame's origin, from the
+    /// poses in `ws` (already computed).
+    pub(crate) fn joint_axis_world_unchecked(
+        &self,
+        ws: &Workspace,
+        f: usize,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        (ws.joint_w[f][0], ws.joint_w[f][1])
+    }
+
     /// Fills `ws.jac` with the Jacobian of `body` (poses already computed).
     pub(crate) fn jacobian_unchecked(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
         let Workspace {
@@ -175,7 +185,7 @@ impl<'a> Kinematics<'a> {
     /// The joint axis of frame `f`'s joint in the base frame and the joint frame's origin
     /// (meaningful for moving joints only).
     pub fn joint_axis_world(&self, f: FrameId) -> (Vector3<f64>, Vector3<f64>) {
-        (self.ws.joint_w[f.0][0], self.ws.joint_w[f.0][1])
+        self.model.joint_axis_world_unchecked(self.ws, f.0)
     }
 
     /// The geometric Jacobian (6 x nq, angular rows first) of body `body`'s origin. Columns of

@@ -194,8 +194,9 @@ impl Chain {
                 QSource::Index(i) => i,
                 _ => unreachable!("moving, not mimic"),
             };
-            h[k] = ws.joint_w[f][0].normalize();
-            o[k] = ws.joint_w[f][1];
+            let (axis, origin) = model.joint_axis_world_unchecked(&ws, f);
+            h[k] = axis.normalize();
+            o[k] = origin;
         }
         Ok(Chain {
             body,
