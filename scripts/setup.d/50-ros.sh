@@ -3,7 +3,8 @@
 #  - ROS 2: PyPI `cyclonedds` (Eclipse Cyclone DDS, C library inside the wheel) in a venv at
 #    target/venv-ros/ (under target/ so git ignores it).
 #  - ROS 1: Debian bookworm's own ROS Noetic-era packages: ros-core (roscore, rosmaster,
-#    rostopic), the std/sensor/trajectory/geometry message definitions and their Python modules,
+#    rostopic, rosservice), the std/sensor/trajectory/geometry/tf2 message and std_srvs service
+#    definitions and their Python modules,
 #    and python3-genpy to generate Python code for control_msgs/JointJog, which Debian does not
 #    package (the test generates it from the message definition, see docs/ros.md).
 #  - iproute2 for `ip netns` (the tests keep all traffic inside a network namespace).
@@ -15,6 +16,7 @@ export DEBIAN_FRONTEND=noninteractive
 PKGS=(iproute2 ros-core python3-rostopic python3-rosmsg python3-genpy python3-genmsg
       ros-std-msgs python3-std-msgs ros-sensor-msgs python3-sensor-msgs
       ros-trajectory-msgs python3-trajectory-msgs ros-geometry-msgs python3-geometry-msgs
+      python3-rosservice ros-std-srvs python3-std-srvs ros-tf2-msgs python3-tf2-msgs
       python3-venv)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -266,23 +266,15 @@ fn ros2_node_against_cyclone_dds() {
     );
 }
 
-/// Python code for `control_msgs/JointJog`, which Debian does not package, generated with
-/// Debian's genpy from the message definition (control_msgs' `JointJog.msg`, comments dropped).
-fn generate_control_msgs(dir: &Path) -> PathBuf {
-    let src = dir.join("src/control_msgs/msg");
-    let out = dir.join("py/control_msgs/msg");
-    std::fs::create_dir_all(&src).unwrap();
-    std::fs::create_dir_all(&out).unwrap();
-    let msg = src.join("JointJog.msg");
-    std::fs::write(
-        &msg,
-        "Header header\nstring[] joint_names\nfloat64[] displacements\nfloat64[] velocities\nfloat64 duration\n",
-    )
-    .unwrap();
-    let genpy = "/usr/lib/genpy/genmsg_py.py";
-    let run = |args: &[&str]| {
+/// Python code for the message and service types Debian does not package, generated with
+/// Debian's genpy from their definitions: `control_msgs/JointJog` (control_msgs' `JointJog.msg`,
+/// comments dropped) and armlab's own `armlab_msgs/RobotState` and `armlab_msgs/RobotCommand`
+/// (as docs/ros.md defines them). rostopic and rosservice check the MD5 sums genpy computes
+/// from these against the node's.
+fn generate_python_types(dir: &Path) -> PathBuf {
+    let genpy = |script: &str, args: &[&str]| {
         let o = Command::new("/usr/bin/python3")
-            .arg(genpy)
+            .arg(format!("/usr/lib/genpy/{script}"))
             .args(args)
             .output()
             .expect("genpy (python3-genpy, scripts/setup.d/50-ros.sh)");
@@ -292,24 +284,58 @@ fn generate_control_msgs(dir: &Path) -> PathBuf {
             String::from_utf8_lossy(&o.stderr)
         );
     };
-    let inc = format!("-Icontrol_msgs:{}", src.display());
-    run(&[
-        "-p",
-        "control_msgs",
-        "-o",
-        out.to_str().unwrap(),
-        &inc,
-        "-Istd_msgs:/usr/share/std_msgs/msg",
-        msg.to_str().unwrap(),
-    ]);
-    run(&[
-        "--initpy",
-        "-p",
-        "control_msgs",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    std::fs::write(dir.join("py/control_msgs/__init__.py"), "").unwrap();
+    // (package, kind, file, definition)
+    let types = [
+        (
+            "control_msgs",
+            "msg",
+            "JointJog.msg",
+            "Header header\nstring[] joint_names\nfloat64[] displacements\nfloat64[] velocities\nfloat64 duration\n",
+        ),
+        (
+            "armlab_msgs",
+            "msg",
+            "RobotState.msg",
+            "Header header\nfloat64 Override\nuint32 StatusFlags\n",
+        ),
+        (
+            "armlab_msgs",
+            "srv",
+            "RobotCommand.srv",
+            "string command\n---\nbool success\nstring message\n",
+        ),
+    ];
+    for (pkg, kind, file, def) in types {
+        let src = dir.join(format!("src/{pkg}/{kind}"));
+        let out = dir.join(format!("py/{pkg}/{kind}"));
+        std::fs::create_dir_all(&src).unwrap();
+        std::fs::create_dir_all(&out).unwrap();
+        let f = src.join(file);
+        std::fs::write(&f, def).unwrap();
+        let inc = format!("-I{pkg}:{}", dir.join(format!("src/{pkg}/msg")).display());
+        let script = if kind == "msg" {
+            "genmsg_py.py"
+        } else {
+            "gensrv_py.py"
+        };
+        genpy(
+            script,
+            &[
+                "-p",
+                pkg,
+                "-o",
+                out.to_str().unwrap(),
+                &inc,
+                "-Istd_msgs:/usr/share/std_msgs/msg",
+                f.to_str().unwrap(),
+            ],
+        );
+        genpy(
+            script,
+            &["--initpy", "-p", pkg, "-o", out.to_str().unwrap()],
+        );
+        std::fs::write(dir.join(format!("py/{pkg}/__init__.py")), "").unwrap();
+    }
     dir.join("py")
 }
 
@@ -324,18 +350,20 @@ fn ros1_node_against_roscore_and_rostopic() {
     for tool in [
         "/usr/bin/roscore",
         "/usr/bin/rostopic",
+        "/usr/bin/rosservice",
         "/usr/lib/genpy/genmsg_py.py",
+        "/usr/share/std_srvs/srv/Trigger.srv",
     ] {
         assert!(
             Path::new(tool).exists(),
-            "{tool} missing: run scripts/setup.d/50-ros.sh (Debian ros-core, python3-genpy)"
+            "{tool} missing: run scripts/setup.d/50-ros.sh (Debian ros-core, python3-rosservice, ros-std-srvs, python3-genpy)"
         );
     }
     let tmp = std::env::temp_dir().join(format!("armlab-ros1-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
     let _scratch = Scratch(tmp.clone()); // dropped after `ns` (declared first, dropped last)
-    let pypath = generate_control_msgs(&tmp);
+    let pypath = generate_python_types(&tmp);
     let mut ns = Netns::new("ros1");
     let env = |c: &mut Command| {
         c.env("ROS_MASTER_URI", "http://127.0.0.1:11311")
@@ -489,5 +517,70 @@ fn ros1_node_against_roscore_and_rostopic() {
     for (a, b) in latest(&echoed).unwrap()[1..].iter().zip(&q0[1..]) {
         assert!((a - b).abs() < 1e-4, "another joint moved: {a} vs {b}");
     }
+
+    // Services (rosservice, which checks the service type's MD5 against the node's).
+    let call = |service: &str, args: &[&str]| -> String {
+        let mut c = ns.command("/usr/bin/rosservice");
+        c.args(["call", service]).args(args);
+        env(&mut c);
+        let o = c.output().expect("rosservice call");
+        assert!(
+            o.status.success(),
+            "rosservice call {service}: {}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    // /robot_state's `Override` and `StatusFlags` (rostopic echo -n 1, the generated
+    // armlab_msgs/RobotState decodes it).
+    let robot_state = || -> (f64, u32) {
+        let mut c = ns.command("/usr/bin/rostopic");
+        c.args(["echo", "-n", "1", "/robot_state"]);
+        env(&mut c);
+        let o = c.output().expect("rostopic echo /robot_state");
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        let field = |name: &str| {
+            text.lines()
+                .find_map(|l| l.trim().strip_prefix(name))
+                .unwrap_or_else(|| panic!("no {name} in {text}"))
+                .trim()
+                .to_string()
+        };
+        (
+            field("Override:").parse().unwrap(),
+            field("StatusFlags:").parse().unwrap(),
+        )
+    };
+    let (ovr, flags) = robot_state();
+    assert_eq!(ovr, 0.5);
+    assert_ne!(flags & 0x200, 0, "enabled at start-up: {flags:#x}");
+    let out = call("/disable", &[]);
+    assert!(
+        out.contains("success: True") && out.contains("command Disable done"),
+        "{out}"
+    );
+    let (_, flags) = robot_state();
+    assert_eq!(flags & 0x200, 0, "still enabled after /disable: {flags:#x}");
+    // All six joints report "motor not enabled" (0x04) in the low byte, as the wire says.
+    assert_ne!(flags & 0x04, 0, "{flags:#x}");
+    let out = call("/enable", &[]);
+    assert!(out.contains("success: True"), "{out}");
+    let (_, flags) = robot_state();
+    assert_ne!(flags & 0x200, 0, "not enabled after /enable: {flags:#x}");
+    assert_eq!(flags & 0xFF, 0, "error bits after /enable: {flags:#x}");
+    // The command service: CPR's numeric id 5 = override, and a refused one with its reason.
+    let out = call("/RobotCommand", &["command: '5 0.75'"]);
+    assert!(out.contains("success: True"), "{out}");
+    assert_eq!(robot_state().0, 0.75);
+    let out = call("/RobotCommand", &["command: 'override 2'"]);
+    assert!(
+        out.contains("success: False") && out.contains("override must be in 0..1"),
+        "{out}"
+    );
+    assert_eq!(robot_state().0, 0.75);
+    let out = call("/RobotCommand", &["command: 'dout 2 on'"]);
+    assert!(out.contains("success: True"), "{out}");
+
     assert!(ns.children[i].try_wait().unwrap().is_none(), "node exited");
 }

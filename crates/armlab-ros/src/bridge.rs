@@ -13,7 +13,8 @@ use crate::backend::{
     ArmBackend, ArmStatus, BackendError, DriverCommand, JointSample, TrajectoryPoint, JOINT_NAMES,
     NUM_JOINTS,
 };
-use crate::msgs::{JointJog, JointTrajectory, PoseGoal};
+use crate::msgs::{JointJog, JointTrajectory, PoseGoal, Request, ServiceCall, ServiceReply};
+use crate::LogLevel;
 use armlab::robots::{MOVER6_LIMITS_DEG, MOVER6_MAX_VELOCITY_DEG_S};
 use armlab::spatial::Pose;
 use nalgebra::{Quaternion, Translation3, UnitQuaternion};
@@ -90,6 +91,24 @@ pub enum InputError {
         source: BackendError,
     },
 }
+
+/// The driver commands offered as `std_srvs/Trigger` services, by service name (absolute:
+/// `/connect`, ...). Override and digital outputs take an argument: they are on the
+/// [`COMMAND_SERVICE`].
+pub const TRIGGER_SERVICES: [(&str, DriverCommand); 7] = [
+    ("connect", DriverCommand::Connect),
+    ("disconnect", DriverCommand::Disconnect),
+    ("enable", DriverCommand::Enable),
+    ("disable", DriverCommand::Disable),
+    ("reference", DriverCommand::Reference),
+    ("zero", DriverCommand::Zero),
+    ("stop", DriverCommand::Stop),
+];
+
+/// The service (type `armlab_msgs/RobotCommand`: request `string command`, response
+/// `bool success`, `string message`) that takes any `/robot_command` text, CPR's numeric ids
+/// included: named after CPR's `/RobotCommand` service.
+pub const COMMAND_SERVICE: &str = "RobotCommand";
 
 /// Solves a pose goal for the bridge: target pose of `link6` in `base_link`, the current
 /// configuration as initial guess; returns a configuration or the reason it found none.
@@ -411,11 +430,43 @@ impl<B: ArmBackend> Bridge<B> {
         Ok(format!("move to IK solution {q:.4?}"))
     }
 
-    /// A text command (the `/robot_command` topic): `connect`, `disconnect`, `enable`, `disable`,
-    /// `reference`, `zero`, `stop`, `override F` (F in 0..1), `dout C on|off` (channel C from 0).
-    /// CPR's numeric `RobotCommand` ids are accepted too (`1`..`9`, with the same arguments).
-    pub fn on_command(&mut self, text: &str) -> Result<String, InputError> {
-        let cmd = parse_command(text)?;
+    /// Any request: dispatches to the `on_*` method of its kind. Both nodes call this.
+    pub fn handle(&mut self, r: &Request) -> Result<String, InputError> {
+        match r {
+            Request::Jog(m) => self.on_jog(m),
+            Request::Trajectory(m) => self.on_trajectory(m),
+            Request::Pose(m) => self.on_pose_goal(m),
+            Request::Command(c) => self.on_command(c),
+            Request::Service(ServiceCall::Trigger(c)) => self.on_driver_command(*c),
+            Request::Service(ServiceCall::Command(c)) => self.on_command(c),
+        }
+    }
+
+    /// [`handle`](Self::handle) with the outcome as a log line: `(Info, what was done)` or
+    /// `(Warn, "ignored: <reason>")`, and as a [`ServiceReply`] (for service calls).
+    pub fn serve(&mut self, r: &Request) -> (LogLevel, String, ServiceReply) {
+        match self.handle(r) {
+            Ok(s) => (
+                LogLevel::Info,
+                s.clone(),
+                ServiceReply {
+                    success: true,
+                    message: s,
+                },
+            ),
+            Err(e) => (
+                LogLevel::Warn,
+                format!("ignored: {e}"),
+                ServiceReply {
+                    success: false,
+                    message: e.to_string(),
+                },
+            ),
+        }
+    }
+
+    /// One driver command (the services of [`TRIGGER_SERVICES`]).
+    pub fn on_driver_command(&mut self, cmd: DriverCommand) -> Result<String, InputError> {
         self.backend
             .command(cmd)
             .map_err(|source| InputError::Backend {
@@ -423,6 +474,14 @@ impl<B: ArmBackend> Bridge<B> {
                 source,
             })?;
         Ok(format!("command {cmd:?} done"))
+    }
+
+    /// A text command (the `/robot_command` topic): `connect`, `disconnect`, `enable`, `disable`,
+    /// `reference`, `zero`, `stop`, `override F` (F in 0..1), `dout C on|off` (channel C from 0).
+    /// CPR's numeric `RobotCommand` ids are accepted too (`1`..`9`, with the same arguments).
+    pub fn on_command(&mut self, text: &str) -> Result<String, InputError> {
+        let cmd = parse_command(text)?;
+        self.on_driver_command(cmd)
     }
 }
 

@@ -74,6 +74,21 @@ pub struct NodeOptions {
     pub only_networks: Vec<IpAddr>,
     /// The URDF published as the robot description.
     pub robot_description: String,
+    /// ROS 2: how service requests and replies carry the request id on DDS. ROS 2's rmw
+    /// layers differ: [`ServiceMapping::Cyclone`] (the default) is `rmw_cyclonedds`'s (a
+    /// 16-byte header, client GUID half and sequence number, before the CDR payload);
+    /// [`ServiceMapping::Enhanced`] is `rmw_fastrtps`'s (the id in the DDS sample's
+    /// related-sample-identity). A ROS 2 client must use the same rmw's mapping.
+    pub service_mapping: ServiceMapping,
+}
+
+/// ROS 2 service mapping onto DDS (see [`NodeOptions::service_mapping`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ServiceMapping {
+    /// `rmw_cyclonedds`: request-id header in the payload.
+    Cyclone,
+    /// `rmw_fastrtps` (ROS 2's default rmw): request id in the DDS sample metadata.
+    Enhanced,
 }
 
 impl NodeOptions {
@@ -90,6 +105,7 @@ impl NodeOptions {
             domain_id: 0,
             only_networks: Vec::new(),
             robot_description: urdf,
+            service_mapping: ServiceMapping::Cyclone,
         }
     }
 }

@@ -46,3 +46,39 @@ pub struct PoseGoal {
     /// Orientation quaternion `[x, y, z, w]` (ROS order), unit norm.
     pub orientation: [f64; 4],
 }
+
+/// A service call, independent of the ROS flavour.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ServiceCall {
+    /// A `std_srvs/Trigger` service that runs one driver command (`/enable`, `/stop`, ...; see
+    /// [`TRIGGER_SERVICES`](crate::bridge::TRIGGER_SERVICES)).
+    Trigger(crate::backend::DriverCommand),
+    /// The `armlab_msgs/RobotCommand` service (`/RobotCommand`): a command text as on the
+    /// `/robot_command` topic (see [`parse_command`](crate::bridge::parse_command)).
+    Command(String),
+}
+
+/// The answer to a [`ServiceCall`]: the response of `std_srvs/Trigger` and of
+/// `armlab_msgs/RobotCommand` (`bool success`, `string message`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ServiceReply {
+    /// The command was carried out.
+    pub success: bool,
+    /// What was done, or why it was refused (the same text as on `/bridge_log`).
+    pub message: String,
+}
+
+/// Any incoming request, as the nodes queue them for the [`Bridge`](crate::bridge::Bridge).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Request {
+    /// `/JointJog`.
+    Jog(JointJog),
+    /// `/joint_trajectory`.
+    Trajectory(JointTrajectory),
+    /// `/pose_goal`.
+    Pose(PoseGoal),
+    /// `/robot_command` (topic).
+    Command(String),
+    /// A service call.
+    Service(ServiceCall),
+}

@@ -12,19 +12,24 @@
 //! | `/pose_goal` | `geometry_msgs/PoseStamped` | subscribed |
 //! | `/robot_command` | `std_msgs/String` (see [`parse_command`](crate::bridge::parse_command)) | subscribed |
 //!
+//! | service | type | notes |
+//! |---|---|---|
+//! | `/connect`, `/disconnect`, `/enable`, `/disable`, `/reference`, `/zero`, `/stop` | `std_srvs/Trigger` | one driver command each ([`TRIGGER_SERVICES`](crate::bridge::TRIGGER_SERVICES)) |
+//! | `/RobotCommand` | `armlab_msgs/RobotCommand` (`string command` --- `bool success`, `string message`) | any `/robot_command` text: `override 0.5`, `dout 3 on`, CPR's ids |
+//!
 //! The message types are written here by hand (no `rosrust_msg`, which needs the `.msg` files
 //! at build time): TCPROS little-endian serialisation field by field, and each type's MD5 sum
 //! as `rosmsg md5` prints it (ROS's hash of the definition with its dependencies' hashes). The
 //! sums are checked by the tests against Debian's ROS tools, which refuse a mismatch.
 
 use crate::backend::{ArmBackend, JOINT_NAMES};
-use crate::bridge::Bridge;
-use crate::msgs;
+use crate::bridge::{Bridge, COMMAND_SERVICE, TRIGGER_SERVICES};
+use crate::msgs::{self, Request, ServiceCall, ServiceReply};
 use crate::{LogLevel, NodeError, NodeOptions};
 use rosrust::{Duration as RosDuration, Message, RosMsg, Time};
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
+use std::sync::{mpsc, Mutex};
 use std::time::{Duration, Instant};
 
 const HEADER_DEF: &str = "uint32 seq\ntime stamp\nstring frame_id\n";
@@ -59,7 +64,7 @@ macro_rules! wire_via_rosmsg {
         }
     )*};
 }
-wire_via_rosmsg!(u32, f64, String, Time, RosDuration);
+wire_via_rosmsg!(bool, u32, f64, String, Time, RosDuration);
 
 impl<T: Wire> Wire for Vec<T> {
     fn put<W: io::Write>(&self, w: &mut W) -> io::Result<()> {
@@ -354,6 +359,111 @@ ros1_message!(
     [header, pose]
 );
 
+/// A service request or response without fields (`std_srvs/Trigger`'s request).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Empty;
+
+impl RosMsg for Empty {
+    fn encode<W: io::Write>(&self, _w: W) -> io::Result<()> {
+        Ok(())
+    }
+    fn decode<R: io::Read>(_r: R) -> io::Result<Self> {
+        Ok(Empty)
+    }
+}
+
+/// `std_srvs/Trigger` response, also `armlab_msgs/RobotCommand`'s.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TriggerResponse {
+    /// Carried out.
+    pub success: bool,
+    /// What was done, or why not.
+    pub message: String,
+}
+ros1_message!(
+    TriggerResponse,
+    "std_srvs/TriggerResponse",
+    "937c9679a518e3a18d831e57125ea522",
+    "bool success\nstring message\n".to_string(),
+    [success, message]
+);
+
+impl From<ServiceReply> for TriggerResponse {
+    fn from(r: ServiceReply) -> Self {
+        TriggerResponse {
+            success: r.success,
+            message: r.message,
+        }
+    }
+}
+
+/// `armlab_msgs/RobotCommand` request.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RobotCommandRequest {
+    /// A `/robot_command` text.
+    pub command: String,
+}
+ros1_message!(
+    RobotCommandRequest,
+    "armlab_msgs/RobotCommandRequest",
+    "c348f8d8cd3a80f54328aa4159009109",
+    "string command\n".to_string(),
+    [command]
+);
+
+/// Implements `RosMsg` (no payload), `Message` and `ServicePair` for a service type. The
+/// service MD5 is genmsg's: the MD5 of the request's MD5 text followed by the response's.
+macro_rules! ros1_service {
+    ($ty:ident, $name:expr, $md5:expr, $req:ty, $res:ty) => {
+        impl RosMsg for $ty {
+            fn encode<W: io::Write>(&self, _w: W) -> io::Result<()> {
+                Ok(())
+            }
+            fn decode<R: io::Read>(_r: R) -> io::Result<Self> {
+                Ok($ty)
+            }
+        }
+        impl Message for $ty {
+            fn msg_definition() -> String {
+                String::new()
+            }
+            fn md5sum() -> String {
+                $md5.to_string()
+            }
+            fn msg_type() -> String {
+                $name.to_string()
+            }
+        }
+        impl rosrust::ServicePair for $ty {
+            type Request = $req;
+            type Response = $res;
+        }
+    };
+}
+
+/// The `std_srvs/Trigger` service (MD5 of `"" + "bool success\nstring message"`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trigger;
+ros1_service!(
+    Trigger,
+    "std_srvs/Trigger",
+    "937c9679a518e3a18d831e57125ea522",
+    Empty,
+    TriggerResponse
+);
+
+/// The `armlab_msgs/RobotCommand` service: `string command` --- `bool success`,
+/// `string message` (MD5 of `"string command" + "bool success\nstring message"`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RobotCommand;
+ros1_service!(
+    RobotCommand,
+    "armlab_msgs/RobotCommand",
+    "c348f8d8cd3a80f54328aa4159009109",
+    RobotCommandRequest,
+    TriggerResponse
+);
+
 impl From<&JointJog> for msgs::JointJog {
     fn from(m: &JointJog) -> Self {
         msgs::JointJog {
@@ -412,11 +522,28 @@ fn err(what: &str, e: impl std::fmt::Display) -> NodeError {
     NodeError::Setup(format!("{what}: {e}"))
 }
 
-enum Incoming {
-    Jog(msgs::JointJog),
-    Trajectory(msgs::JointTrajectory),
-    Pose(msgs::PoseGoal),
-    Command(String),
+/// A request from a subscriber or service thread; service calls carry where to send the reply.
+type Incoming = (Request, Option<mpsc::Sender<ServiceReply>>);
+
+/// How long a service thread waits for the node loop's answer.
+const SERVICE_TIMEOUT: Duration = Duration::from_secs(130);
+
+/// A service handler: hands the call to the node loop and waits for its reply.
+fn service_handler<Req>(
+    tx: &mpsc::Sender<Incoming>,
+    call: impl Fn(Req) -> ServiceCall + Send + Sync + 'static,
+) -> impl Fn(Req) -> Result<TriggerResponse, String> + Send + Sync + 'static {
+    let tx = Mutex::new(tx.clone());
+    move |req| {
+        let (rtx, rrx) = mpsc::channel();
+        tx.lock()
+            .map_err(|_| "node loop gone".to_string())?
+            .send((Request::Service(call(req)), Some(rtx)))
+            .map_err(|_| "node loop gone".to_string())?;
+        rrx.recv_timeout(SERVICE_TIMEOUT)
+            .map(TriggerResponse::from)
+            .map_err(|_| "no answer from the node loop".to_string())
+    }
 }
 
 /// Run the ROS 1 node until `stop` is set or the master shuts it down. `rosrust` keeps one
@@ -460,24 +587,43 @@ fn run_inner<B: ArmBackend>(
     let (tx, rx) = mpsc::channel::<Incoming>();
     let t = tx.clone();
     let _s1 = rosrust::subscribe("/JointJog", 10, move |m: JointJog| {
-        let _ = t.send(Incoming::Jog((&m).into()));
+        let _ = t.send((Request::Jog((&m).into()), None));
     })
     .map_err(|e| err("subscribe /JointJog", e))?;
     let t = tx.clone();
     let _s2 = rosrust::subscribe("/joint_trajectory", 10, move |m: JointTrajectory| {
-        let _ = t.send(Incoming::Trajectory((&m).into()));
+        let _ = t.send((Request::Trajectory((&m).into()), None));
     })
     .map_err(|e| err("subscribe /joint_trajectory", e))?;
     let t = tx.clone();
     let _s3 = rosrust::subscribe("/pose_goal", 10, move |m: PoseStamped| {
-        let _ = t.send(Incoming::Pose((&m).into()));
+        let _ = t.send((Request::Pose((&m).into()), None));
     })
     .map_err(|e| err("subscribe /pose_goal", e))?;
-    let t = tx;
+    let t = tx.clone();
     let _s4 = rosrust::subscribe("/robot_command", 10, move |m: StringMsg| {
-        let _ = t.send(Incoming::Command(m.data));
+        let _ = t.send((Request::Command(m.data), None));
     })
     .map_err(|e| err("subscribe /robot_command", e))?;
+    let mut _services = Vec::new();
+    for (name, cmd) in TRIGGER_SERVICES {
+        let s = rosrust::service::<Trigger, _>(
+            &format!("/{name}"),
+            service_handler(&tx, move |_: Empty| ServiceCall::Trigger(cmd)),
+        )
+        .map_err(|e| err(&format!("advertise service /{name}"), e))?;
+        _services.push(s);
+    }
+    _services.push(
+        rosrust::service::<RobotCommand, _>(
+            &format!("/{COMMAND_SERVICE}"),
+            service_handler(&tx, |r: RobotCommandRequest| {
+                ServiceCall::Command(r.command)
+            }),
+        )
+        .map_err(|e| err(&format!("advertise service /{COMMAND_SERVICE}"), e))?,
+    );
+    drop(tx);
 
     log(
         LogLevel::Info,
@@ -493,19 +639,13 @@ fn run_inner<B: ArmBackend>(
     let mut next = last + period;
     let mut seq: u32 = 0;
     while !stop.load(Ordering::Relaxed) && rosrust::is_ok() {
-        while let Ok(m) = rx.try_recv() {
-            let r = match &m {
-                Incoming::Command(c) => bridge.on_command(c),
-                Incoming::Jog(j) => bridge.on_jog(j),
-                Incoming::Trajectory(t) => bridge.on_trajectory(t),
-                Incoming::Pose(p) => bridge.on_pose_goal(p),
-            };
-            let (level, line) = match r {
-                Ok(s) => (LogLevel::Info, s),
-                Err(e) => (LogLevel::Warn, format!("ignored: {e}")),
-            };
+        while let Ok((req, reply_to)) = rx.try_recv() {
+            let (level, line, reply) = bridge.serve(&req);
             log(level, &line);
             let _ = blog.send(StringMsg { data: line });
+            if let Some(r) = reply_to {
+                let _ = r.send(reply);
+            }
         }
         let now = Instant::now();
         if let Err(e) = bridge.tick(now - last) {

@@ -11,18 +11,26 @@
 //! | `/pose_goal` | `geometry_msgs/msg/PoseStamped` | subscribed | reliable |
 //! | `/robot_command` | `std_msgs/msg/String` (see [`parse_command`](crate::bridge::parse_command)) | subscribed | reliable |
 //!
+//! | service (DDS topics) | type | notes |
+//! |---|---|---|
+//! | `/connect`, `/disconnect`, `/enable`, `/disable`, `/reference`, `/zero`, `/stop` (`rq/enableRequest`, `rr/enableReply`, ...) | `std_srvs/srv/Trigger` | one driver command each ([`TRIGGER_SERVICES`](crate::bridge::TRIGGER_SERVICES)) |
+//! | `/RobotCommand` | `armlab_msgs/srv/RobotCommand` (`string command` -> `bool success`, `string message`) | any `/robot_command` text: `override 0.5`, `dout 3 on`, CPR's ids |
+//!
+//! Services are reliable, volatile, keep last 10 both ways; the request id travels as
+//! [`NodeOptions::service_mapping`] says (default: `rmw_cyclonedds`'s header).
+//!
 //! DDS type names follow the ROS 2 convention `pkg::msg::dds_::Type_`; payloads are CDR,
 //! written by serde from the `wire` structs below, field for field as the `.msg` files define them.
 
-use crate::backend::{ArmBackend, JOINT_NAMES};
-use crate::bridge::Bridge;
-use crate::msgs;
-use crate::{LogLevel, NodeError, NodeOptions};
+use crate::backend::{ArmBackend, DriverCommand, JOINT_NAMES};
+use crate::bridge::{Bridge, COMMAND_SERVICE, TRIGGER_SERVICES};
+use crate::msgs::{self, Request, ServiceCall, ServiceReply};
+use crate::{LogLevel, NodeError, NodeOptions, ServiceMapping};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History};
 use ros2_client::{
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions as R2NodeOptions, Publisher,
-    QosProfile, Subscription,
+    QosProfile, Server, ServiceTypeName, Subscription,
 };
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -173,6 +181,43 @@ pub mod wire {
         /// Pose.
         pub pose: Pose,
     }
+
+    /// `std_srvs/srv/Trigger` request: no fields; ROS 2's IDL gives an empty structure this one
+    /// placeholder byte.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TriggerRequest {
+        /// Always 0.
+        pub structure_needs_at_least_one_member: u8,
+    }
+
+    /// `std_srvs/srv/Trigger` response, also `armlab_msgs/srv/RobotCommand`'s.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TriggerResponse {
+        /// Carried out.
+        pub success: bool,
+        /// What was done, or why not.
+        pub message: String,
+    }
+
+    /// `armlab_msgs/srv/RobotCommand` request.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct RobotCommandRequest {
+        /// A `/robot_command` text.
+        pub command: String,
+    }
+
+    impl ros2_client::Message for TriggerRequest {}
+    impl ros2_client::Message for TriggerResponse {}
+    impl ros2_client::Message for RobotCommandRequest {}
+}
+
+impl From<msgs::ServiceReply> for wire::TriggerResponse {
+    fn from(r: msgs::ServiceReply) -> Self {
+        wire::TriggerResponse {
+            success: r.success,
+            message: r.message,
+        }
+    }
 }
 
 impl From<&wire::JointJog> for msgs::JointJog {
@@ -242,9 +287,45 @@ struct Io {
     trajectory: Subscription<wire::JointTrajectory>,
     pose: Subscription<wire::PoseStamped>,
     command: Subscription<wire::StringMsg>,
+    triggers: Vec<(
+        DriverCommand,
+        Server<wire::TriggerRequest, wire::TriggerResponse>,
+    )>,
+    command_srv: Server<wire::RobotCommandRequest, wire::TriggerResponse>,
 }
 
-fn make_io(node: &mut Node, urdf: &str) -> Result<Io, NodeError> {
+fn make_io(node: &mut Node, opts: &NodeOptions) -> Result<Io, NodeError> {
+    let urdf = opts.robot_description.as_str();
+    let mapping = match opts.service_mapping {
+        ServiceMapping::Cyclone => ros2_client::ServiceMapping::Cyclone,
+        ServiceMapping::Enhanced => ros2_client::ServiceMapping::Enhanced,
+    };
+    let srv_qos = QosProfile::publisher_default()
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 10 });
+    let mut triggers = Vec::new();
+    for (name, cmd) in TRIGGER_SERVICES {
+        let n = Name::new("/", name).map_err(|e| err(name, e))?;
+        let s = node
+            .create_server(
+                mapping,
+                &n,
+                &ServiceTypeName::new("std_srvs", "Trigger"),
+                srv_qos.clone(),
+                srv_qos.clone(),
+            )
+            .map_err(|e| err(name, e))?;
+        triggers.push((cmd, s));
+    }
+    let command_srv = node
+        .create_server(
+            mapping,
+            &Name::new("/", COMMAND_SERVICE).map_err(|e| err(COMMAND_SERVICE, e))?,
+            &ServiceTypeName::new("armlab_msgs", "RobotCommand"),
+            srv_qos.clone(),
+            srv_qos,
+        )
+        .map_err(|e| err(COMMAND_SERVICE, e))?;
     let reliable = QosProfile::publisher_default()
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth: 10 });
@@ -301,6 +382,8 @@ fn make_io(node: &mut Node, urdf: &str) -> Result<Io, NodeError> {
         command: node
             .create_subscription(&t_cmd, None)
             .map_err(|e| err("robot_command", e))?,
+        triggers,
+        command_srv,
     })
 }
 
@@ -326,6 +409,30 @@ fn drain<M: serde::de::DeserializeOwned + 'static>(
     }
 }
 
+/// Take every pending request of `server`, answer each with `f`'s reply and log `f`'s line.
+fn serve_requests<Req: ros2_client::Message + Clone + 'static>(
+    server: &Server<Req, wire::TriggerResponse>,
+    log: &mut dyn FnMut(LogLevel, String),
+    mut f: impl FnMut(&Req) -> (LogLevel, String, ServiceReply),
+) {
+    for _ in 0..100 {
+        match server.receive_request() {
+            Ok(Some((id, req))) => {
+                let (level, line, reply) = f(&req);
+                log(level, line);
+                if let Err(e) = server.send_response(id, reply.into()) {
+                    log(LogLevel::Warn, format!("service reply not sent: {e:?}"));
+                }
+            }
+            Ok(None) => break,
+            Err(e) => log(
+                LogLevel::Warn,
+                format!("undecodable service request ignored: {e:?}"),
+            ),
+        }
+    }
+}
+
 /// Run the ROS 2 node until `stop` is set: publish the description once, then every cycle take
 /// the incoming requests, advance the backend and publish `/joint_states` and `/robot_state`.
 /// Every accepted or ignored request is passed to `log` (and published on `/bridge_log`).
@@ -347,7 +454,7 @@ pub fn run<B: ArmBackend>(
             R2NodeOptions::new().enable_rosout(false),
         )
         .map_err(|e| err("node", e))?;
-    let io = make_io(&mut node, &opts.robot_description)?;
+    let io = make_io(&mut node, opts)?;
     log(
         LogLevel::Info,
         &format!(
@@ -361,55 +468,50 @@ pub fn run<B: ArmBackend>(
     let mut last = Instant::now();
     let mut next = last + period;
     while !stop.load(Ordering::Relaxed) {
-        let mut outcomes: Vec<(LogLevel, String)> = Vec::new();
-        let mut record = |r: Result<String, crate::bridge::InputError>| match r {
-            Ok(s) => outcomes.push((LogLevel::Info, s)),
-            Err(e) => outcomes.push((LogLevel::Warn, format!("ignored: {e}"))),
-        };
-        let mut jogs = Vec::new();
-        drain(
-            &io.jog,
-            "JointJog",
-            |m| jogs.push(msgs::JointJog::from(m)),
-            log,
-        );
-        let mut trajs = Vec::new();
-        drain(
-            &io.trajectory,
-            "JointTrajectory",
-            |m| trajs.push(msgs::JointTrajectory::from(m)),
-            log,
-        );
-        let mut poses = Vec::new();
-        drain(
-            &io.pose,
-            "pose goal",
-            |m| poses.push(msgs::PoseGoal::from(m)),
-            log,
-        );
-        let mut cmds = Vec::new();
+        let mut reqs: Vec<Request> = Vec::new();
         drain(
             &io.command,
             "robot_command",
-            |m| cmds.push(m.data.clone()),
+            |m| reqs.push(Request::Command(m.data.clone())),
             log,
         );
-        for c in &cmds {
-            record(bridge.on_command(c));
-        }
-        for j in &jogs {
-            record(bridge.on_jog(j));
-        }
-        for t in &trajs {
-            record(bridge.on_trajectory(t));
-        }
-        for p in &poses {
-            record(bridge.on_pose_goal(p));
-        }
-        for (level, line) in outcomes {
+        drain(
+            &io.jog,
+            "JointJog",
+            |m| reqs.push(Request::Jog(m.into())),
+            log,
+        );
+        drain(
+            &io.trajectory,
+            "JointTrajectory",
+            |m| reqs.push(Request::Trajectory(m.into())),
+            log,
+        );
+        drain(
+            &io.pose,
+            "pose goal",
+            |m| reqs.push(Request::Pose(m.into())),
+            log,
+        );
+        let mut publish_log = |level: LogLevel, line: String| {
             log(level, &line);
             let _ = io.bridge_log.publish(wire::StringMsg { data: line });
+        };
+        for r in &reqs {
+            let (level, line, _) = bridge.serve(r);
+            publish_log(level, line);
         }
+        // Services: answer every request that arrived, in this cycle.
+        for (cmd, server) in &io.triggers {
+            serve_requests(server, &mut publish_log, |_| {
+                let (level, line, reply) =
+                    bridge.serve(&Request::Service(ServiceCall::Trigger(*cmd)));
+                (level, line, reply)
+            });
+        }
+        serve_requests(&io.command_srv, &mut publish_log, |req| {
+            bridge.serve(&Request::Service(ServiceCall::Command(req.command.clone())))
+        });
 
         let now = Instant::now();
         if let Err(e) = bridge.tick(now - last) {

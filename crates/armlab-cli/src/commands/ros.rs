@@ -40,6 +40,10 @@ pub struct Args {
     /// `--only-network 127.0.0.1` to stay on loopback.
     #[arg(long = "only-network")]
     pub only_network: Vec<IpAddr>,
+    /// ROS 2 only: how services carry the request id on DDS, as the clients' rmw does:
+    /// `cyclone` (rmw_cyclonedds) or `enhanced` (rmw_fastrtps, ROS 2's default rmw).
+    #[arg(long, default_value = "cyclone", value_parser = ["cyclone", "enhanced"])]
+    pub service_mapping: String,
     /// Stop after this many seconds (default: run until interrupted).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -136,6 +140,10 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
     opts.node_name = a.node_name.clone();
     opts.rate_hz = a.rate;
     opts.only_networks = a.only_network.clone();
+    opts.service_mapping = match a.service_mapping.as_str() {
+        "enhanced" => armlab_ros::ServiceMapping::Enhanced,
+        _ => armlab_ros::ServiceMapping::Cyclone,
+    };
     opts.domain_id = match a.domain {
         Some(d) => d,
         None => match std::env::var("ROS_DOMAIN_ID") {
