@@ -812,4 +812,29 @@ mod tests {
             assert!(b.on_command(bad).is_err(), "{bad:?} accepted");
         }
     }
+
+    #[test]
+    fn service_calls_reply_with_the_outcome() {
+        let mut b = Bridge::new(FakeArm::new());
+        let call = |c| Request::Service(ServiceCall::Trigger(c));
+        // Not connected yet: refused, with the reason in the reply and a warning.
+        let (level, line, reply) = b.serve(&call(DriverCommand::Enable));
+        assert_eq!(level, LogLevel::Warn);
+        assert!(!reply.success);
+        assert!(reply.message.contains("not connected"), "{}", reply.message);
+        assert_eq!(line, format!("ignored: {}", reply.message));
+        for c in [DriverCommand::Connect, DriverCommand::Enable] {
+            assert!(b.serve(&call(c)).2.success);
+        }
+        assert!(b.status().unwrap().enabled);
+        let (_, _, r) = b.serve(&Request::Service(ServiceCall::Command("5 0.6".into())));
+        assert!(r.success, "{}", r.message);
+        assert_eq!(b.status().unwrap().override_factor, 0.6);
+        let (_, _, r) = b.serve(&Request::Service(ServiceCall::Command("dout 9 on".into())));
+        assert!(!r.success && r.message.contains("channel must be 0..7"));
+        // Every trigger service maps to its own command, named as the service.
+        for (name, cmd) in TRIGGER_SERVICES {
+            assert_eq!(parse_command(name).unwrap(), cmd);
+        }
+    }
 }

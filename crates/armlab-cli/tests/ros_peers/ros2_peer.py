@@ -17,7 +17,7 @@ from cyclonedds.core import Qos, Policy
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.idl import IdlStruct
 import cyclonedds.idl.annotations as annotate
-from cyclonedds.idl.types import float64, int32, sequence, uint32
+from cyclonedds.idl.types import float64, int32, int64, sequence, uint8, uint32, uint64
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
@@ -101,6 +101,44 @@ class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
 class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
     header: Header
     pose: Pose
+
+
+# Services as rmw_cyclonedds maps them: request on `rq/<name>Request`, reply on
+# `rr/<name>Reply`, each sample prefixed by rmw_cyclonedds's request header
+# (`uint64 guid; int64 seq`: the client's id and its request counter), which the server copies
+# into the reply so that the client can match it.
+@dataclass
+@annotate.final
+class TriggerRequest(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Request_"):
+    guid: uint64
+    seq: int64
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+@annotate.final
+class TriggerResponse(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Response_"):
+    guid: uint64
+    seq: int64
+    success: bool
+    message: str
+
+
+@dataclass
+@annotate.final
+class RobotCommandRequest(IdlStruct, typename="armlab_msgs::srv::dds_::RobotCommand_Request_"):
+    guid: uint64
+    seq: int64
+    command: str
+
+
+@dataclass
+@annotate.final
+class RobotCommandResponse(IdlStruct, typename="armlab_msgs::srv::dds_::RobotCommand_Response_"):
+    guid: uint64
+    seq: int64
+    success: bool
+    message: str
 
 
 CDR = Policy.DataRepresentation(use_cdrv0_representation=True)
@@ -212,6 +250,72 @@ def main():
         10,
     )
     report("enabled_by_command", ok, flags=state["rs"].status_flags if state["rs"] else None)
+
+    # 3b. The same commands as services (std_srvs/Trigger, armlab_msgs/RobotCommand).
+    guid = 0x1234_5678_9ABC_DEF0
+    seq = [0]
+    clients = {}
+
+    def call(name, req_type, resp_type, **fields):
+        if name not in clients:
+            w = DataWriter(dp, Topic(dp, "rq/" + name + "Request", req_type), qos=RELIABLE)
+            r = DataReader(dp, Topic(dp, "rr/" + name + "Reply", resp_type), qos=RELIABLE)
+            # The reply reader must be matched too, or the reply is lost.
+            end = time.time() + 15
+            while time.time() < end and not (
+                w.get_matched_subscriptions() and r.get_matched_publications()
+            ):
+                time.sleep(0.1)
+            clients[name] = (w, r)
+        w, r = clients[name]
+        seq[0] += 1
+        w.write(req_type(guid=guid, seq=seq[0], **fields))
+        end = time.time() + 10
+        while time.time() < end:
+            for rep in r.take(N=10):
+                if rep.guid == guid and rep.seq == seq[0]:
+                    return rep
+            pump(0.05)
+        return None
+
+    def trigger(name):
+        return call(name, TriggerRequest, TriggerResponse, structure_needs_at_least_one_member=0)
+
+    def command(text):
+        return call("RobotCommand", RobotCommandRequest, RobotCommandResponse, command=text)
+
+    def flags():
+        pump(0.3)
+        return state["rs"].status_flags
+
+    rep = trigger("disable")
+    report(
+        "disable_service",
+        rep is not None and rep.success and rep.message == "command Disable done"
+        and wait_for(lambda: (state["rs"].status_flags & 0x200) == 0, 5),
+        reply=repr(rep),
+        flags=flags(),
+    )
+    rep = trigger("enable")
+    report(
+        "enable_service",
+        rep is not None and rep.success
+        and wait_for(lambda: (state["rs"].status_flags & 0x200) != 0, 5),
+        reply=repr(rep),
+        flags=flags(),
+    )
+    rep = command("override 0.5")
+    ok = rep is not None and rep.success and wait_for(
+        lambda: state["rs"].override_factor == 0.5, 5)
+    rep2 = command("override 2")
+    pump(0.3)
+    ok2 = (rep2 is not None and not rep2.success and "override must be in 0..1" in rep2.message
+           and state["rs"].override_factor == 0.5)
+    rep3 = command("5 0.25")  # CPR's id 5 = override; back to the default for the jog below
+    ok3 = rep3 is not None and rep3.success and wait_for(
+        lambda: state["rs"].override_factor == 0.25, 5)
+    report("robot_command_service", ok and ok2 and ok3,
+           replies=[repr(rep), repr(rep2), repr(rep3)])
 
     report("jog_writer_matched", wait_matched(jog_writer))
     pump(0.5)
