@@ -1,7 +1,7 @@
 //! The driver against the simulated arm in one process.
 
 use armlab_robot::clock::{Clock, ManualClock, RealClock};
-use armlab_robot::driver::{Driver, DriverConfig, Plan, TrajectoryPoint};
+use armlab_robot::driver::{ControlFlow, Driver, DriverConfig, Plan, TrajectoryPoint};
 use armlab_robot::protocol::{CanFrame, Command, ErrorBits, MOVER6_SCALING};
 use armlab_robot::sim::{self, SimArm, SimConfig, SimLink};
 use armlab_robot::transport::{Transport, VirtualBus};
@@ -480,4 +480,58 @@ fn move_to_an_ik_solution_reaches_the_pose() {
             assert_eq!(arm.joint(j).errors, 0);
         }
     }
+}
+
+#[test]
+fn an_interrupted_motion_stops_within_a_cycle_and_stays_stopped() {
+    let mut d = lockstep([0.0; 6]);
+    d.reset_and_enable().unwrap();
+    let c = d.config().clone();
+    // joint1 by 100 deg at half of 30 deg/s: about 6.9 s planned.
+    let target = deg([100.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let plan = d.plan_move_to(&target).unwrap();
+    assert!(plan.planned_s > 6.0, "{}", plan.planned_s);
+    let mut cycles = 0;
+    let mut at_break = None;
+    let report = d
+        .execute_interruptible(&plan, &mut |p| {
+            cycles += 1;
+            if p.sample.t_s >= 1.0 {
+                at_break = Some(p.sample.commanded);
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+    assert!(report.interrupted);
+    // The callback is not called again after Break; one more cycle (the hold) is recorded.
+    assert_eq!(report.samples.len(), cycles + 1);
+    let last = report.samples.last().unwrap();
+    assert_eq!(
+        Some(last.commanded),
+        at_break,
+        "the hold repeats the last setpoint"
+    );
+    // After 1 s at most 15 deg/s: well short of the target (about 11 deg with the ramp).
+    let q1 = report.final_position[0].to_degrees();
+    assert!(q1 > 5.0 && q1 < 16.0, "joint1 at {q1} deg");
+    assert_within_velocity_limits(&report, &c);
+    // It stays there: holding for 0.5 s more moves it by at most a couple of ticks (it was at
+    // most one cycle short of the held setpoint).
+    let held = d.hold(25).unwrap().positions();
+    let tick = MOVER6_SCALING[0].resolution_rad();
+    assert!(
+        (held[0] - at_break.unwrap()[0]).abs() <= 2.0 * tick,
+        "{} vs {}",
+        held[0],
+        at_break.unwrap()[0]
+    );
+    // A plan that runs to its end is not marked interrupted.
+    let back = d.plan_move_to(&[0.0; 6]).unwrap();
+    let r = d
+        .execute_interruptible(&back, &mut |_| ControlFlow::Continue(()))
+        .unwrap();
+    assert!(!r.interrupted);
+    assert!(r.final_position[0].abs() <= tick);
 }

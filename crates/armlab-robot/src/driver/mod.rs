@@ -33,8 +33,20 @@
 //! joint's peak speed `|dq_i| / (T - t_a)` at or below its `v_i`. `jog` ramps each joint to
 //! its velocity and back within the given duration. `follow` interpolates a timed joint
 //! trajectory linearly at the cycle.
+//!
+//! # Interrupting a motion
+//!
+//! The blocking calls run a motion to its end. A caller that must react while the arm moves
+//! (a ROS node taking `stop` or a new goal) plans with [`Driver::plan_move_to`],
+//! [`Driver::plan_jog`] or [`Driver::plan_follow`] (the same checks, nothing sent) and runs the
+//! plan with [`Driver::execute_interruptible`], whose callback returns
+//! [`ControlFlow::Break`] to end the motion after the cycle just sent: the driver then sends
+//! one more cycle that holds the last setpoint (the joints are at most one cycle short of it)
+//! and returns the report with [`MotionReport::interrupted`] set.
 
 mod plan;
+
+pub use std::ops::ControlFlow;
 
 pub use plan::{Plan, TrajectoryPoint};
 
@@ -206,6 +218,9 @@ pub struct MotionReport {
     /// rad/s (a window long enough that one encoder tick of rounding and a late cycle barely
     /// show; for the exact per-cycle record use `samples`).
     pub peak_measured_speed_rad_s: Joints,
+    /// The callback of [`Driver::execute_interruptible`] ended the motion early (the arm holds
+    /// where it was commanded last, short of the plan's end).
+    pub interrupted: bool,
 }
 
 /// The driver.
@@ -487,6 +502,28 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         Ok(ArmStatus { joints })
     }
 
+    /// Plans [`move_to`](Self::move_to) from the current position, with the same checks;
+    /// sends nothing but the status pings.
+    pub fn plan_move_to(&mut self, target: &[f64]) -> Result<Plan> {
+        let target = plan::check_config(&self.config, target, "target")?;
+        let start = self.ready()?.positions();
+        Plan::move_to(&self.config, &start, &target)
+    }
+
+    /// Plans [`jog`](Self::jog) from the current position, with the same checks.
+    pub fn plan_jog(&mut self, velocity: &[f64], duration: Duration) -> Result<Plan> {
+        let v = plan::check_velocity(&self.config, velocity)?;
+        let start = self.ready()?.positions();
+        Plan::jog(&self.config, &start, &v, duration)
+    }
+
+    /// Plans [`follow`](Self::follow) from the current position, with the same checks.
+    pub fn plan_follow(&mut self, trajectory: &[TrajectoryPoint]) -> Result<Plan> {
+        plan::check_trajectory_shape(&self.config, trajectory)?;
+        let start = self.ready()?.positions();
+        Plan::follow(&self.config, &start, trajectory)
+    }
+
     /// Moves to `target` (radians) on a synchronised trapezoidal profile at
     /// [`DriverConfig::speed_fraction`] of the rated speeds. Refused, with nothing sent, if the
     /// target is outside the limits; fails if the arm is not referenced and enabled.
@@ -495,9 +532,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         target: &[f64],
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<MotionReport> {
-        let target = plan::check_config(&self.config, target, "target")?;
-        let start = self.ready()?.positions();
-        let plan = Plan::move_to(&self.config, &start, &target)?;
+        let plan = self.plan_move_to(target)?;
         self.execute(&plan, progress)
     }
 
@@ -510,9 +545,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         duration: Duration,
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<MotionReport> {
-        let v = plan::check_velocity(&self.config, velocity)?;
-        let start = self.ready()?.positions();
-        let plan = Plan::jog(&self.config, &start, &v, duration)?;
+        let plan = self.plan_jog(velocity, duration)?;
         self.execute(&plan, progress)
     }
 
@@ -525,17 +558,30 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         trajectory: &[TrajectoryPoint],
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<MotionReport> {
-        plan::check_trajectory_shape(&self.config, trajectory)?;
-        let start = self.ready()?.positions();
-        let plan = Plan::follow(&self.config, &start, trajectory)?;
+        let plan = self.plan_follow(trajectory)?;
         self.execute(&plan, progress)
     }
 
-    /// Sends a validated plan cycle by cycle.
+    /// Sends a validated plan cycle by cycle, to its end.
     pub fn execute(
         &mut self,
         plan: &Plan,
         progress: &mut dyn FnMut(&Progress),
+    ) -> Result<MotionReport> {
+        self.execute_interruptible(plan, &mut |p| {
+            progress(p);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// Sends a validated plan cycle by cycle, calling `progress` after each cycle; when it
+    /// returns [`ControlFlow::Break`], the next cycle repeats the setpoint just sent (a hold,
+    /// no faster than the plan) and the motion ends there, with
+    /// [`MotionReport::interrupted`] set.
+    pub fn execute_interruptible(
+        &mut self,
+        plan: &Plan,
+        progress: &mut dyn FnMut(&Progress) -> ControlFlow<()>,
     ) -> Result<MotionReport> {
         plan.validate(&self.config)?;
         let cycle = self.config.cycle;
@@ -547,12 +593,15 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         let mut k = 0usize;
         let mut settle = 0usize;
         let mut last_sent: Option<Duration> = None;
+        let mut interrupted = false;
+        let mut held: Option<[i32; NUM_JOINTS]> = None;
         // Cycle 0 holds the start; setpoint k - 1 goes out at cycle k.
         let n = n + 1;
         loop {
-            let ticks = match k {
-                0 => plan.start_ticks,
-                k if k < n => plan.setpoints[k - 1],
+            let ticks = match (held, k) {
+                (Some(h), _) => h,
+                (None, 0) => plan.start_ticks,
+                (None, k) if k < n => plan.setpoints[k - 1],
                 _ => last,
             };
             // Never catch up after a late cycle: sending setpoints closer together than the
@@ -574,12 +623,22 @@ impl<T: Transport, C: Clock> Driver<T, C> {
                 let _ = self.stop();
                 return Err(fault(j, bits));
             }
-            progress(&Progress {
+            if held.is_some() {
+                samples.push(sample);
+                break;
+            }
+            let flow = progress(&Progress {
                 fraction: ((k + 1) as f64 / n as f64).min(1.0),
                 total_s: total,
                 sample: &sample,
             });
             samples.push(sample);
+            if flow.is_break() {
+                interrupted = true;
+                held = Some(ticks);
+                k += 1;
+                continue;
+            }
             k += 1;
             if k >= n {
                 let arrived = status
@@ -600,6 +659,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             final_position,
             planned_s: total,
             peak_measured_speed_rad_s: peak,
+            interrupted,
         })
     }
 }
