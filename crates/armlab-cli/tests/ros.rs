@@ -585,5 +585,70 @@ fn ros1_node_against_roscore_and_rostopic() {
     let out = call("/RobotCommand", &["command: 'dout 2 on'"]);
     assert!(out.contains("success: True"), "{out}");
 
+    // Interruptible motions: a long move (joint1 to 2 rad = 114.6 deg at the driver's
+    // 15 deg/s: about 7 s), stopped by the /stop service once joint1 passes 20 deg. The arm
+    // stops well short of the target and stays; /joint_states flows throughout the move.
+    drain(&echo_out, &mut echoed);
+    let q_start = latest(&echoed).unwrap();
+    let mark = echoed.len();
+    let target = 2.0;
+    let yaml = format!(
+        "{{joint_names: [joint1, joint2, joint3, joint4, joint5, joint6], points: [{{positions: [{target}, {}, {}, {}, {}, {}], time_from_start: {{secs: 0, nsecs: 0}}}}]}}",
+        q_start[1], q_start[2], q_start[3], q_start[4], q_start[5]
+    );
+    publish(
+        "/joint_trajectory",
+        "trajectory_msgs/JointTrajectory",
+        &yaml,
+    );
+    let passed = wait_echo(&mut echoed, &|q| q[0] > 20f64.to_radians(), 10);
+    assert!(passed, "the move did not start: {:?}", latest(&echoed));
+    let out = call("/stop", &[]);
+    assert!(out.contains("success: True"), "{out}");
+    std::thread::sleep(Duration::from_millis(300));
+    drain(&echo_out, &mut echoed);
+    let q_stopped = latest(&echoed).unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    drain(&echo_out, &mut echoed);
+    let q_after = latest(&echoed).unwrap();
+    assert!(
+        q_stopped[0] > 20f64.to_radians() && q_stopped[0] < target - 0.5,
+        "stopped at {} rad (target {target})",
+        q_stopped[0]
+    );
+    assert!(
+        (q_after[0] - q_stopped[0]).abs() < 1e-4,
+        "still moving after /stop: {} -> {}",
+        q_stopped[0],
+        q_after[0]
+    );
+    // During the move every cycle's JointState arrived: joint1 rose in many small steps
+    // (20 Hz at <= 15 deg/s: at most 0.75 deg apart, allowing a late sample or two).
+    let during: Vec<f64> = echoed[mark..]
+        .iter()
+        .filter_map(|l| parse_positions(l))
+        .map(|q| q[0])
+        .filter(|q| *q > q_start[0] + 1e-4 && *q < q_stopped[0] - 1e-4)
+        .collect();
+    assert!(
+        during.len() >= 10,
+        "only {} joint states during the move",
+        during.len()
+    );
+    for w in during.windows(2) {
+        assert!(
+            w[1] >= w[0] && w[1] - w[0] < 2f64.to_radians(),
+            "gap in /joint_states: {} -> {}",
+            w[0],
+            w[1]
+        );
+    }
+    drain(&node_log, &mut nlog);
+    assert!(
+        nlog.iter().any(|l| l.contains("command Stop done")),
+        "{}",
+        nlog.join("\n")
+    );
+
     assert!(ns.children[i].try_wait().unwrap().is_none(), "node exited");
 }

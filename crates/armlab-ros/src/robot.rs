@@ -7,17 +7,21 @@
 //! the watchdog fed; a ping otherwise) and publishes the latest positions, velocities and
 //! status for the node. Driver commands wait for the worker's answer.
 //!
-//! Limits of this adapter (of the driver's blocking API): a motion cannot be pre-empted, so a
-//! new motion request or `stop` while a motion runs is refused with a reason ("a motion is
-//! running") and the running motion completes; a jog is the driver's ramped jog (ramp up and
-//! down within its duration), so a stream of short JointJogs moves in steps; the override
-//! scales jogs (as CPR's) but not moves, which run at the driver's `speed_fraction`.
+//! Motions run through the driver's [`execute_interruptible`](Driver::execute_interruptible):
+//! after every cycle the worker looks for a new request. A driver command (`stop`, `disable`,
+//! ...) or a new motion ends the running motion within a cycle (the driver holds the last
+//! setpoint), then runs; `override` is applied without interrupting. One exception keeps jog
+//! streams from stuttering: a jog with the same velocities as the running jog does not
+//! interrupt it; it is started when the running one ends (latest wins). A jog is the driver's
+//! ramped jog (ramp up and down within its duration), so a stream of short JointJogs still
+//! moves in steps; the override scales jogs (as CPR's) but not moves, which run at the
+//! driver's `speed_fraction`.
 
 use crate::backend::{
     ArmBackend, ArmStatus, BackendError, DriverCommand, JointSample, TrajectoryPoint, NUM_JOINTS,
 };
 use armlab_robot::clock::Clock;
-use armlab_robot::driver::{self, Driver, Progress};
+use armlab_robot::driver::{self, ControlFlow, Driver, Progress};
 use armlab_robot::transport::Transport;
 use armlab_robot::RobotError;
 use std::sync::mpsc;
@@ -48,7 +52,8 @@ struct Shared {
     errors: [u8; NUM_JOINTS],
     referenced: [bool; NUM_JOINTS],
     override_factor: f64,
-    busy: bool,
+    /// Motion requests sent to the worker and not yet finished (done, interrupted or failed).
+    motions: usize,
     failures: Vec<String>,
     last_failure: Option<String>,
 }
@@ -135,7 +140,7 @@ impl DriverBackend {
             errors: [0; NUM_JOINTS],
             referenced: [false; NUM_JOINTS],
             override_factor: 0.25,
-            busy: false,
+            motions: 0,
             failures: Vec::new(),
             last_failure: None,
         }));
@@ -144,38 +149,19 @@ impl DriverBackend {
         let cycle = cycle.min(Duration::from_millis(50));
         let worker = std::thread::spawn(move || {
             let mut drv: Option<DynDriver> = None;
+            // A request that interrupted a motion, to run next.
+            let mut next: Option<Req> = None;
             loop {
-                let req = match rx.recv_timeout(cycle) {
-                    Ok(r) => r,
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if let Some(d) = drv.as_mut() {
-                            let enabled = lock(&sh).enabled;
-                            let r = if enabled { d.hold(1) } else { d.status() };
-                            match r {
-                                Ok(s) => {
-                                    let mut g = lock(&sh);
-                                    g.record_status(&s);
-                                    g.last_failure = None;
-                                }
-                                Err(e) => {
-                                    let mut s = lock(&sh);
-                                    if matches!(e, RobotError::Closed(_)) {
-                                        s.connected = false;
-                                        s.enabled = false;
-                                        drv = None;
-                                    }
-                                    // Once per distinct problem, not every cycle.
-                                    let m = e.to_string();
-                                    if s.last_failure.as_deref() != Some(m.as_str()) {
-                                        s.failures.push(m.clone());
-                                        s.last_failure = Some(m);
-                                    }
-                                }
-                            }
+                let req = match next.take() {
+                    Some(r) => r,
+                    None => match rx.recv_timeout(cycle) {
+                        Ok(r) => r,
+                        Err(mpsc::RecvTimeoutError::Timeout) => {
+                            Self::poll(&mut drv, &sh);
+                            continue;
                         }
-                        continue;
-                    }
-                    Err(mpsc::RecvTimeoutError::Disconnected) => Req::Quit,
+                        Err(mpsc::RecvTimeoutError::Disconnected) => Req::Quit,
+                    },
                 };
                 match req {
                     Req::Quit => {
@@ -191,29 +177,11 @@ impl DriverBackend {
                     motion => {
                         let result = match drv.as_mut() {
                             None => Err(BackendError::NotConnected),
-                            Some(d) => {
-                                let sh2 = sh.clone();
-                                let mut progress = |p: &Progress| lock(&sh2).record_progress(p);
-                                let r = match motion {
-                                    Req::Jog(v, hold) => d.jog(&v, hold, &mut progress),
-                                    Req::Move(q) => d.move_to(&q, &mut progress),
-                                    Req::Follow(pts) => {
-                                        let pts: Vec<driver::TrajectoryPoint> = pts
-                                            .iter()
-                                            .map(|p| driver::TrajectoryPoint {
-                                                time_s: p.time,
-                                                q: p.positions,
-                                            })
-                                            .collect();
-                                        d.follow(&pts, &mut progress)
-                                    }
-                                    _ => unreachable!("commands handled above"),
-                                };
-                                r.map(|_| ()).map_err(backend_err)
-                            }
+                            Some(d) => Self::run_motion(d, motion, &rx, &sh, &mut next),
                         };
                         let mut s = lock(&sh);
-                        s.busy = false;
+                        s.motions = s.motions.saturating_sub(1);
+                        // An interrupted motion is no failure: what interrupted it is logged.
                         if let Err(e) = result {
                             s.failures.push(format!("motion failed: {e}"));
                         }
@@ -227,6 +195,111 @@ impl DriverBackend {
             worker: Some(worker),
             name: name.into(),
         }
+    }
+
+    /// While idle: a hold setpoint when enabled (feeds the watchdog), a ping otherwise.
+    fn poll(drv: &mut Option<DynDriver>, sh: &Arc<Mutex<Shared>>) {
+        let Some(d) = drv.as_mut() else { return };
+        let enabled = lock(sh).enabled;
+        let r = if enabled { d.hold(1) } else { d.status() };
+        match r {
+            Ok(s) => {
+                let mut g = lock(sh);
+                g.record_status(&s);
+                g.last_failure = None;
+            }
+            Err(e) => {
+                let mut s = lock(sh);
+                if matches!(e, RobotError::Closed(_)) {
+                    s.connected = false;
+                    s.enabled = false;
+                    *drv = None;
+                }
+                // Once per distinct problem, not every cycle.
+                let m = e.to_string();
+                if s.last_failure.as_deref() != Some(m.as_str()) {
+                    s.failures.push(m.clone());
+                    s.last_failure = Some(m);
+                }
+            }
+        }
+    }
+
+    /// Plans and runs one motion, looking for new requests after every cycle: `override` is
+    /// applied at once; anything else ends the motion (the driver holds) and is left in
+    /// `next`, except a jog equal to the running one, which waits there for its end.
+    /// Returns whether the motion was interrupted.
+    fn run_motion(
+        d: &mut DynDriver,
+        motion: Req,
+        rx: &mpsc::Receiver<Req>,
+        sh: &Arc<Mutex<Shared>>,
+        next: &mut Option<Req>,
+    ) -> Result<bool, BackendError> {
+        let plan = match &motion {
+            Req::Jog(v, hold) => d.plan_jog(v, *hold),
+            Req::Move(q) => d.plan_move_to(q),
+            Req::Follow(pts) => {
+                let pts: Vec<driver::TrajectoryPoint> = pts
+                    .iter()
+                    .map(|p| driver::TrajectoryPoint {
+                        time_s: p.time,
+                        q: p.positions,
+                    })
+                    .collect();
+                d.plan_follow(&pts)
+            }
+            _ => unreachable!("only motions reach run_motion"),
+        }
+        .map_err(backend_err)?;
+        let running_jog = match &motion {
+            Req::Jog(v, _) => Some(*v),
+            _ => None,
+        };
+        let mut progress = |p: &Progress| -> ControlFlow<()> {
+            lock(sh).record_progress(p);
+            while let Ok(r) = rx.try_recv() {
+                match r {
+                    Req::Cmd(DriverCommand::Override(f), reply) => {
+                        let ok = (0.0..=1.0).contains(&f);
+                        if ok {
+                            lock(sh).override_factor = f;
+                        }
+                        let _ = reply.send(if ok {
+                            Ok(())
+                        } else {
+                            Err(BackendError::Refused(format!(
+                                "override {f} outside [0, 1]"
+                            )))
+                        });
+                    }
+                    Req::Jog(v, hold) if Some(v) == running_jog => {
+                        // Same jog again: let the running one go on; this one runs after it.
+                        if let Some(Req::Jog(..)) | None = next {
+                            if next.is_some() {
+                                // The queued one is replaced: it counts as done.
+                                let mut s = lock(sh);
+                                s.motions = s.motions.saturating_sub(1);
+                            }
+                            *next = Some(Req::Jog(v, hold));
+                        }
+                    }
+                    other => {
+                        if let Some(Req::Jog(..)) = next {
+                            let mut s = lock(sh);
+                            s.motions = s.motions.saturating_sub(1);
+                        }
+                        *next = Some(other);
+                        return ControlFlow::Break(());
+                    }
+                }
+            }
+            ControlFlow::Continue(())
+        };
+        let report = d
+            .execute_interruptible(&plan, &mut progress)
+            .map_err(backend_err)?;
+        Ok(report.interrupted)
     }
 
     fn command_on(
@@ -292,12 +365,7 @@ impl DriverBackend {
             if !s.connected {
                 return Err(BackendError::NotConnected);
             }
-            if s.busy {
-                return Err(BackendError::Refused(
-                    "a motion is running (the driver cannot pre-empt it)".into(),
-                ));
-            }
-            s.busy = true;
+            s.motions += 1;
         }
         self.tx
             .send(req)
@@ -347,11 +415,6 @@ impl ArmBackend for DriverBackend {
     }
 
     fn command(&mut self, cmd: DriverCommand) -> Result<(), BackendError> {
-        if self.lock().busy {
-            return Err(BackendError::Refused(format!(
-                "{cmd:?}: a motion is running (the driver cannot pre-empt it)"
-            )));
-        }
         let (tx, rx) = mpsc::channel();
         self.tx
             .send(Req::Cmd(cmd, tx))
@@ -396,7 +459,7 @@ mod tests {
 
     fn wait_idle(b: &mut DriverBackend, secs: f64) {
         let end = Instant::now() + Duration::from_secs_f64(secs);
-        while Instant::now() < end && b.lock().busy {
+        while Instant::now() < end && b.lock().motions > 0 {
             std::thread::sleep(Duration::from_millis(20));
         }
         std::thread::sleep(Duration::from_millis(100));
@@ -414,8 +477,6 @@ mod tests {
         // A move to a configuration: the sim reports it within an encoder tick or so.
         let target = [0.1, -0.05, 0.08, 0.0, 0.05, -0.1];
         b.move_to(target).unwrap();
-        // A second motion while the first runs is refused with a reason.
-        assert!(matches!(b.move_to([0.0; 6]), Err(BackendError::Refused(_))));
         wait_idle(&mut b, 10.0);
         b.tick(Duration::ZERO).unwrap();
         let q = b.joint_state().unwrap().positions;
@@ -430,5 +491,58 @@ mod tests {
         assert!((q2[1] - target[1]).abs() < 0.01, "{q2:?}");
         b.command(DriverCommand::Disable).unwrap();
         assert!(!b.status().unwrap().enabled);
+    }
+
+    #[test]
+    fn stop_and_new_goals_interrupt_a_running_motion() {
+        let mut b = sim_backend();
+        b.command(DriverCommand::Connect).unwrap();
+        b.command(DriverCommand::Enable).unwrap();
+        // joint1 to 100 deg at the driver's half speed (15 deg/s): about 7 s.
+        let far = [100f64.to_radians(), 0.0, 0.0, 0.0, 0.0, 0.0];
+        b.move_to(far).unwrap();
+        std::thread::sleep(Duration::from_millis(800));
+        let t_stop = Instant::now();
+        b.command(DriverCommand::Stop).unwrap();
+        // The command returns once the driver held: within a few cycles, not after the move.
+        assert!(
+            t_stop.elapsed() < Duration::from_millis(300),
+            "{:?}",
+            t_stop.elapsed()
+        );
+        wait_idle(&mut b, 1.0);
+        let q_stop = b.joint_state().unwrap().positions[0];
+        // 0.8 s of a 15 deg/s move (with its 0.25 s ramp): roughly 8-12 deg, far from 100.
+        assert!(
+            q_stop > 3f64.to_radians() && q_stop < 16f64.to_radians(),
+            "{}",
+            q_stop.to_degrees()
+        );
+        std::thread::sleep(Duration::from_millis(500));
+        let q_later = b.joint_state().unwrap().positions[0];
+        assert!(
+            (q_later - q_stop).abs() < 1e-3,
+            "still moving: {q_stop} -> {q_later}"
+        );
+        assert!(
+            b.tick(Duration::ZERO).is_ok(),
+            "an interruption is no failure"
+        );
+        // A new goal pre-empts the running one: start towards 100 deg, then send 0.
+        b.move_to(far).unwrap();
+        std::thread::sleep(Duration::from_millis(600));
+        let home = [0.0; 6];
+        b.move_to(home).unwrap();
+        wait_idle(&mut b, 10.0);
+        let q = b.joint_state().unwrap().positions;
+        assert!(q[0].abs() < 0.01, "{q:?}");
+        assert!(b.tick(Duration::ZERO).is_ok());
+        // Override during a motion is applied without stopping it.
+        b.move_to([0.2, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        b.command(DriverCommand::Override(0.6)).unwrap();
+        assert_eq!(b.status().unwrap().override_factor, 0.6);
+        wait_idle(&mut b, 10.0);
+        assert!((b.joint_state().unwrap().positions[0] - 0.2).abs() < 0.01);
     }
 }
