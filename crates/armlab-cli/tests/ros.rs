@@ -235,6 +235,7 @@ fn ros2_node_against_cyclone_dds() {
         "unreachable_pose_ignored",
         "pose_goal_accepted",
         "pose_goal_moved_and_settled",
+        "tf_received",
     ] {
         assert!(
             out.iter()
@@ -261,6 +262,21 @@ fn ros2_node_against_cyclone_dds() {
         pos < 1e-3 && rot < 1e-2,
         "missed the goal by {pos} m, {rot} rad\n{report}"
     );
+    // /tf as Cyclone read it (tf2_msgs::msg::dds_::TFMessage_) at that same rest position.
+    let tf: Vec<Tf> = out
+        .iter()
+        .find_map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).ok()?;
+            let rows: Vec<(String, String, Vec<f64>)> =
+                serde_json::from_value(v.get("tf")?.clone()).ok()?;
+            Some(
+                rows.into_iter()
+                    .map(|(p, c, v)| (p, c, std::array::from_fn(|i| v[i])))
+                    .collect(),
+            )
+        })
+        .unwrap_or_else(|| panic!("no tf\n{report}"));
+    check_tf(&tf, &q_final, 1e-9).unwrap_or_else(|e| panic!("{e}\n{report}"));
     // The node logged the reasons too.
     assert!(
         nlog.iter()
@@ -340,6 +356,88 @@ fn generate_python_types(dir: &Path) -> PathBuf {
         std::fs::write(dir.join(format!("py/{pkg}/__init__.py")), "").unwrap();
     }
     dir.join("py")
+}
+
+/// One transform of a `/tf` message: parent, child, translation xyz, quaternion xyzw.
+type Tf = (String, String, [f64; 7]);
+
+/// Checks `/tf` against armlab's FK at `q`, computed here: each link's pose in its parent
+/// (`inv(x_base_parent) * x_base_child`), the quaternion up to sign; and the chain
+/// base_link -> ... -> link6 composed from the message is FK's pose of link6.
+fn check_tf(tf: &[Tf], q: &[f64], tol: f64) -> Result<(), String> {
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let mut ws = model.workspace();
+    let kin = model.forward_kinematics(&mut ws, q).unwrap();
+    let mut names = Vec::new();
+    let mut chain = armlab::spatial::Pose::identity();
+    for (parent, child, v) in tf {
+        names.push(format!("{parent}->{child}"));
+        let (p, c) = (model.frame(parent).unwrap(), model.frame(child).unwrap());
+        let want = kin.transform(c, p);
+        let t = want.translation.vector;
+        let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&want.rotation);
+        let dt = ((t.x - v[0]).powi(2) + (t.y - v[1]).powi(2) + (t.z - v[2]).powi(2)).sqrt();
+        let dot = uq.i * v[3] + uq.j * v[4] + uq.k * v[5] + uq.w * v[6];
+        if dt > tol || 1.0 - dot.abs() > tol {
+            return Err(format!(
+                "{parent}->{child}: got {v:?}, FK {t:?} {uq:?} (|dt| {dt}, dot {dot})"
+            ));
+        }
+        let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            v[6], v[3], v[4], v[5],
+        ));
+        chain *= armlab::spatial::Pose::from_parts(
+            nalgebra::Translation3::new(v[0], v[1], v[2]),
+            r.to_rotation_matrix(),
+        );
+    }
+    let want: Vec<String> = (1..=6)
+        .map(|i| {
+            let p = if i == 1 {
+                "base_link".to_string()
+            } else {
+                format!("link{}", i - 1)
+            };
+            format!("{p}->link{i}")
+        })
+        .collect();
+    if names != want {
+        return Err(format!("links {names:?}, expected {want:?}"));
+    }
+    let ee = kin.pose(model.frame("link6").unwrap());
+    let d = (chain.to_homogeneous() - ee.to_homogeneous()).abs().max();
+    if d > 10.0 * tol {
+        return Err(format!("chain to link6 off FK by {d}"));
+    }
+    Ok(())
+}
+
+/// The transforms of a `rostopic echo -n 1 /tf` YAML document.
+fn parse_tf_yaml(text: &str) -> Vec<Tf> {
+    let unquote = |s: &str| s.trim().trim_matches('"').to_string();
+    let mut out = Vec::new();
+    let mut parent = String::new();
+    let mut cur: Option<(String, Vec<f64>)> = None;
+    for line in text.lines() {
+        let l = line.trim();
+        if let Some(p) = l.strip_prefix("frame_id:") {
+            parent = unquote(p);
+        } else if let Some(c) = l.strip_prefix("child_frame_id:") {
+            cur = Some((unquote(c), Vec::new()));
+        } else if let Some((child, vals)) = cur.as_mut() {
+            for key in ["x:", "y:", "z:", "w:"] {
+                if let Some(v) = l.strip_prefix(key) {
+                    vals.push(v.trim().parse().unwrap());
+                }
+            }
+            if vals.len() == 7 {
+                let v: [f64; 7] = std::array::from_fn(|i| vals[i]);
+                out.push((parent.clone(), child.clone(), v));
+                cur = None;
+            }
+        }
+    }
+    out
 }
 
 /// `position: [a, b, ...]` of a `rostopic echo` YAML document.
@@ -649,6 +747,18 @@ fn ros1_node_against_roscore_and_rostopic() {
         "{}",
         nlog.join("\n")
     );
+
+    // TF, with the arm at rest: every link's transform in its parent equals armlab's FK at the
+    // joint positions /joint_states reports (within what one encoder tick of jitter allows).
+    let mut c = ns.command("/usr/bin/rostopic");
+    c.args(["echo", "-n", "1", "/tf"]);
+    env(&mut c);
+    let o = c.output().expect("rostopic echo /tf");
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let tf = parse_tf_yaml(&text);
+    drain(&echo_out, &mut echoed);
+    let q_now = latest(&echoed).unwrap();
+    check_tf(&tf, &q_now, 1e-5).unwrap_or_else(|e| panic!("{e}\n{text}"));
 
     assert!(ns.children[i].try_wait().unwrap().is_none(), "node exited");
 }

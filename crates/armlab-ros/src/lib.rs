@@ -16,6 +16,8 @@
 //! - [`ik`]: pose goals solved with armlab's numeric IK, checked by forward kinematics.
 //! - [`robot`]: [`DriverBackend`](robot::DriverBackend), the backend over `armlab-robot`'s
 //!   Mover6 driver (simulated arm, SocketCAN, socketcand) on a worker thread.
+//! - [`tf`]: [`TfTree`](tf::TfTree), each link's transform relative to its parent from
+//!   armlab's FK, published on `/tf` (and fixed joints on `/tf_static`).
 //! - [`urdf`]: the URDF string published as the robot description.
 //! - [`ros2`]: the ROS 2 node over `ros2-client` / RustDDS (topic table there).
 //! - [`ros1`]: the ROS 1 node over `rosrust`, against a ROS master (topic table there).
@@ -47,6 +49,7 @@ pub mod msgs;
 pub mod robot;
 pub mod ros1;
 pub mod ros2;
+pub mod tf;
 pub mod urdf;
 
 use std::net::IpAddr;

@@ -11,6 +11,8 @@
 //! | `/joint_trajectory` | `trajectory_msgs/JointTrajectory` | subscribed |
 //! | `/pose_goal` | `geometry_msgs/PoseStamped` | subscribed |
 //! | `/robot_command` | `std_msgs/String` (see [`parse_command`](crate::bridge::parse_command)) | subscribed |
+//! | `/tf` | `tf2_msgs/TFMessage` (each link in its parent, [`crate::tf`]) | published every cycle |
+//! | `/tf_static` | `tf2_msgs/TFMessage` (fixed joints; none on the Mover6), latched | published once |
 //!
 //! | service | type | notes |
 //! |---|---|---|
@@ -359,6 +361,129 @@ ros1_message!(
     [header, pose]
 );
 
+const VECTOR3_DEF: &str = "float64 x\nfloat64 y\nfloat64 z\n";
+const QUATERNION_DEF: &str = "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n";
+const TRANSFORM_DEF: &str = "Vector3 translation\nQuaternion rotation\n";
+const TRANSFORM_STAMPED_DEF: &str = "Header header\nstring child_frame_id\nTransform transform\n";
+
+/// `geometry_msgs/Vector3`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Vector3 {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+}
+ros1_message!(
+    Vector3,
+    "geometry_msgs/Vector3",
+    "4a842b65f413084dc2b10fb484ea7f17",
+    VECTOR3_DEF.to_string(),
+    [x, y, z]
+);
+
+/// `geometry_msgs/Transform`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Transform {
+    /// Translation (m).
+    pub translation: Vector3,
+    /// Rotation.
+    pub rotation: Quaternion,
+}
+ros1_message!(
+    Transform,
+    "geometry_msgs/Transform",
+    "ac9eff44abf714214112b05d54a3cf9b",
+    full_definition(
+        TRANSFORM_DEF,
+        &[
+            ("geometry_msgs/Vector3", VECTOR3_DEF),
+            ("geometry_msgs/Quaternion", QUATERNION_DEF)
+        ]
+    ),
+    [translation, rotation]
+);
+
+/// `geometry_msgs/TransformStamped`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TransformStamped {
+    /// Header (`frame_id`: the parent link).
+    pub header: Header,
+    /// The child link.
+    pub child_frame_id: String,
+    /// The child's pose in the parent.
+    pub transform: Transform,
+}
+ros1_message!(
+    TransformStamped,
+    "geometry_msgs/TransformStamped",
+    "b5764a33bfeb3588febc2682852579b0",
+    full_definition(
+        TRANSFORM_STAMPED_DEF,
+        &[
+            ("std_msgs/Header", HEADER_DEF),
+            ("geometry_msgs/Transform", TRANSFORM_DEF),
+            ("geometry_msgs/Vector3", VECTOR3_DEF),
+            ("geometry_msgs/Quaternion", QUATERNION_DEF)
+        ]
+    ),
+    [header, child_frame_id, transform]
+);
+
+/// `tf2_msgs/TFMessage`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TfMessage {
+    /// The transforms.
+    pub transforms: Vec<TransformStamped>,
+}
+ros1_message!(
+    TfMessage,
+    "tf2_msgs/TFMessage",
+    "94810edda583a504dfda3829e70d7eec",
+    full_definition(
+        "geometry_msgs/TransformStamped[] transforms\n",
+        &[
+            ("geometry_msgs/TransformStamped", TRANSFORM_STAMPED_DEF),
+            ("std_msgs/Header", HEADER_DEF),
+            ("geometry_msgs/Transform", TRANSFORM_DEF),
+            ("geometry_msgs/Vector3", VECTOR3_DEF),
+            ("geometry_msgs/Quaternion", QUATERNION_DEF)
+        ]
+    ),
+    [transforms]
+);
+
+fn tf_message(ts: &[crate::tf::Transform], stamp: Time) -> TfMessage {
+    TfMessage {
+        transforms: ts
+            .iter()
+            .map(|t| TransformStamped {
+                header: Header {
+                    seq: 0,
+                    stamp,
+                    frame_id: t.parent.clone(),
+                },
+                child_frame_id: t.child.clone(),
+                transform: Transform {
+                    translation: Vector3 {
+                        x: t.translation[0],
+                        y: t.translation[1],
+                        z: t.translation[2],
+                    },
+                    rotation: Quaternion {
+                        x: t.rotation[0],
+                        y: t.rotation[1],
+                        z: t.rotation[2],
+                        w: t.rotation[3],
+                    },
+                },
+            })
+            .collect(),
+    }
+}
+
 /// A service request or response without fields (`std_srvs/Trigger`'s request).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Empty;
@@ -583,6 +708,26 @@ fn run_inner<B: ArmBackend>(
         .map_err(|e| err("advertise /robot_state", e))?;
     let blog = rosrust::publish::<StringMsg>("/bridge_log", 50)
         .map_err(|e| err("advertise /bridge_log", e))?;
+    let mut tf_tree = match crate::tf::TfTree::mover6() {
+        Ok(t) => Some(t),
+        Err(e) => {
+            log(LogLevel::Warn, &format!("no /tf: {e}"));
+            None
+        }
+    };
+    let tf_pub = rosrust::publish::<TfMessage>("/tf", 100).map_err(|e| err("advertise /tf", e))?;
+    // Fixed joints on a latched /tf_static (the Mover6 has none: then no publisher).
+    let statics = tf_tree.as_mut().map(|t| t.fixed()).unwrap_or_default();
+    let _tf_static = if statics.is_empty() {
+        None
+    } else {
+        let mut p = rosrust::publish::<TfMessage>("/tf_static", 1)
+            .map_err(|e| err("advertise /tf_static", e))?;
+        p.set_latching(true);
+        p.send(tf_message(&statics, now_stamp()))
+            .map_err(|e| err("publish /tf_static", e))?;
+        Some(p)
+    };
 
     let (tx, rx) = mpsc::channel::<Incoming>();
     let t = tx.clone();
@@ -660,6 +805,9 @@ fn run_inner<B: ArmBackend>(
         };
         match bridge.joint_state() {
             Ok(s) => {
+                if let Some(t) = tf_tree.as_mut() {
+                    let _ = tf_pub.send(tf_message(&t.moving(&s.positions), header.stamp));
+                }
                 let msg = JointState {
                     header: header.clone(),
                     name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),

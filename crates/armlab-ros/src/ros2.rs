@@ -10,6 +10,8 @@
 //! | `/joint_trajectory` | `trajectory_msgs/msg/JointTrajectory` | subscribed | reliable |
 //! | `/pose_goal` | `geometry_msgs/msg/PoseStamped` | subscribed | reliable |
 //! | `/robot_command` | `std_msgs/msg/String` (see [`parse_command`](crate::bridge::parse_command)) | subscribed | reliable |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` (each link in its parent, [`crate::tf`]) | published every cycle | reliable, volatile, keep last 100 |
+//! | `/tf_static` | `tf2_msgs/msg/TFMessage` (fixed joints; none on the Mover6) | published once | reliable, transient local |
 //!
 //! | service (DDS topics) | type | notes |
 //! |---|---|---|
@@ -182,6 +184,44 @@ pub mod wire {
         pub pose: Pose,
     }
 
+    /// `geometry_msgs/msg/Vector3`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Vector3 {
+        /// x.
+        pub x: f64,
+        /// y.
+        pub y: f64,
+        /// z.
+        pub z: f64,
+    }
+
+    /// `geometry_msgs/msg/Transform`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Transform {
+        /// Translation (m).
+        pub translation: Vector3,
+        /// Rotation.
+        pub rotation: Quaternion,
+    }
+
+    /// `geometry_msgs/msg/TransformStamped`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TransformStamped {
+        /// Header (`frame_id`: the parent link).
+        pub header: Header,
+        /// The child link.
+        pub child_frame_id: String,
+        /// The child's pose in the parent.
+        pub transform: Transform,
+    }
+
+    /// `tf2_msgs/msg/TFMessage`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TfMessage {
+        /// The transforms.
+        pub transforms: Vec<TransformStamped>,
+    }
+
     /// `std_srvs/srv/Trigger` request: no fields; ROS 2's IDL gives an empty structure this one
     /// placeholder byte.
     #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -264,6 +304,34 @@ impl From<&wire::PoseStamped> for msgs::PoseGoal {
     }
 }
 
+fn tf_message(ts: &[crate::tf::Transform], stamp: wire::Time) -> wire::TfMessage {
+    wire::TfMessage {
+        transforms: ts
+            .iter()
+            .map(|t| wire::TransformStamped {
+                header: wire::Header {
+                    stamp,
+                    frame_id: t.parent.clone(),
+                },
+                child_frame_id: t.child.clone(),
+                transform: wire::Transform {
+                    translation: wire::Vector3 {
+                        x: t.translation[0],
+                        y: t.translation[1],
+                        z: t.translation[2],
+                    },
+                    rotation: wire::Quaternion {
+                        x: t.rotation[0],
+                        y: t.rotation[1],
+                        z: t.rotation[2],
+                        w: t.rotation[3],
+                    },
+                },
+            })
+            .collect(),
+    }
+}
+
 fn now_stamp() -> wire::Time {
     let d = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -292,9 +360,15 @@ struct Io {
         Server<wire::TriggerRequest, wire::TriggerResponse>,
     )>,
     command_srv: Server<wire::RobotCommandRequest, wire::TriggerResponse>,
+    tf: Publisher<wire::TfMessage>,
+    _tf_static: Option<Publisher<wire::TfMessage>>,
 }
 
-fn make_io(node: &mut Node, opts: &NodeOptions) -> Result<Io, NodeError> {
+fn make_io(
+    node: &mut Node,
+    opts: &NodeOptions,
+    statics: &[crate::tf::Transform],
+) -> Result<Io, NodeError> {
     let urdf = opts.robot_description.as_str();
     let mapping = match opts.service_mapping {
         ServiceMapping::Cyclone => ros2_client::ServiceMapping::Cyclone,
@@ -351,6 +425,30 @@ fn make_io(node: &mut Node, opts: &NodeOptions) -> Result<Io, NodeError> {
     )?;
     let t_pose = topic("pose_goal", "geometry_msgs", "PoseStamped", &reliable)?;
     let t_cmd = topic("robot_command", "std_msgs", "String", &reliable)?;
+    let tf_qos = QosProfile::publisher_default()
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 100 });
+    let t_tf = topic("tf", "tf2_msgs", "TFMessage", &tf_qos)?;
+    let t_tf_static = if statics.is_empty() {
+        None
+    } else {
+        Some(topic("tf_static", "tf2_msgs", "TFMessage", &latched)?)
+    };
+    let tf = node
+        .create_publisher::<wire::TfMessage>(&t_tf, None)
+        .map_err(|e| err("tf", e))?;
+    // Fixed joints on /tf_static, transient local as tf2's static broadcaster (the Mover6
+    // has none: then no publisher).
+    let tf_static = if let Some(t) = t_tf_static {
+        let p = node
+            .create_publisher::<wire::TfMessage>(&t, None)
+            .map_err(|e| err("tf_static", e))?;
+        p.publish(tf_message(statics, now_stamp()))
+            .map_err(|e| err("publish tf_static", e))?;
+        Some(p)
+    } else {
+        None
+    };
     let description = node
         .create_publisher::<wire::StringMsg>(&t_desc, None)
         .map_err(|e| err("robot_description", e))?;
@@ -384,6 +482,8 @@ fn make_io(node: &mut Node, opts: &NodeOptions) -> Result<Io, NodeError> {
             .map_err(|e| err("robot_command", e))?,
         triggers,
         command_srv,
+        tf,
+        _tf_static: tf_static,
     })
 }
 
@@ -454,7 +554,15 @@ pub fn run<B: ArmBackend>(
             R2NodeOptions::new().enable_rosout(false),
         )
         .map_err(|e| err("node", e))?;
-    let io = make_io(&mut node, opts)?;
+    let mut tf_tree = match crate::tf::TfTree::mover6() {
+        Ok(t) => Some(t),
+        Err(e) => {
+            log(LogLevel::Warn, &format!("no /tf: {e}"));
+            None
+        }
+    };
+    let statics = tf_tree.as_mut().map(|t| t.fixed()).unwrap_or_default();
+    let io = make_io(&mut node, opts, &statics)?;
     log(
         LogLevel::Info,
         &format!(
@@ -521,6 +629,9 @@ pub fn run<B: ArmBackend>(
         let stamp = now_stamp();
         match bridge.joint_state() {
             Ok(s) => {
+                if let Some(t) = tf_tree.as_mut() {
+                    let _ = io.tf.publish(tf_message(&t.moving(&s.positions), stamp));
+                }
                 let msg = wire::JointState {
                     header: wire::Header {
                         stamp,

@@ -103,6 +103,35 @@ class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
     pose: Pose
 
 
+@dataclass
+@annotate.final
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+@annotate.final
+class Transform(IdlStruct, typename="geometry_msgs::msg::dds_::Transform_"):
+    translation: Vector3
+    rotation: Quaternion
+
+
+@dataclass
+@annotate.final
+class TransformStamped(IdlStruct, typename="geometry_msgs::msg::dds_::TransformStamped_"):
+    header: Header
+    child_frame_id: str
+    transform: Transform
+
+
+@dataclass
+@annotate.final
+class TFMessage(IdlStruct, typename="tf2_msgs::msg::dds_::TFMessage_"):
+    transforms: sequence[TransformStamped]
+
+
 # Services as rmw_cyclonedds maps them: request on `rq/<name>Request`, reply on
 # `rr/<name>Reply`, each sample prefixed by rmw_cyclonedds's request header
 # (`uint64 guid; int64 seq`: the client's id and its request counter), which the server copies
@@ -404,6 +433,24 @@ def main():
     pump(0.3)
     report("pose_goal_moved_and_settled", ok and settled())
     print(json.dumps({"q_after_pose": list(state["js"].position)}), flush=True)
+
+    # 7. /tf at this rest position: one TFMessage, each link in its parent (the test checks
+    # the numbers against armlab's FK of q_after_pose).
+    tf_reader = DataReader(dp, topic("tf", TFMessage), qos=RELIABLE)
+    msg = None
+    end = time.time() + 10
+    while time.time() < end and msg is None:
+        for m in tf_reader.take(N=10):
+            msg = m
+        time.sleep(0.05)
+    rows = []
+    if msg is not None:
+        for t in msg.transforms:
+            tr, r = t.transform.translation, t.transform.rotation
+            rows.append([t.header.frame_id, t.child_frame_id,
+                         [tr.x, tr.y, tr.z, r.x, r.y, r.z, r.w]])
+    report("tf_received", len(rows) == 6, links=[r[1] for r in rows])
+    print(json.dumps({"tf": rows}), flush=True)
 
 
 if __name__ == "__main__":
