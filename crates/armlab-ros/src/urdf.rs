@@ -1,34 +1,27 @@
 //! The robot description published on `/robot_description`: a URDF string generated from an
-//! armlab [`RigidBodyTree`].
+//! armlab [`RigidBodyTree`] by armlab's URDF exporter ([`armlab_urdf::to_urdf_string`]), with
+//! visuals added for RViz.
 //!
-//! This is a minimal exporter for RViz (links, joints with origin, axis and limits, and a
-//! cylinder per link along the segment to its first child, so RViz's RobotModel display draws
-//! the arm). A complete URDF exporter is the job of the URDF crate; this one only needs what
-//! `robot_state_publisher` and RViz read.
-//!
-//! Origins are written as `xyz` and `rpy` (URDF's fixed-axis roll-pitch-yaw: `R = Rz(y) Ry(p)
-//! Rx(r)`), from each joint's `joint_to_parent` pose; joints with `child_to_joint` other than
-//! identity cannot be expressed in URDF and are rejected.
+//! The Mover6 model carries no geometry, so RViz's RobotModel display would draw nothing:
+//! [`with_rviz_visuals`] gives every body without a visual a cylinder (radius 2.5 cm) from its
+//! origin to its first child's joint origin. Everything else (joint origins as `xyz`/`rpy`,
+//! axes, limits, velocities, `continuous` for unbounded joints, extra links for a
+//! `ChildToJoint` offset) is the exporter's.
 
-use armlab::tree::{JointType, RigidBodyTree};
-use std::fmt::Write;
+use armlab::spatial::Pose;
+use armlab::tree::{Geometry, RigidBodyTree, Shape};
 
-/// Why a tree cannot be written as URDF.
+/// Why a tree cannot be written as the robot description.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum UrdfExportError {
-    /// URDF places the child link at the joint frame; this joint has a child-to-joint offset.
-    #[error("joint {joint:?}: a child-to-joint transform other than identity has no URDF form")]
-    ChildOffset {
-        /// The joint.
-        joint: String,
+    /// A visual could not be added to a body.
+    #[error("body {body:?}: visual not added: {why}")]
+    Visual {
+        /// The body.
+        body: String,
+        /// The reason.
+        why: String,
     },
-}
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// Roll and pitch (yaw 0) of a rotation taking the z axis onto the unit vector `d`: URDF
@@ -38,95 +31,71 @@ fn z_onto(d: &nalgebra::Vector3<f64>) -> (f64, f64) {
     ((-d.y).atan2(d.x.hypot(d.z)), d.x.atan2(d.z))
 }
 
-/// URDF XML for `tree`, named `robot_name`.
+/// A cylinder (radius 0.025 m) from a frame's origin to the point `t` in it; `None` if `t` is
+/// (nearly) the origin.
+fn segment(t: nalgebra::Vector3<f64>) -> Option<Geometry> {
+    let len = t.norm();
+    if len <= 1e-6 {
+        return None;
+    }
+    let (roll, pitch) = z_onto(&(t / len));
+    let origin = Pose::from_parts(
+        nalgebra::Translation3::from(t / 2.0),
+        nalgebra::Rotation3::from_euler_angles(roll, pitch, 0.0),
+    );
+    Some(Geometry::new(
+        Shape::Cylinder {
+            radius: 0.025,
+            length: len,
+        },
+        origin,
+    ))
+}
+
+/// `tree` with a cylinder visual (radius 0.025 m) on the base and every body that has no
+/// visual and a child at a distance: from its origin to its first child's joint origin.
+pub fn with_rviz_visuals(tree: &RigidBodyTree) -> Result<RigidBodyTree, UrdfExportError> {
+    let mut out = tree.clone();
+    let bodies = tree.bodies();
+    let first_child = |i: Option<usize>| {
+        let c = *tree.children_of(i).first()?;
+        segment(bodies[c].joint().joint_to_parent().translation.vector)
+    };
+    if out.base_visuals.is_empty() {
+        out.base_visuals.extend(first_child(None));
+    }
+    for (i, body) in bodies.iter().enumerate() {
+        if !body.visuals.is_empty() {
+            continue;
+        }
+        let Some(g) = first_child(Some(i)) else {
+            continue;
+        };
+        let visual_err = |e: armlab::Error| UrdfExportError::Visual {
+            body: body.name().to_string(),
+            why: e.to_string(),
+        };
+        out.body_mut(body.name())
+            .map_err(visual_err)?
+            .add_visual(g)
+            .map_err(visual_err)?;
+    }
+    Ok(out)
+}
+
+/// URDF XML for `tree`, named `robot_name`, with [`with_rviz_visuals`].
 ///
 /// ```
 /// let tree = armlab::robots::mover6().unwrap();
 /// let xml = armlab_ros::urdf::to_urdf(&tree, "mover6").unwrap();
 /// assert!(xml.contains(r#"<joint name="joint3" type="revolute">"#));
 /// assert!(xml.contains(r#"<parent link="link2"/>"#));
+/// // base_link .. link5: a cylinder each (link6 has no child to reach).
+/// assert_eq!(xml.matches("<cylinder ").count(), 6);
 /// ```
 pub fn to_urdf(tree: &RigidBodyTree, robot_name: &str) -> Result<String, UrdfExportError> {
-    let mut out = String::new();
-    // `write!` into a String cannot fail.
-    let _ = writeln!(out, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(out, r#"<robot name="{}">"#, xml_escape(robot_name));
-    let _ = writeln!(out, r#"  <link name="{}"/>"#, xml_escape(tree.base_name()));
-    let bodies = tree.bodies();
-    for (i, body) in bodies.iter().enumerate() {
-        let j = body.joint();
-        if *j.child_to_joint() != armlab::spatial::Pose::identity() {
-            return Err(UrdfExportError::ChildOffset {
-                joint: j.name().to_string(),
-            });
-        }
-        // A cylinder from this link's origin to its first child's joint origin.
-        let children = tree.children_of(Some(i));
-        let mut visual = String::new();
-        if let Some(&c) = children.first() {
-            let t = bodies[c].joint().joint_to_parent().translation.vector;
-            let len = t.norm();
-            if len > 1e-6 {
-                let mid = t / 2.0;
-                let (roll, pitch) = z_onto(&(t / len));
-                let _ = write!(
-                    visual,
-                    "\n    <visual>\n      <origin xyz=\"{} {} {}\" rpy=\"{roll} {pitch} 0\"/>\n      <geometry><cylinder radius=\"0.025\" length=\"{len}\"/></geometry>\n    </visual>\n  ",
-                    mid.x, mid.y, mid.z
-                );
-            }
-        }
-        if visual.is_empty() {
-            let _ = writeln!(out, r#"  <link name="{}"/>"#, xml_escape(body.name()));
-        } else {
-            let _ = writeln!(
-                out,
-                r#"  <link name="{}">{visual}</link>"#,
-                xml_escape(body.name())
-            );
-        }
-        let kind = match j.joint_type() {
-            JointType::Revolute if j.position_limits().iter().all(|l| l.is_infinite()) => {
-                "continuous"
-            }
-            other => other.name(),
-        };
-        let parent = tree.parent_name(i);
-        let p = j.joint_to_parent();
-        let (r, pi, y) = p.rotation.euler_angles();
-        let t = p.translation.vector;
-        let _ = writeln!(
-            out,
-            r#"  <joint name="{}" type="{kind}">"#,
-            xml_escape(j.name())
-        );
-        let _ = writeln!(out, r#"    <parent link="{}"/>"#, xml_escape(parent));
-        let _ = writeln!(out, r#"    <child link="{}"/>"#, xml_escape(body.name()));
-        let _ = writeln!(
-            out,
-            r#"    <origin xyz="{} {} {}" rpy="{r} {pi} {y}"/>"#,
-            t.x, t.y, t.z
-        );
-        if let Some(a) = j.axis() {
-            let _ = writeln!(out, r#"    <axis xyz="{} {} {}"/>"#, a.x, a.y, a.z);
-        }
-        if kind == "revolute" || kind == "prismatic" || kind == "continuous" {
-            let [lo, hi] = j.position_limits();
-            let vel = j.max_velocity.unwrap_or(0.0);
-            let eff = j.max_effort.unwrap_or(0.0);
-            if kind == "continuous" {
-                let _ = writeln!(out, r#"    <limit effort="{eff}" velocity="{vel}"/>"#);
-            } else {
-                let _ = writeln!(
-                    out,
-                    r#"    <limit lower="{lo}" upper="{hi}" effort="{eff}" velocity="{vel}"/>"#
-                );
-            }
-        }
-        let _ = writeln!(out, "  </joint>");
-    }
-    let _ = writeln!(out, "</robot>");
-    Ok(out)
+    let t = with_rviz_visuals(tree)?;
+    Ok(armlab_urdf::to_urdf_string(&t, robot_name).urdf)
 }
 
 #[cfg(test)]
@@ -163,6 +132,29 @@ mod tests {
         assert!(xml.contains(&format!(r#"lower="{}""#, (-50f64).to_radians())));
         assert_eq!(xml.matches("<joint ").count(), 6);
         assert_eq!(xml.matches("<link ").count(), 7);
+        // RViz visuals: a cylinder per segment, e.g. link2 -> joint3 is 0.190 m (lab.md).
+        assert_eq!(xml.matches("<visual>").count(), 6);
+        assert!(
+            xml.contains(r#"<cylinder radius="0.025" length="0.19"/>"#),
+            "{xml}"
+        );
+        // Read back by armlab's URDF importer: the same kinematics (FK of link6 at a random
+        // configuration), and the visual is where the next joint is.
+        let back = armlab_urdf::import_str(&xml, &armlab_urdf::ImportOptions::default())
+            .unwrap()
+            .tree;
+        let (m0, m1) = (tree.compile().unwrap(), back.compile().unwrap());
+        let q = m0.random_configuration_seeded(7);
+        let (mut w0, mut w1) = (m0.workspace(), m1.workspace());
+        let a = m0.get_transform(&mut w0, &q, "link6", None).unwrap();
+        let b = m1.get_transform(&mut w1, &q, "link6", None).unwrap();
+        assert!((a - b).abs().max() < 1e-9, "{a} vs {b}");
+        let v = &back.body("link2").unwrap().visuals[0];
+        let tip = v.origin * nalgebra::Point3::new(0.0, 0.0, 0.095);
+        assert!(
+            (tip - nalgebra::Point3::new(0.0, 0.0, 0.19)).norm() < 1e-9,
+            "{tip}"
+        );
         // The description tree has unbounded joints: continuous.
         let d = to_urdf(&armlab::robots::mover6_description().unwrap(), "m").unwrap();
         assert_eq!(d.matches(r#"type="continuous""#).count(), 6);
