@@ -13,6 +13,8 @@
 //!   request (joint names, lengths, NaN, limits, velocity fractions, time order, quaternion norm)
 //!   and either starts it on the backend or returns an [`InputError`](bridge::InputError) with
 //!   the reason; the arm never moves on a rejected request.
+//! - [`cycle`]: [`NodeCycle`](cycle::NodeCycle), the per-cycle work both nodes share (pacing,
+//!   backend tick, joint sample, status, TF).
 //! - [`ik`]: pose goals solved with armlab's numeric IK, checked by forward kinematics.
 //! - [`robot`]: [`DriverBackend`](robot::DriverBackend), the backend over `armlab-robot`'s
 //!   Mover6 driver (simulated arm, SocketCAN, socketcand) on a worker thread.
@@ -43,6 +45,7 @@
 
 pub mod backend;
 pub mod bridge;
+pub mod cycle;
 pub mod fake;
 pub mod ik;
 pub mod msgs;

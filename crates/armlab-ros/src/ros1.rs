@@ -32,7 +32,7 @@ use rosrust::{Duration as RosDuration, Message, RosMsg, Time};
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const HEADER_DEF: &str = "uint32 seq\ntime stamp\nstring frame_id\n";
 
@@ -634,9 +634,11 @@ impl From<&PoseStamped> for msgs::PoseGoal {
 }
 
 fn now_stamp() -> Time {
-    let d = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap_or_default();
+    stamp(std::time::SystemTime::now())
+}
+
+fn stamp(t: std::time::SystemTime) -> Time {
+    let d = t.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
     Time {
         sec: u32::try_from(d.as_secs()).unwrap_or(u32::MAX),
         nsec: d.subsec_nanos(),
@@ -708,16 +710,10 @@ fn run_inner<B: ArmBackend>(
         .map_err(|e| err("advertise /robot_state", e))?;
     let blog = rosrust::publish::<StringMsg>("/bridge_log", 50)
         .map_err(|e| err("advertise /bridge_log", e))?;
-    let mut tf_tree = match crate::tf::TfTree::mover6() {
-        Ok(t) => Some(t),
-        Err(e) => {
-            log(LogLevel::Warn, &format!("no /tf: {e}"));
-            None
-        }
-    };
+    let mut cycle = crate::cycle::NodeCycle::new(opts.rate_hz, log);
     let tf_pub = rosrust::publish::<TfMessage>("/tf", 100).map_err(|e| err("advertise /tf", e))?;
     // Fixed joints on a latched /tf_static (the Mover6 has none: then no publisher).
-    let statics = tf_tree.as_mut().map(|t| t.fixed()).unwrap_or_default();
+    let statics = cycle.static_transforms();
     let _tf_static = if statics.is_empty() {
         None
     } else {
@@ -779,9 +775,6 @@ fn run_inner<B: ArmBackend>(
             bridge.backend().name()
         ),
     );
-    let period = Duration::from_secs_f64(1.0 / opts.rate_hz);
-    let mut last = Instant::now();
-    let mut next = last + period;
     let mut seq: u32 = 0;
     while !stop.load(Ordering::Relaxed) && rosrust::is_ok() {
         while let Ok((req, reply_to)) = rx.try_recv() {
@@ -792,49 +785,36 @@ fn run_inner<B: ArmBackend>(
                 let _ = r.send(reply);
             }
         }
-        let now = Instant::now();
-        if let Err(e) = bridge.tick(now - last) {
-            log(LogLevel::Warn, &format!("backend: {e}"));
-        }
-        last = now;
+        let out = cycle.advance(bridge, log);
         seq = seq.wrapping_add(1);
         let header = Header {
             seq,
-            stamp: now_stamp(),
+            stamp: stamp(out.stamp),
             frame_id: String::new(),
         };
-        match bridge.joint_state() {
-            Ok(s) => {
-                if let Some(t) = tf_tree.as_mut() {
-                    let _ = tf_pub.send(tf_message(&t.moving(&s.positions), header.stamp));
-                }
-                let msg = JointState {
-                    header: header.clone(),
-                    name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-                    position: s.positions.to_vec(),
-                    velocity: s.velocities.to_vec(),
-                    effort: Vec::new(),
-                };
-                if let Err(e) = js.send(msg) {
-                    log(LogLevel::Warn, &format!("publish /joint_states: {e}"));
-                }
+        if let Some(s) = out.sample {
+            if !out.tf.is_empty() {
+                let _ = tf_pub.send(tf_message(&out.tf, header.stamp));
             }
-            Err(e) => log(LogLevel::Warn, &format!("no joint state: {e}")),
+            let msg = JointState {
+                header: header.clone(),
+                name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+                position: s.positions.to_vec(),
+                velocity: s.velocities.to_vec(),
+                effort: Vec::new(),
+            };
+            if let Err(e) = js.send(msg) {
+                log(LogLevel::Warn, &format!("publish /joint_states: {e}"));
+            }
         }
-        if let Ok(st) = bridge.status() {
+        if let Some(st) = out.status {
             let _ = rs.send(RobotState {
                 header,
                 override_factor: st.override_factor,
                 status_flags: st.flags(),
             });
         }
-        let now = Instant::now();
-        if next > now {
-            std::thread::sleep(next - now);
-            next += period;
-        } else {
-            next = now + period;
-        }
+        cycle.wait();
     }
     log(LogLevel::Info, "ROS 1 node stopping");
     Ok(())

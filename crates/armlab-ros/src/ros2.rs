@@ -35,7 +35,6 @@ use ros2_client::{
     QosProfile, Server, ServiceTypeName, Subscription,
 };
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
 
 /// ROS 2 wire types (CDR via serde), field order exactly as in the ROS 2 `.msg` definitions.
 pub mod wire {
@@ -333,9 +332,11 @@ fn tf_message(ts: &[crate::tf::Transform], stamp: wire::Time) -> wire::TfMessage
 }
 
 fn now_stamp() -> wire::Time {
-    let d = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap_or_default();
+    to_stamp(std::time::SystemTime::now())
+}
+
+fn to_stamp(t: std::time::SystemTime) -> wire::Time {
+    let d = t.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
     wire::Time {
         sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
         nanosec: d.subsec_nanos(),
@@ -554,14 +555,8 @@ pub fn run<B: ArmBackend>(
             R2NodeOptions::new().enable_rosout(false),
         )
         .map_err(|e| err("node", e))?;
-    let mut tf_tree = match crate::tf::TfTree::mover6() {
-        Ok(t) => Some(t),
-        Err(e) => {
-            log(LogLevel::Warn, &format!("no /tf: {e}"));
-            None
-        }
-    };
-    let statics = tf_tree.as_mut().map(|t| t.fixed()).unwrap_or_default();
+    let mut cycle = crate::cycle::NodeCycle::new(opts.rate_hz, log);
+    let statics = cycle.static_transforms();
     let io = make_io(&mut node, opts, &statics)?;
     log(
         LogLevel::Info,
@@ -572,9 +567,6 @@ pub fn run<B: ArmBackend>(
             bridge.backend().name()
         ),
     );
-    let period = Duration::from_secs_f64(1.0 / opts.rate_hz);
-    let mut last = Instant::now();
-    let mut next = last + period;
     while !stop.load(Ordering::Relaxed) {
         let mut reqs: Vec<Request> = Vec::new();
         drain(
@@ -621,34 +613,27 @@ pub fn run<B: ArmBackend>(
             bridge.serve(&Request::Service(ServiceCall::Command(req.command.clone())))
         });
 
-        let now = Instant::now();
-        if let Err(e) = bridge.tick(now - last) {
-            log(LogLevel::Warn, &format!("backend: {e}"));
-        }
-        last = now;
-        let stamp = now_stamp();
-        match bridge.joint_state() {
-            Ok(s) => {
-                if let Some(t) = tf_tree.as_mut() {
-                    let _ = io.tf.publish(tf_message(&t.moving(&s.positions), stamp));
-                }
-                let msg = wire::JointState {
-                    header: wire::Header {
-                        stamp,
-                        frame_id: String::new(),
-                    },
-                    name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-                    position: s.positions.to_vec(),
-                    velocity: s.velocities.to_vec(),
-                    effort: Vec::new(),
-                };
-                if let Err(e) = io.joint_states.publish(msg) {
-                    log(LogLevel::Warn, &format!("publish joint_states: {e:?}"));
-                }
+        let out = cycle.advance(bridge, log);
+        let stamp = to_stamp(out.stamp);
+        if let Some(s) = out.sample {
+            if !out.tf.is_empty() {
+                let _ = io.tf.publish(tf_message(&out.tf, stamp));
             }
-            Err(e) => log(LogLevel::Warn, &format!("no joint state: {e}")),
+            let msg = wire::JointState {
+                header: wire::Header {
+                    stamp,
+                    frame_id: String::new(),
+                },
+                name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+                position: s.positions.to_vec(),
+                velocity: s.velocities.to_vec(),
+                effort: Vec::new(),
+            };
+            if let Err(e) = io.joint_states.publish(msg) {
+                log(LogLevel::Warn, &format!("publish joint_states: {e:?}"));
+            }
         }
-        if let Ok(st) = bridge.status() {
+        if let Some(st) = out.status {
             let _ = io.robot_state.publish(wire::RobotState {
                 header: wire::Header {
                     stamp,
@@ -658,13 +643,7 @@ pub fn run<B: ArmBackend>(
                 status_flags: st.flags(),
             });
         }
-        let now = Instant::now();
-        if next > now {
-            std::thread::sleep(next - now);
-            next += period;
-        } else {
-            next = now + period;
-        }
+        cycle.wait();
     }
     log(LogLevel::Info, "ROS 2 node stopping");
     Ok(())

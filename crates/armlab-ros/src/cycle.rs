@@ -1,0 +1,136 @@
+//! The node cycle both flavours share: pacing at the node rate, advancing the backend, and
+//! gathering what the cycle publishes (joint sample, status, TF), with problems logged.
+//!
+//! A node's loop is: take its queued requests and hand each to
+//! [`Bridge::serve`](crate::bridge::Bridge::serve) (publishing the log line, answering service
+//! calls), then [`NodeCycle::advance`], publish the [`CycleOutput`] in its own wire types, then
+//! [`NodeCycle::wait`].
+
+use crate::backend::{ArmBackend, ArmStatus, JointSample};
+use crate::bridge::Bridge;
+use crate::tf::{TfTree, Transform};
+use crate::LogLevel;
+use std::time::{Duration, Instant};
+
+/// What one cycle publishes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleOutput {
+    /// When the sample was taken (wall clock, for the headers).
+    pub stamp: std::time::SystemTime,
+    /// The joint sample for `/joint_states` (`None` if the backend has none: nothing is
+    /// published, never an empty message).
+    pub sample: Option<JointSample>,
+    /// The status for `/robot_state`.
+    pub status: Option<ArmStatus>,
+    /// `/tf`: each link in its parent at `sample` (empty without a sample).
+    pub tf: Vec<Transform>,
+}
+
+/// Pacing and per-cycle work of a node.
+#[derive(Debug)]
+pub struct NodeCycle {
+    period: Duration,
+    last: Instant,
+    next: Instant,
+    tf: Option<TfTree>,
+}
+
+impl NodeCycle {
+    /// A cycle at `rate_hz` with the Mover6's TF tree (if it cannot be built, the reason is
+    /// logged and no TF is published).
+    pub fn new(rate_hz: f64, log: &mut dyn FnMut(LogLevel, &str)) -> Self {
+        let tf = match TfTree::mover6() {
+            Ok(t) => Some(t),
+            Err(e) => {
+                log(LogLevel::Warn, &format!("no /tf: {e}"));
+                None
+            }
+        };
+        let period = Duration::from_secs_f64(1.0 / rate_hz);
+        let now = Instant::now();
+        NodeCycle {
+            period,
+            last: now,
+            next: now + period,
+            tf,
+        }
+    }
+
+    /// The transforms of fixed joints, for `/tf_static` (none for the Mover6).
+    pub fn static_transforms(&mut self) -> Vec<Transform> {
+        self.tf.as_mut().map(|t| t.fixed()).unwrap_or_default()
+    }
+
+    /// Advance the backend by the time since the last call, then read what this cycle
+    /// publishes. Backend problems are logged as warnings.
+    pub fn advance<B: ArmBackend>(
+        &mut self,
+        bridge: &mut Bridge<B>,
+        log: &mut dyn FnMut(LogLevel, &str),
+    ) -> CycleOutput {
+        let now = Instant::now();
+        if let Err(e) = bridge.tick(now - self.last) {
+            log(LogLevel::Warn, &format!("backend: {e}"));
+        }
+        self.last = now;
+        let stamp = std::time::SystemTime::now();
+        let sample = match bridge.joint_state() {
+            Ok(s) => Some(s),
+            Err(e) => {
+                log(LogLevel::Warn, &format!("no joint state: {e}"));
+                None
+            }
+        };
+        let tf = match (sample, self.tf.as_mut()) {
+            (Some(s), Some(t)) => t.moving(&s.positions),
+            _ => Vec::new(),
+        };
+        CycleOutput {
+            stamp,
+            sample,
+            status: bridge.status().ok(),
+            tf,
+        }
+    }
+
+    /// Sleep until the next cycle is due (a late cycle does not make the next ones shorter).
+    pub fn wait(&mut self) {
+        let now = Instant::now();
+        if self.next > now {
+            std::thread::sleep(self.next - now);
+            self.next += self.period;
+        } else {
+            self.next = now + self.period;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fake::FakeArm;
+
+    #[test]
+    fn a_cycle_reads_sample_status_and_tf() {
+        let mut logs = Vec::new();
+        let mut log = |l: LogLevel, s: &str| logs.push((l, s.to_string()));
+        let mut c = NodeCycle::new(50.0, &mut log);
+        let mut b = Bridge::new(FakeArm::new());
+        let out = c.advance(&mut b, &mut log);
+        // The fake reports a sample even before connect; TF has one transform per link.
+        assert_eq!(out.sample.map(|s| s.positions), Some([0.0; 6]));
+        assert_eq!(out.tf.len(), 6);
+        assert!(out.status.is_some_and(|s| !s.connected));
+        assert!(c.static_transforms().is_empty());
+        // wait() paces at the rate: three cycles take at least two periods (40 ms).
+        let t0 = Instant::now();
+        for _ in 0..3 {
+            c.wait();
+        }
+        assert!(
+            t0.elapsed() >= Duration::from_millis(39),
+            "{:?}",
+            t0.elapsed()
+        );
+    }
+}
