@@ -21,13 +21,17 @@
 //! - [`tf`]: [`TfTree`](tf::TfTree), each link's transform relative to its parent from
 //!   armlab's FK, published on `/tf` (and fixed joints on `/tf_static`).
 //! - [`urdf`]: the URDF string published as the robot description.
-//! - [`ros2`]: the ROS 2 node over `ros2-client` / RustDDS (topic table there).
-//! - [`ros1`]: the ROS 1 node over `rosrust`, against a ROS master (topic table there).
+//! - [`ros2`]: the ROS 2 node over `ros2-client` / RustDDS (topic and service tables there).
+//! - [`ros1`]: the ROS 1 node over `rosrust`, against a ROS master (topic and service tables
+//!   there).
 //!
-//! Both nodes run the same loop at [`NodeOptions::rate_hz`]: take every queued request, hand it
-//! to the bridge, log the outcome (and publish it on `/bridge_log`), advance the backend by the
-//! elapsed time, publish `/joint_states` (always six named joints with positions and velocities,
-//! stamped; never an empty message) and `/robot_state`.
+//! Both nodes run the same loop at [`NodeOptions::rate_hz`]: take every queued request (topic
+//! messages and service calls, as [`msgs::Request`]), hand it to
+//! [`Bridge::serve`](bridge::Bridge::serve), log the outcome (and publish it on `/bridge_log`;
+//! a service call gets it as its reply), then [`cycle::NodeCycle::advance`] the backend by the
+//! elapsed time and publish `/joint_states` (always six named joints with positions and
+//! velocities, stamped; never an empty message), `/robot_state` and `/tf`. The loop never
+//! waits for a motion: the backend runs it and takes `stop` or a new goal at any cycle.
 //!
 //! ```
 //! use armlab_ros::{bridge::Bridge, fake::FakeArm, msgs::JointJog};
