@@ -16,7 +16,7 @@
 //!
 //! | service | type | notes |
 //! |---|---|---|
-//! | `/connect`, `/disconnect`, `/enable`, `/disable`, `/reference`, `/zero`, `/stop` | `std_srvs/Trigger` | one driver command each ([`TRIGGER_SERVICES`](crate::bridge::TRIGGER_SERVICES)) |
+//! | `/connect`, `/disconnect`, `/enable`, `/disable`, `/reference`, `/zero`, `/stop` | `std_srvs/Trigger` | one driver command each ([`TRIGGER_SERVICES`]) |
 //! | `/RobotCommand` | `armlab_msgs/RobotCommand` (`string command` --- `bool success`, `string message`) | any `/robot_command` text: `override 0.5`, `dout 3 on`, CPR's ids |
 //!
 //! The message types are written here by hand (no `rosrust_msg`, which needs the `.msg` files

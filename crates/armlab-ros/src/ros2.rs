@@ -15,7 +15,7 @@
 //!
 //! | service (DDS topics) | type | notes |
 //! |---|---|---|
-//! | `/connect`, `/disconnect`, `/enable`, `/disable`, `/reference`, `/zero`, `/stop` (`rq/enableRequest`, `rr/enableReply`, ...) | `std_srvs/srv/Trigger` | one driver command each ([`TRIGGER_SERVICES`](crate::bridge::TRIGGER_SERVICES)) |
+//! | `/connect`, `/disconnect`, `/enable`, `/disable`, `/reference`, `/zero`, `/stop` (`rq/enableRequest`, `rr/enableReply`, ...) | `std_srvs/srv/Trigger` | one driver command each ([`TRIGGER_SERVICES`]) |
 //! | `/RobotCommand` | `armlab_msgs/srv/RobotCommand` (`string command` -> `bool success`, `string message`) | any `/robot_command` text: `override 0.5`, `dout 3 on`, CPR's ids |
 //!
 //! Services are reliable, volatile, keep last 10 both ways; the request id travels as
