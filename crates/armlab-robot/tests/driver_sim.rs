@@ -1,7 +1,7 @@
 //! The driver against the simulated arm in one process.
 
 use armlab_robot::clock::{Clock, ManualClock, RealClock};
-use armlab_robot::driver::{ControlFlow, Driver, DriverConfig, Plan, TrajectoryPoint};
+use armlab_robot::driver::{ControlFlow, Driver, DriverConfig, Interrupt, Plan, TrajectoryPoint};
 use armlab_robot::protocol::{CanFrame, Command, ErrorBits, MOVER6_SCALING};
 use armlab_robot::sim::{self, SimArm, SimConfig, SimLink};
 use armlab_robot::transport::{Transport, VirtualBus};
@@ -498,7 +498,7 @@ fn an_interrupted_motion_stops_within_a_cycle_and_stays_stopped() {
             cycles += 1;
             if p.sample.t_s >= 1.0 {
                 at_break = Some(p.sample.commanded);
-                ControlFlow::Break(())
+                ControlFlow::Break(Interrupt::Hold)
             } else {
                 ControlFlow::Continue(())
             }
@@ -534,4 +534,73 @@ fn an_interrupted_motion_stops_within_a_cycle_and_stays_stopped() {
         .unwrap();
     assert!(!r.interrupted);
     assert!(r.final_position[0].abs() <= tick);
+}
+
+#[test]
+fn a_jog_switched_to_another_blends_without_stopping() {
+    let mut d = lockstep([0.0; 6]);
+    d.reset_and_enable().unwrap();
+    let c = d.config().clone();
+    let s0 = c.scaling[0];
+    let cycle = c.cycle.as_secs_f64();
+    let v1 = [0.2, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let v2 = [0.3, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let plan = d.plan_jog(&v1, Duration::from_secs(2)).unwrap();
+    let mut prev: Option<[f64; 6]> = None;
+    let mut switched = false;
+    let report = d
+        .execute_interruptible(&plan, &mut |p| {
+            let cmd = p.sample.commanded;
+            let v0: [f64; 6] = match prev {
+                Some(q) => std::array::from_fn(|i| (cmd[i] - q[i]) / cycle),
+                None => [0.0; 6],
+            };
+            prev = Some(cmd);
+            if !switched && p.sample.t_s >= 0.6 {
+                switched = true;
+                let next = Plan::jog_from(&c, &cmd, &v0, &v2, Duration::from_secs(1)).unwrap();
+                return ControlFlow::Break(Interrupt::Switch(next));
+            }
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+    assert!(switched && !report.interrupted);
+    assert_within_velocity_limits(&report, &c);
+    // From the end of the first ramp (0.25 s) to the start of the last (0.6 + 1 - 0.25 s), joint1
+    // is commanded at least 0.2 rad/s every cycle (less a tick of rounding): no hold, no dip.
+    let tick = s0.resolution_rad();
+    let mid: Vec<&armlab_robot::driver::Sample> = report
+        .samples
+        .iter()
+        .filter(|s| s.t_s > 0.3 && s.t_s < 1.3)
+        .collect();
+    assert!(mid.len() > 40, "{}", mid.len());
+    for w in mid.windows(2) {
+        let step = w[1].commanded[0] - w[0].commanded[0];
+        assert!(step >= 0.2 * cycle - tick, "step {step} at {} s", w[1].t_s);
+    }
+    // And it reached the new speed: 0.3 rad/s after the switch's ramp.
+    let late: Vec<&&armlab_robot::driver::Sample> = mid.iter().filter(|s| s.t_s > 0.9).collect();
+    let v = (late[late.len() - 1].commanded[0] - late[0].commanded[0])
+        / (late[late.len() - 1].t_s - late[0].t_s);
+    assert!((v - 0.3).abs() < 0.01, "{v}");
+    // A plan that does not start at the setpoint just sent is refused; the arm holds there.
+    let plan = d.plan_jog(&v1, Duration::from_secs(1)).unwrap();
+    let mut at = None;
+    let err = d
+        .execute_interruptible(&plan, &mut |p| {
+            if p.sample.t_s < 0.4 {
+                return ControlFlow::Continue(());
+            }
+            at = Some(p.sample.commanded);
+            let wrong = Plan::jog(&c, &[0.0; 6], &v1, Duration::from_secs(1)).unwrap();
+            ControlFlow::Break(Interrupt::Switch(wrong))
+        })
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("must start at the setpoint"),
+        "{err}"
+    );
+    let held = d.hold(10).unwrap().positions();
+    assert!((held[0] - at.unwrap()[0]).abs() <= 2.0 * tick);
 }

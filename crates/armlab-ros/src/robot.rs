@@ -9,19 +9,19 @@
 //!
 //! Motions run through the driver's [`execute_interruptible`](Driver::execute_interruptible):
 //! after every cycle the worker looks for a new request. A driver command (`stop`, `disable`,
-//! ...) or a new motion ends the running motion within a cycle (the driver holds the last
-//! setpoint), then runs; `override` is applied without interrupting. One exception keeps jog
-//! streams from stuttering: a jog with the same velocities as the running jog does not
-//! interrupt it; it is started when the running one ends (latest wins). A jog is the driver's
-//! ramped jog (ramp up and down within its duration), so a stream of short JointJogs still
-//! moves in steps; the override scales jogs (as CPR's) but not moves, which run at the
-//! driver's `speed_fraction`.
+//! ...) or a new move or trajectory ends the running motion within a cycle (the driver holds
+//! the last setpoint), then runs; `override` is applied without interrupting. A new jog takes
+//! over without stopping: the driver switches to a jog that starts at the commanded velocity
+//! of the cycle just sent ([`Plan::jog_from`](driver::Plan::jog_from)) and ramps to the new
+//! one, so a stream of JointJogs (a joystick, a dead-man repeating the same jog) moves
+//! smoothly and only ramps down when the stream stops. The override scales jogs (as CPR's)
+//! but not moves, which run at the driver's `speed_fraction`.
 
 use crate::backend::{
     ArmBackend, ArmStatus, BackendError, DriverCommand, JointSample, TrajectoryPoint, NUM_JOINTS,
 };
 use armlab_robot::clock::Clock;
-use armlab_robot::driver::{self, ControlFlow, Driver, Progress};
+use armlab_robot::driver::{self, ControlFlow, Driver, Interrupt, Progress};
 use armlab_robot::transport::Transport;
 use armlab_robot::RobotError;
 use std::sync::mpsc;
@@ -252,12 +252,18 @@ impl DriverBackend {
             _ => unreachable!("only motions reach run_motion"),
         }
         .map_err(backend_err)?;
-        let running_jog = match &motion {
-            Req::Jog(v, _) => Some(*v),
-            _ => None,
-        };
-        let mut progress = |p: &Progress| -> ControlFlow<()> {
+        let config = d.config().clone();
+        let cycle = config.cycle.as_secs_f64();
+        let mut prev_cmd: Option<[f64; NUM_JOINTS]> = None;
+        let mut progress = |p: &Progress| -> ControlFlow<Interrupt> {
             lock(sh).record_progress(p);
+            let cmd = p.sample.commanded;
+            // The commanded velocity of the cycle just sent: where a blended jog starts from.
+            let v0: [f64; NUM_JOINTS] = match prev_cmd {
+                Some(q) => std::array::from_fn(|i| (cmd[i] - q[i]) / cycle),
+                None => [0.0; NUM_JOINTS],
+            };
+            prev_cmd = Some(cmd);
             while let Ok(r) = rx.try_recv() {
                 match r {
                     Req::Cmd(DriverCommand::Override(f), reply) => {
@@ -273,24 +279,19 @@ impl DriverBackend {
                             )))
                         });
                     }
-                    Req::Jog(v, hold) if Some(v) == running_jog => {
-                        // Same jog again: let the running one go on; this one runs after it.
-                        if let Some(Req::Jog(..)) | None = next {
-                            if next.is_some() {
-                                // The queued one is replaced: it counts as done.
-                                let mut s = lock(sh);
-                                s.motions = s.motions.saturating_sub(1);
-                            }
-                            *next = Some(Req::Jog(v, hold));
+                    Req::Jog(v, hold) => {
+                        // A new jog takes over from the running motion at its current
+                        // velocity, without stopping; it is part of this motion from now on.
+                        let mut s = lock(sh);
+                        s.motions = s.motions.saturating_sub(1);
+                        match driver::Plan::jog_from(&config, &cmd, &v0, &v, hold) {
+                            Ok(plan) => return ControlFlow::Break(Interrupt::Switch(plan)),
+                            Err(e) => s.failures.push(format!("jog refused: {e}")),
                         }
                     }
                     other => {
-                        if let Some(Req::Jog(..)) = next {
-                            let mut s = lock(sh);
-                            s.motions = s.motions.saturating_sub(1);
-                        }
                         *next = Some(other);
-                        return ControlFlow::Break(());
+                        return ControlFlow::Break(Interrupt::Hold);
                     }
                 }
             }
@@ -544,5 +545,42 @@ mod tests {
         assert_eq!(b.status().unwrap().override_factor, 0.6);
         wait_idle(&mut b, 10.0);
         assert!((b.joint_state().unwrap().positions[0] - 0.2).abs() < 0.01);
+    }
+
+    #[test]
+    fn a_stream_of_jogs_moves_smoothly() {
+        let mut b = sim_backend();
+        b.command(DriverCommand::Connect).unwrap();
+        b.command(DriverCommand::Enable).unwrap();
+        // A dead-man stream: the same 0.25 rad/s jog of joint1, held 0.5 s, sent every 200 ms.
+        let v = 0.25;
+        let jog = [v, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let t0 = Instant::now();
+        let mut speeds = Vec::new();
+        let mut sent = 0;
+        while t0.elapsed() < Duration::from_millis(1600) {
+            if t0.elapsed() >= Duration::from_millis(200 * sent) {
+                b.jog(jog, Duration::from_millis(500)).unwrap();
+                sent += 1;
+            }
+            let t = t0.elapsed().as_secs_f64();
+            if t > 0.5 {
+                speeds.push((t, b.joint_state().unwrap().velocities[0]));
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        // Between jogs the arm never slows down: every sample at the jog's speed (the
+        // measured-difference estimate, within 20 %). With a stop per message it would dip to 0.
+        assert!(speeds.len() > 20);
+        for (t, s) in &speeds {
+            assert!((s - v).abs() < 0.2 * v, "{s} rad/s at {t:.2} s: {speeds:?}");
+        }
+        // After the stream, the last jog ramps down and the arm rests.
+        wait_idle(&mut b, 2.0);
+        let q1 = b.joint_state().unwrap().positions[0];
+        std::thread::sleep(Duration::from_millis(300));
+        let q2 = b.joint_state().unwrap().positions[0];
+        assert!((q2 - q1).abs() < 1e-4 && q1 > 0.3, "{q1} {q2}");
+        assert!(b.tick(Duration::ZERO).is_ok());
     }
 }

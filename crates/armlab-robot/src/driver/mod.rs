@@ -39,10 +39,12 @@
 //! The blocking calls run a motion to its end. A caller that must react while the arm moves
 //! (a ROS node taking `stop` or a new goal) plans with [`Driver::plan_move_to`],
 //! [`Driver::plan_jog`] or [`Driver::plan_follow`] (the same checks, nothing sent) and runs the
-//! plan with [`Driver::execute_interruptible`], whose callback returns
-//! [`ControlFlow::Break`] to end the motion after the cycle just sent: the driver then sends
-//! one more cycle that holds the last setpoint (the joints are at most one cycle short of it)
-//! and returns the report with [`MotionReport::interrupted`] set.
+//! plan with [`Driver::execute_interruptible`], whose callback can return
+//! `ControlFlow::Break(Interrupt::Hold)` to end the motion after the cycle just sent (the driver
+//! then sends one more cycle that holds the last setpoint: the joints are at most one cycle
+//! short of it, and the report has [`MotionReport::interrupted`] set), or
+//! `ControlFlow::Break(Interrupt::Switch(plan))` to go on with another plan that starts where
+//! and how fast the arm is going (a jog that blends into the next: [`Plan::jog_from`]).
 
 mod plan;
 
@@ -574,45 +576,56 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         })
     }
 
-    /// Sends a validated plan cycle by cycle, calling `progress` after each cycle; when it
-    /// returns [`ControlFlow::Break`], the next cycle repeats the setpoint just sent (a hold,
-    /// no faster than the plan) and the motion ends there, with
-    /// [`MotionReport::interrupted`] set.
+    /// Sends a validated plan cycle by cycle, calling `progress` after each cycle. When it
+    /// returns [`ControlFlow::Break`]:
+    ///
+    /// - [`Interrupt::Hold`]: the next cycle repeats the setpoint just sent (a hold, no faster
+    ///   than the plan) and the motion ends there, with [`MotionReport::interrupted`] set;
+    /// - [`Interrupt::Switch`]: the motion goes on with another plan from the next cycle, without
+    ///   the hold cycle a new motion starts with. Its `start_ticks` must be the setpoint just
+    ///   sent ([`Progress::sample`]'s `commanded`, in ticks) and it is validated like any plan,
+    ///   so it must start at the velocity the arm has (e.g. [`Plan::jog_from`]); otherwise the
+    ///   arm holds and the error is returned.
     pub fn execute_interruptible(
         &mut self,
         plan: &Plan,
-        progress: &mut dyn FnMut(&Progress) -> ControlFlow<()>,
+        progress: &mut dyn FnMut(&Progress) -> ControlFlow<Interrupt>,
     ) -> Result<MotionReport> {
         plan.validate(&self.config)?;
         let cycle = self.config.cycle;
         let t0 = self.clock.now();
-        let n = plan.setpoints.len();
-        let total = plan.planned_s;
-        let mut samples: Vec<Sample> = Vec::with_capacity(n + self.config.settle_cycles);
-        let last = plan.setpoints[n - 1];
+        let mut cur: std::borrow::Cow<'_, Plan> = std::borrow::Cow::Borrowed(plan);
+        // The current plan's time origin (its cycle k is due at t_base + k cycles).
+        let mut t_base = t0;
+        let mut total = plan.planned_s;
+        let mut samples: Vec<Sample> =
+            Vec::with_capacity(plan.setpoints.len() + 1 + self.config.settle_cycles);
         let mut k = 0usize;
         let mut settle = 0usize;
         let mut last_sent: Option<Duration> = None;
         let mut interrupted = false;
         let mut held: Option<[i32; NUM_JOINTS]> = None;
-        // Cycle 0 holds the start; setpoint k - 1 goes out at cycle k.
-        let n = n + 1;
+        let mut switch_error: Option<RobotError> = None;
         loop {
+            // Cycle 0 holds the start; setpoint k - 1 goes out at cycle k.
+            let n = cur.setpoints.len() + 1;
+            let last = cur.setpoints[n - 2];
             let ticks = match (held, k) {
                 (Some(h), _) => h,
-                (None, 0) => plan.start_ticks,
-                (None, k) if k < n => plan.setpoints[k - 1],
+                (None, 0) => cur.start_ticks,
+                (None, k) if k < n => cur.setpoints[k - 1],
                 _ => last,
             };
             // Never catch up after a late cycle: sending setpoints closer together than the
             // cycle would ask the joints for more speed. A late cycle slows the motion down.
             let due = match last_sent {
-                Some(t) => (t0 + cycle * k as u32).max(t + cycle),
+                Some(t) => (t_base + cycle * k as u32).max(t + cycle),
                 None => t0,
             };
             self.clock.sleep_until(due);
-            last_sent = Some(self.clock.now());
-            let t_s = (self.clock.now() - t0).as_secs_f64();
+            let sent_at = self.clock.now();
+            last_sent = Some(sent_at);
+            let t_s = (sent_at - t0).as_secs_f64();
             let status = self.send_setpoints(&ticks)?;
             let sample = Sample {
                 t_s,
@@ -625,6 +638,9 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             }
             if held.is_some() {
                 samples.push(sample);
+                if let Some(e) = switch_error {
+                    return Err(e);
+                }
                 break;
             }
             let flow = progress(&Progress {
@@ -633,11 +649,39 @@ impl<T: Transport, C: Clock> Driver<T, C> {
                 sample: &sample,
             });
             samples.push(sample);
-            if flow.is_break() {
-                interrupted = true;
-                held = Some(ticks);
-                k += 1;
-                continue;
+            match flow {
+                ControlFlow::Continue(()) => {}
+                ControlFlow::Break(Interrupt::Hold) => {
+                    interrupted = true;
+                    held = Some(ticks);
+                    k += 1;
+                    continue;
+                }
+                ControlFlow::Break(Interrupt::Switch(next)) => {
+                    let ok = if next.start_ticks != ticks {
+                        Err(RobotError::InvalidRequest(
+                            "a switched-to plan must start at the setpoint just sent".into(),
+                        ))
+                    } else {
+                        next.validate(&self.config)
+                    };
+                    match ok {
+                        Ok(()) => {
+                            total = t_s + next.planned_s;
+                            cur = std::borrow::Cow::Owned(next);
+                            t_base = sent_at;
+                            k = 1;
+                            settle = 0;
+                        }
+                        Err(e) => {
+                            interrupted = true;
+                            held = Some(ticks);
+                            switch_error = Some(e);
+                            k += 1;
+                        }
+                    }
+                    continue;
+                }
             }
             k += 1;
             if k >= n {
@@ -662,6 +706,15 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             interrupted,
         })
     }
+}
+
+/// What [`Driver::execute_interruptible`]'s callback breaks with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Interrupt {
+    /// End the motion: hold the setpoint just sent.
+    Hold,
+    /// Go on with this plan from the next cycle (it starts at the setpoint just sent).
+    Switch(Plan),
 }
 
 /// The window of [`MotionReport::peak_measured_speed_rad_s`], seconds.

@@ -242,6 +242,66 @@ impl Plan {
         Self::quantize(c, start, &path, d)
     }
 
+    /// A jog that starts moving: at `v0` (rad/s, e.g. the velocity of the motion it replaces),
+    /// changes linearly to `velocity` within the ramp `t_a = min(ramp, duration / 2)`, holds it,
+    /// and ramps down to rest within the last `t_a`. With `v0 = 0` this is [`Plan::jog`].
+    /// Position: `q(t) = q0 + v0 t + (v - v0) t^2 / (2 t_a)` on the first ramp, then `+ v` per
+    /// second, then `v tau - v tau^2 / (2 t_a)` on the last; it ends at
+    /// `q0 + (v0 + v) t_a / 2 + v (d - 3 t_a / 2)`. Refused if `velocity` exceeds a maximum or
+    /// any point of the path leaves the limits.
+    pub fn jog_from(
+        c: &DriverConfig,
+        start: &Joints,
+        v0: &Joints,
+        velocity: &Joints,
+        duration: std::time::Duration,
+    ) -> Result<Self> {
+        let v = check_velocity(c, velocity)?;
+        let d = duration.as_secs_f64();
+        if !(d > 0.0 && d.is_finite()) || d > 3600.0 {
+            return Err(RobotError::InvalidRequest(format!(
+                "jog duration {d} s must be in (0, 3600]"
+            )));
+        }
+        if v0.iter().any(|x| !x.is_finite()) {
+            return Err(RobotError::InvalidRequest(
+                "jog start velocity is not finite".into(),
+            ));
+        }
+        let ta = c.ramp.as_secs_f64().min(d / 2.0);
+        let pos = |i: usize, t: f64| -> f64 {
+            let t = t.clamp(0.0, d);
+            if ta <= 0.0 {
+                return start[i] + v[i] * t;
+            }
+            let t1 = t.min(ta);
+            let mut q = start[i] + v0[i] * t1 + (v[i] - v0[i]) * t1 * t1 / (2.0 * ta);
+            if t > ta {
+                q += v[i] * (t.min(d - ta) - ta);
+            }
+            if t > d - ta {
+                let tau = t - (d - ta);
+                q += v[i] * tau - v[i] * tau * tau / (2.0 * ta);
+            }
+            q
+        };
+        let cycle = c.cycle.as_secs_f64();
+        let n = (d / cycle).ceil() as usize;
+        let mut path = Vec::with_capacity(n);
+        for k in 1..=n {
+            let t = k as f64 * cycle;
+            let q: Joints = std::array::from_fn(|i| pos(i, t));
+            for i in 0..NUM_JOINTS {
+                let [lo, hi] = c.limits_rad[i];
+                if q[i] < lo - 1e-9 || q[i] > hi + 1e-9 {
+                    return Err(limits_err(c, i, q[i]));
+                }
+            }
+            path.push(q);
+        }
+        Self::quantize(c, start, &path, d)
+    }
+
     /// A timed trajectory, interpolated linearly at the cycle.
     pub fn follow(c: &DriverConfig, start: &Joints, traj: &[TrajectoryPoint]) -> Result<Self> {
         check_trajectory_shape(c, traj)?;
@@ -343,6 +403,44 @@ fn ticks_of(c: &DriverConfig, q: &Joints) -> Result<[i32; NUM_JOINTS]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn jog_from_blends_from_the_start_velocity() {
+        let c = DriverConfig::mover6();
+        let d = std::time::Duration::from_secs(1);
+        let start = [0.1, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let v = [0.2, 0.0, 0.0, 0.0, 0.0, -0.1];
+        // From rest it is the plain jog.
+        assert_eq!(
+            Plan::jog_from(&c, &start, &[0.0; 6], &v, d).unwrap(),
+            Plan::jog(&c, &start, &v, d).unwrap()
+        );
+        // Already at speed: no ramp up. By hand (ramp 0.25 s): 0.75 s at 0.2 rad/s = 0.15, the
+        // ramp down adds 0.2 * 0.25 / 2 = 0.025: joint1 ends at 0.1 + 0.175.
+        let p = Plan::jog_from(&c, &start, &v, &v, d).unwrap();
+        p.validate(&c).unwrap();
+        let s0 = c.scaling[0];
+        let tick = s0.resolution_rad();
+        let q = |k: usize| s0.to_rad(p.setpoints[k][0]);
+        assert!((q(p.setpoints.len() - 1) - 0.275).abs() <= tick);
+        // The first steps are already 0.2 rad/s * 20 ms = 4 mrad (within a tick each).
+        assert!((q(0) - 0.1 - 0.004).abs() <= tick, "{}", q(0));
+        assert!((q(1) - q(0) - 0.004).abs() <= 2.0 * tick);
+        // Reversing: from -0.2 rad/s to +0.2 within the ramp, never faster than rated.
+        let back = Plan::jog_from(&c, &start, &[-0.2, 0.0, 0.0, 0.0, 0.0, 0.0], &v, d).unwrap();
+        back.validate(&c).unwrap();
+        assert!(
+            s0.to_rad(back.setpoints[0][0]) < 0.1,
+            "still going down at first"
+        );
+        // Too fast or out of the limits: refused.
+        assert!(Plan::jog_from(&c, &start, &v, &[10.0; 6], d).is_err());
+        let far = Plan::jog_from(&c, &[2.2, 0.0, 0.0, 0.0, 0.0, 0.0], &[0.5; 6], &v, d);
+        assert!(
+            matches!(far, Err(RobotError::OutOfLimits { joint: 1, .. })),
+            "{far:?}"
+        );
+    }
 
     #[test]
     fn trapezoid_shape() {
