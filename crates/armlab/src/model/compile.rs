@@ -49,15 +49,54 @@ pub(crate) enum Motion {
     Prismatic(Vector3<f64>),
 }
 
+/// Where a frame's joint frame sits: `x_base_joint = x_base_parent * jtp`, specialised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Place {
+    /// The parent is the base: `x_base_joint = jtp`.
+    FromBase,
+    /// `jtp` is a pure translation: the parent's rotation carries over.
+    Translation,
+    /// Any other placement: the full product.
+    General,
+}
+
+/// A frame's joint motion, flattened for the forward-kinematics loop (one `match`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Op {
+    Fixed,
+    /// Revolute about `sign * e_x`.
+    RevX(f64),
+    /// Revolute about `sign * e_y`.
+    RevY(f64),
+    /// Revolute about `sign * e_z`.
+    RevZ(f64),
+    /// Revolute about a general unit axis.
+    Rev(Vector3<f64>),
+    /// Prismatic along a unit axis.
+    Prismatic(Vector3<f64>),
+}
+
+impl Op {
+    fn new(m: Motion) -> Op {
+        match m {
+            Motion::Fixed => Op::Fixed,
+            Motion::Revolute(Axis::Principal(0, s)) => Op::RevX(s),
+            Motion::Revolute(Axis::Principal(1, s)) => Op::RevY(s),
+            Motion::Revolute(Axis::Principal(_, s)) => Op::RevZ(s),
+            Motion::Revolute(Axis::General(a)) => Op::Rev(a),
+            Motion::Prismatic(a) => Op::Prismatic(a),
+        }
+    }
+}
+
 /// Everything forward kinematics needs of one frame, packed together.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Step {
     pub(crate) parent: usize,
+    pub(crate) place: Place,
     pub(crate) jtp: Pose,
-    pub(crate) motion: Motion,
+    pub(crate) op: Op,
     pub(crate) q: QSource,
-    /// The placement's rotation is the identity.
-    pub(crate) pure_translation: bool,
     pub(crate) ctj_identity: bool,
 }
 
@@ -74,6 +113,22 @@ pub(crate) enum QSource {
         mult: f64,
         offset: f64,
     },
+}
+
+impl QSource {
+    /// The joint's value at configuration `q` (0 for a fixed joint).
+    #[inline(always)]
+    pub(crate) fn value(self, q: &[f64]) -> f64 {
+        match self {
+            QSource::None => 0.0,
+            QSource::Index(k) => q[k],
+            QSource::Mimic {
+                index,
+                mult,
+                offset,
+            } => mult * q[index] + offset,
+        }
+    }
 }
 
 pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
@@ -176,10 +231,16 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
     m.steps = (0..n)
         .map(|i| Step {
             parent: m.parent[i],
+            place: if m.parent[i] == 0 {
+                Place::FromBase
+            } else if m.jtp[i].rotation == nalgebra::Rotation3::identity() {
+                Place::Translation
+            } else {
+                Place::General
+            },
             jtp: m.jtp[i],
-            motion: m.motion[i],
+            op: Op::new(m.motion[i]),
             q: m.qsrc[i],
-            pure_translation: m.jtp[i].rotation == nalgebra::Rotation3::identity(),
             ctj_identity: m.ctj_identity[i],
         })
         .collect();

@@ -1,6 +1,6 @@
 //! Forward kinematics and Jacobians.
 
-use super::{Axis, FrameId, Model, Motion, QSource, Workspace};
+use super::{Axis, FrameId, Model, Motion, Op, Place, QSource, Step, Workspace};
 use crate::spatial::trig::sin_cos;
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
@@ -33,58 +33,105 @@ pub(crate) fn rotate_columns<const I: usize>(r: &mut Matrix3<f64>, s: f64, c: f6
     }
 }
 
+/// Writes `src * R_I(q)` into `dst` (`(s, c)` = sin and cos of `q`), reading each source column
+/// once: the fused form of a copy followed by [`rotate_columns`].
+#[inline(always)]
+fn rotated_from<const I: usize>(dst: &mut Matrix3<f64>, src: &Matrix3<f64>, s: f64, c: f64) {
+    let (u, v, w) = match I {
+        0 => (1, 2, 0),
+        1 => (2, 0, 1),
+        _ => (0, 1, 2),
+    };
+    for row in 0..3 {
+        let a = src[(row, u)];
+        let b = src[(row, v)];
+        dst[(row, u)] = c * a + s * b;
+        dst[(row, v)] = c * b - s * a;
+        dst[(row, w)] = src[(row, w)];
+    }
+}
+
+/// `x = parent * jtp * R_I(q)` for a revolute joint about principal axis `I`.
+#[inline(always)]
+fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64, c: f64) {
+    match st.place {
+        Place::FromBase => {
+            x.translation = st.jtp.translation;
+            rotated_from::<I>(
+                x.rotation.matrix_mut_unchecked(),
+                st.jtp.rotation.matrix(),
+                s,
+                c,
+            );
+        }
+        Place::Translation => {
+            x.translation.vector =
+                parent.translation.vector + parent.rotation * st.jtp.translation.vector;
+            rotated_from::<I>(
+                x.rotation.matrix_mut_unchecked(),
+                parent.rotation.matrix(),
+                s,
+                c,
+            );
+        }
+        Place::General => {
+            *x = parent * st.jtp;
+            rotate_columns::<I>(x.rotation.matrix_mut_unchecked(), s, c);
+        }
+    }
+}
+
+/// `x = parent * jtp`.
+#[inline(always)]
+fn place(x: &mut Pose, parent: &Pose, st: &Step) {
+    match st.place {
+        Place::FromBase => *x = st.jtp,
+        Place::Translation => {
+            x.translation.vector =
+                parent.translation.vector + parent.rotation * st.jtp.translation.vector;
+            x.rotation = parent.rotation;
+        }
+        Place::General => *x = parent * st.jtp,
+    }
+}
+
 impl Model {
     /// Forward kinematics of every frame into `ws`; `q` must already be checked.
+    ///
+    /// One pass, parents before children: `x_base_i = x_base_parent * jtp_i * M_i(q) * ctj_i`,
+    /// each frame's case (placement, joint axis) resolved when the model was compiled.
     pub(crate) fn fk_unchecked(&self, ws: &mut Workspace, q: &[f64]) {
         let poses = &mut ws.poses[..self.steps.len()];
-        let joints = &mut ws.joint_w[..self.steps.len()];
-        poses[0] = Pose::identity();
         for (i, st) in self.steps.iter().enumerate().skip(1) {
             // `parent < i`: split the slice to read the parent while writing the child in place.
             let (done, rest) = poses.split_at_mut(i);
             let x = &mut rest[0];
             let parent = &done[st.parent];
-            // Most joint placements are pure translations: skip the rotation product then.
-            if st.parent == 0 {
-                *x = st.jtp;
-            } else if st.pure_translation {
-                x.translation.vector =
-                    parent.translation.vector + parent.rotation * st.jtp.translation.vector;
-                x.rotation = parent.rotation;
-            } else {
-                *x = parent * st.jtp;
-            }
-            let qi = match st.q {
-                QSource::None => 0.0,
-                QSource::Index(k) => q[k],
-                QSource::Mimic {
-                    index,
-                    mult,
-                    offset,
-                } => mult * q[index] + offset,
-            };
-            match st.motion {
-                Motion::Fixed => {}
-                Motion::Revolute(Axis::Principal(k, sign)) => {
-                    joints[i] = [x.rotation.matrix().column(k) * sign, x.translation.vector];
-                    let (s, c) = sin_cos(sign * qi);
-                    let r = x.rotation.matrix_mut_unchecked();
-                    match k {
-                        0 => rotate_columns::<0>(r, s, c),
-                        1 => rotate_columns::<1>(r, s, c),
-                        _ => rotate_columns::<2>(r, s, c),
-                    }
+            match st.op {
+                Op::Fixed => place(x, parent, st),
+                Op::RevX(sign) => {
+                    let (s, c) = sin_cos(sign * st.q.value(q));
+                    place_rotated::<0>(x, parent, st, s, c);
                 }
-                Motion::Revolute(Axis::General(a)) => {
-                    joints[i] = [x.rotation * a, x.translation.vector];
-                    let rot =
-                        nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(a), qi);
+                Op::RevY(sign) => {
+                    let (s, c) = sin_cos(sign * st.q.value(q));
+                    place_rotated::<1>(x, parent, st, s, c);
+                }
+                Op::RevZ(sign) => {
+                    let (s, c) = sin_cos(sign * st.q.value(q));
+                    place_rotated::<2>(x, parent, st, s, c);
+                }
+                Op::Rev(a) => {
+                    place(x, parent, st);
+                    let rot = nalgebra::Rotation3::from_axis_angle(
+                        &nalgebra::Unit::new_unchecked(a),
+                        st.q.value(q),
+                    );
                     x.rotation *= rot;
                 }
-                Motion::Prismatic(a) => {
-                    let aw = x.rotation * a;
-                    x.translation.vector += aw * qi;
-                    joints[i] = [aw, x.translation.vector];
+                Op::Prismatic(a) => {
+                    place(x, parent, st);
+                    x.translation.vector += x.rotation * (a * st.q.value(q));
                 }
             }
             if !st.ctj_identity {
@@ -94,25 +141,49 @@ impl Model {
     }
 
     /// The joint axis of frame `f` in the base frame and the joint frame's origin, from the
-    /// poses in `ws` (already computed).
+    /// poses in `ws` (already computed). The joint's own motion leaves its axis fixed, so the
+    /// axis is `R_joint * a` with `x_base_joint = x_base_f * inv(ctj_f)`.
     pub(crate) fn joint_axis_world_unchecked(
         &self,
         ws: &Workspace,
         f: usize,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        (ws.joint_w[f][0], ws.joint_w[f][1])
+        let a = match self.motion[f] {
+            Motion::Fixed => return (Vector3::zeros(), ws.poses[f].translation.vector),
+            Motion::Revolute(ax) => ax.vector(),
+            Motion::Prismatic(a) => a,
+        };
+        let x = &ws.poses[f];
+        if self.ctj_identity[f] {
+            (x.rotation * a, x.translation.vector)
+        } else {
+            let xj = x * self.ctj[f].inverse();
+            (xj.rotation * a, xj.translation.vector)
+        }
+    }
+
+    /// [`Self::joint_axis_world_unchecked`] for a revolute frame: a principal axis is a column
+    /// of the frame's rotation, no product needed.
+    #[inline(always)]
+    fn revolute_axis_world(
+        &self,
+        ws: &Workspace,
+        f: usize,
+        axis: Axis,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        match axis {
+            Axis::Principal(k, sign) if self.ctj_identity[f] => {
+                let x = &ws.poses[f];
+                (x.rotation.matrix().column(k) * sign, x.translation.vector)
+            }
+            _ => self.joint_axis_world_unchecked(ws, f),
+        }
     }
 
     /// Fills `ws.jac` with the Jacobian of `body` (poses already computed).
     pub(crate) fn jacobian_unchecked(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
-        let Workspace {
-            poses,
-            joint_w,
-            jac,
-            ..
-        } = ws;
-        jac.fill(0.0);
-        let pb = poses[body].translation.vector;
+        ws.jac.fill(0.0);
+        let pb = ws.poses[body].translation.vector;
         let mut i = body;
         while i != 0 {
             let (k, scale) = match self.qsrc[i] {
@@ -123,13 +194,18 @@ impl Model {
                 QSource::Index(k) => (k, 1.0),
                 QSource::Mimic { index, mult, .. } => (index, mult),
             };
-            let [w, origin] = joint_w[i];
             let (ang, lin) = match self.motion[i] {
-                Motion::Revolute(_) => (w, w.cross(&(pb - origin))),
-                Motion::Prismatic(_) => (Vector3::zeros(), w),
+                Motion::Revolute(axis) => {
+                    let (w, origin) = self.revolute_axis_world(ws, i, axis);
+                    (w, w.cross(&(pb - origin)))
+                }
+                Motion::Prismatic(_) => {
+                    let (w, _) = self.joint_axis_world_unchecked(ws, i);
+                    (Vector3::zeros(), w)
+                }
                 Motion::Fixed => unreachable!("fixed joints have no configuration entry"),
             };
-            let mut col = jac.column_mut(k);
+            let mut col = ws.jac.column_mut(k);
             for r in 0..3 {
                 col[r] += scale * ang[r];
                 col[r + 3] += scale * lin[r];
@@ -137,8 +213,8 @@ impl Model {
             i = self.parent[i];
         }
         if frame == JacobianFrame::Body {
-            let rt = poses[body].rotation.matrix().transpose();
-            for mut col in jac.column_iter_mut() {
+            let rt = ws.poses[body].rotation.matrix().transpose();
+            for mut col in ws.jac.column_iter_mut() {
                 let a = rt * Vector3::new(col[0], col[1], col[2]);
                 let l = rt * Vector3::new(col[3], col[4], col[5]);
                 for r in 0..3 {

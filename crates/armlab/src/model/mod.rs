@@ -18,6 +18,7 @@ pub(crate) use kinematics::rotate_columns;
 pub use workspace::Workspace;
 
 pub(crate) use compile::{Axis, Motion, QSource};
+use compile::{Op, Place, Step};
 
 use crate::error::{join_names, Error, Result};
 use crate::spatial::{Pose, Tform};

@@ -3,7 +3,7 @@
 use super::Model;
 use crate::error::{Error, Result};
 use crate::spatial::Pose;
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::Matrix6xX;
 
 /// Everything forward kinematics and the Jacobian write, sized once for one [`Model`].
 ///
@@ -11,10 +11,9 @@ use nalgebra::{Matrix6xX, Vector3};
 #[derive(Debug, Clone)]
 pub struct Workspace {
     pub(crate) model_id: u64,
-    /// World pose of every frame (`x_base_frame`).
+    /// World pose of every frame (`x_base_frame`). `poses[0]`, the base, is the identity and
+    /// is never written.
     pub(crate) poses: Vec<Pose>,
-    /// Joint axis and joint frame origin of every frame's joint, in the base frame.
-    pub(crate) joint_w: Vec<[Vector3<f64>; 2]>,
     /// Jacobian buffer, 6 x nq.
     pub(crate) jac: Matrix6xX<f64>,
 }
@@ -26,7 +25,6 @@ impl Workspace {
         Workspace {
             model_id: model.id,
             poses: vec![Pose::identity(); n],
-            joint_w: vec![[Vector3::zeros(); 2]; n],
             jac: Matrix6xX::zeros(model.nq()),
         }
     }
