@@ -51,7 +51,15 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version print as clap formats them, on stdout.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            eprintln!("{}", usage_error_line(&e.render().to_string()));
+            return ExitCode::from(2);
+        }
+    };
     let result = match cli.command {
         Command::Details(a) => commands::details::run(a),
         Command::Export(a) => commands::export::run(a),
@@ -77,4 +85,20 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// A command-line usage error as one line: clap's message, its tip and the usage it prints on
+/// separate lines are joined; the "For more information" trailer is dropped.
+fn usage_error_line(rendered: &str) -> String {
+    let mut parts = Vec::new();
+    for line in rendered.lines().map(str::trim) {
+        if line.is_empty() || line.starts_with("For more information") {
+            continue;
+        }
+        match line.strip_prefix("Usage:") {
+            Some(usage) => parts.push(format!("(usage: {})", usage.trim())),
+            None => parts.push(line.to_string()),
+        }
+    }
+    parts.join(" ")
 }

@@ -3,20 +3,20 @@
 mod common;
 use common::{armlab, json};
 
-/// Runs a command that must fail with exactly one line on stderr, no panic, exit code 1 or 2.
+/// Runs a command that must fail with exactly one line on stderr, no panic, exit code 1 (bad
+/// values) or 2 (usage errors found by the argument parser).
 fn fails(args: &[&str]) -> String {
     let out = armlab().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(!out.status.success(), "{args:?} should fail");
     assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    if out.status.code() == Some(1) {
-        assert_eq!(
-            err.trim_end().lines().count(),
-            1,
-            "{args:?}: one line, got {err}"
-        );
-        assert!(err.starts_with("error: "), "{err}");
-    }
+    assert!(matches!(out.status.code(), Some(1 | 2)), "{args:?}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: one line, got {err}"
+    );
+    assert!(err.starts_with("error: "), "{err}");
     err
 }
 
@@ -111,6 +111,9 @@ fn bad_input_is_one_clear_line() {
     assert!(fails(&["fk", "mover6", "--config", "1,2,inf,4,5,6"]).contains("finite"));
     assert!(fails(&["jacobian", "mover6", "--body", "base_link"]).contains("base"));
     fails(&["random", "mover6", "--seed", "-3"]);
+    assert!(fails(&["random", "mover6", "--seed", "abc"]).contains("'abc'"));
+    assert!(fails(&["fk"]).contains("<ROBOT>"));
+    assert!(fails(&["fk", "mover6", "--no-such-flag"]).contains("--no-such-flag"));
 }
 
 #[test]
