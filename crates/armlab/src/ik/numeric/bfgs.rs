@@ -23,7 +23,7 @@
 //! The run also stops, with flag 1, as soon as `PoseErrorNorm < SolutionTolerance`: further
 //! iterations cannot improve the answer's status.
 
-use super::core::{Budget, Core, RunOutcome, VarState, CLOCK_EVERY};
+use super::core::{Budget, Core, RunOutcome, VarState};
 use super::cost::Evaluator;
 use crate::ik::{ExitFlag, IkParams};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, U6};
@@ -76,21 +76,13 @@ where
     }
     let mut cur = ev.eval(c.x.as_slice());
     let mut iterations = 0;
-    let done = |flag, iterations, norm| RunOutcome {
-        exit_flag: flag,
-        iterations,
-        norm,
-    };
     if cur.norm < tol {
-        return done(ExitFlag::LocalMinimumFound, 0, cur.norm);
+        return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm);
     }
     ev.gradient(&cur, &mut c.g);
     loop {
-        if iterations >= budget.max_iterations {
-            return done(ExitFlag::IterationLimitExceeded, iterations, cur.norm);
-        }
-        if iterations % CLOCK_EVERY == 0 && budget.out_of_time() {
-            return done(ExitFlag::TimeLimitExceeded, iterations, cur.norm);
+        if let Some(flag) = budget.stop_reason(iterations) {
+            return RunOutcome::new(flag, iterations, cur.norm);
         }
         iterations += 1;
 
@@ -111,7 +103,7 @@ where
             }
         }
         if hg_norm < p.gradient_tolerance && a_max <= 0.0 {
-            return done(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
         }
         if i_max != usize::MAX && a_max > 2.0 * hg_norm {
             // Drop the bound: P e_i = e_i since the other active bounds are other coordinates.
@@ -121,7 +113,7 @@ where
             hg_norm = c.s.norm();
         }
         if !hg_norm.is_finite() {
-            return done(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
         }
         c.s.neg_mut();
         let gs = c.g.dot(&c.s);
@@ -132,7 +124,7 @@ where
             } else {
                 ExitFlag::SearchDirectionInvalid
             };
-            return done(flag, iterations, cur.norm);
+            return RunOutcome::new(flag, iterations, cur.norm);
         }
 
         // Ratio test over the inactive bounds.
@@ -159,7 +151,7 @@ where
         let mut gamma = gamma_max;
         let new = loop {
             if gamma < p.step_tolerance {
-                return done(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
+                return RunOutcome::new(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
             }
             for i in 0..n {
                 let xi = c.x[i] + gamma * c.s[i];
@@ -178,7 +170,7 @@ where
         let landed = hit != usize::MAX && gamma == gamma_max;
         if new.norm < tol {
             c.x.copy_from(&c.x_new);
-            return done(ExitFlag::LocalMinimumFound, iterations, new.norm);
+            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, new.norm);
         }
         cur = new;
         // The workspace holds the FK of x_new, the last point evaluated.
@@ -216,7 +208,7 @@ where
                     let d = c.h[(i, i)];
                     if d < 0.0 || !d.is_finite() {
                         c.x.copy_from(&c.x_new);
-                        return done(
+                        return RunOutcome::new(
                             ExitFlag::HessianNotPositiveSemidefinite,
                             iterations,
                             cur.norm,

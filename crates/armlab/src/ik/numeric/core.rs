@@ -100,6 +100,19 @@ impl Budget {
     pub fn out_of_time(&self) -> bool {
         self.deadline.is_some_and(|d| Instant::now() >= d)
     }
+
+    /// Why a run must stop before its next iteration, if it must: the iteration limit, or the
+    /// deadline (read every [`CLOCK_EVERY`] iterations).
+    #[inline]
+    pub fn stop_reason(&self, iterations: usize) -> Option<ExitFlag> {
+        if iterations >= self.max_iterations {
+            Some(ExitFlag::IterationLimitExceeded)
+        } else if iterations % CLOCK_EVERY == 0 && self.out_of_time() {
+            Some(ExitFlag::TimeLimitExceeded)
+        } else {
+            None
+        }
+    }
 }
 
 /// How one run ended.
@@ -109,6 +122,17 @@ pub(crate) struct RunOutcome {
     pub iterations: usize,
     /// `PoseErrorNorm` at the run's final `x`.
     pub norm: f64,
+}
+
+impl RunOutcome {
+    /// A run that ended with `exit_flag` after `iterations`, at pose error norm `norm`.
+    pub fn new(exit_flag: ExitFlag, iterations: usize, norm: f64) -> Self {
+        RunOutcome {
+            exit_flag,
+            iterations,
+            norm,
+        }
+    }
 }
 
 /// Iterations between two clock reads (a read costs about as much as a tenth of an iteration).

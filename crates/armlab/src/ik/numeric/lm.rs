@@ -10,7 +10,7 @@
 //! `PoseErrorNorm < SolutionTolerance` (1). armlab adds a stall test: a run whose cost does not
 //! at least halve over 50 iterations ends with flag 5, leaving the budget to a restart.
 
-use super::core::{Budget, Core, RunOutcome, VarState, CLOCK_EVERY};
+use super::core::{Budget, Core, RunOutcome, VarState};
 use super::cost::Evaluator;
 use crate::ik::{ExitFlag, IkParams};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U6};
@@ -73,14 +73,9 @@ where
     let n = c.x.nrows();
     let tol = p.solution_tolerance;
     c.classify();
-    let done = |flag, iterations, norm| RunOutcome {
-        exit_flag: flag,
-        iterations,
-        norm,
-    };
     let mut cur = ev.eval(c.x.as_slice());
     if cur.norm < tol {
-        return done(ExitFlag::LocalMinimumFound, 0, cur.norm);
+        return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm);
     }
     let mut need_jacobian = true;
     let mut bias = p.damping_bias;
@@ -102,15 +97,12 @@ where
             }
             need_jacobian = false;
         }
-        if iterations >= budget.max_iterations {
-            return done(ExitFlag::IterationLimitExceeded, iterations, cur.norm);
-        }
-        if iterations % CLOCK_EVERY == 0 && budget.out_of_time() {
-            return done(ExitFlag::TimeLimitExceeded, iterations, cur.norm);
+        if let Some(flag) = budget.stop_reason(iterations) {
+            return RunOutcome::new(flag, iterations, cur.norm);
         }
         iterations += 1;
         if c.g.norm() < p.gradient_tolerance {
-            return done(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
         }
         // (Je^T W Je + lambda I) dq = -g; frozen variables get an identity row, dq = 0.
         let lambda = if p.use_error_damping { cur.f } else { 0.0 } + bias;
@@ -134,7 +126,7 @@ where
             }
         }
         if !cholesky_solve(&mut c.h, &mut c.s) {
-            return done(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
         }
         for i in 0..n {
             c.x_new[i] = (c.x[i] + c.s[i]).clamp(c.lo[i], c.hi[i]);
@@ -142,7 +134,7 @@ where
         c.y.copy_from(&c.x_new);
         c.y -= &c.x;
         if c.y.norm() < p.step_tolerance {
-            return done(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
         }
         let trial = ev.eval(c.x_new.as_slice());
         if trial.f < cur.f {
@@ -150,10 +142,10 @@ where
             c.x.copy_from(&c.x_new);
             cur = trial;
             if cur.norm < tol {
-                return done(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+                return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
             }
             if change < p.error_change_tolerance {
-                return done(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
             }
             bias = (bias / 2.5).max(p.damping_bias);
             need_jacobian = true;
@@ -161,14 +153,18 @@ where
                 // Less than halving the cost in a whole window: a crawl along a valley or a
                 // limit. The error change is too small to matter; end the run (flag 5).
                 if cur.f > 0.5 * f_window {
-                    return done(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+                    return RunOutcome::new(
+                        ExitFlag::ChangeInErrorBelowMinimum,
+                        iterations,
+                        cur.norm,
+                    );
                 }
                 f_window = cur.f;
             }
         } else {
             bias *= 2.5;
             if !bias.is_finite() {
-                return done(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+                return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
             }
             // The workspace now holds the rejected point's FK; the Jacobian at c.x is kept.
         }
