@@ -267,22 +267,25 @@ mod tests {
         (model, q, target)
     }
 
+    /// The cost of reaching `target` with body 6 (link6) under weights `w`.
+    fn evaluator<'m>(model: &'m Model, target: &Pose, w: [f64; 6]) -> Evaluator<'m> {
+        let mut path = PathFk::new(model);
+        path.build(model, 6);
+        Evaluator {
+            model,
+            path,
+            body: 6,
+            r_d: *target.rotation.matrix(),
+            p_d: target.translation.vector,
+            w,
+        }
+    }
+
     #[test]
     fn eval_agrees_with_the_public_pose_error() {
         let (model, q, target) = setup(3);
         let w = Weights::new([0.25, 0.5, 0.75, 1.0, 2.0, 3.0]).unwrap();
-        let mut ev = Evaluator {
-            model: &model,
-            path: {
-                let mut p = PathFk::new(&model);
-                p.build(&model, 6);
-                p
-            },
-            body: 6,
-            r_d: *target.rotation.matrix(),
-            p_d: target.translation.vector,
-            w: w.0,
-        };
+        let mut ev = evaluator(&model, &target, w.0);
         let out = ev.eval(&q);
         let mut ws = model.workspace();
         let kin = model.forward_kinematics(&mut ws, &q).unwrap();
@@ -301,18 +304,7 @@ mod tests {
         for seed in 0..20 {
             let (model, q, target) = setup(seed);
             let w = [0.3, 1.0, 2.0, 1.0, 0.5, 4.0];
-            let mut ev = Evaluator {
-                model: &model,
-                path: {
-                    let mut p = PathFk::new(&model);
-                    p.build(&model, 6);
-                    p
-                },
-                body: 6,
-                r_d: *target.rotation.matrix(),
-                p_d: target.translation.vector,
-                w,
-            };
+            let mut ev = evaluator(&model, &target, w);
             let e0 = ev.eval(&q);
             let theta = (e0.e[0].powi(2) + e0.e[1].powi(2) + e0.e[2].powi(2)).sqrt();
             if theta > 3.0 {
