@@ -1,24 +1,7 @@
 //! The core commands from a terminal: JSON schemas, values against the library, bad input.
 
 mod common;
-use common::{armlab, json};
-
-/// Runs a command that must fail with exactly one line on stderr, no panic, exit code 1 (bad
-/// values) or 2 (usage errors found by the argument parser).
-fn fails(args: &[&str]) -> String {
-    let out = armlab().args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "{args:?} should fail");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert!(matches!(out.status.code(), Some(1 | 2)), "{args:?}: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: one line, got {err}"
-    );
-    assert!(err.starts_with("error: "), "{err}");
-    err
-}
+use common::{armlab, fails, json};
 
 #[test]
 fn fk_json_has_the_documented_tform() {

@@ -1,5 +1,7 @@
 //! `armlab sim` and `armlab robot` as two processes over socketcand on 127.0.0.1.
 
+mod common;
+use common::{fails, json};
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -65,17 +67,10 @@ impl Drop for Sim {
 }
 
 fn robot(sim: &Sim, args: &[&str]) -> Value {
-    let out = Command::new(BIN)
-        .args(["robot", "--transport", &sim.transport(), "--json"])
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    let transport = sim.transport();
+    let mut all = vec!["robot", "--transport", &transport, "--json"];
+    all.extend_from_slice(args);
+    json(&all)
 }
 
 fn flange(q: &[f64]) -> nalgebra::Vector3<f64> {
@@ -257,13 +252,7 @@ fn bad_transports_are_one_line_errors() {
         ),
         ("socketcan:nosuchcan0", "nosuchcan0"),
     ] {
-        let out = Command::new(BIN)
-            .args(["robot", "--transport", t, "status"])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{t}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        let err = fails(&["robot", "--transport", t, "status"]);
         assert!(err.contains(want), "{t}: {err}");
     }
 }
@@ -283,19 +272,14 @@ fn virtual_time_sim_moves_and_refuses() {
         "{q:?}"
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("progress 100.0%"));
-    let out = Command::new(BIN)
-        .args([
-            "robot",
-            "--virtual-time",
-            "move",
-            "--config",
-            "0,70,0,0,0,0",
-            "--degrees",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = fails(&[
+        "robot",
+        "--virtual-time",
+        "move",
+        "--config",
+        "0,70,0,0,0,0",
+        "--degrees",
+    ]);
     assert!(
         err.contains("joint 2 to 70.000 deg is outside its limits [-50, 60]"),
         "{err}"
@@ -315,23 +299,14 @@ fn move_to_an_ik_target_from_the_cli() {
     let pose = [t[(0, 3)], t[(1, 3)], t[(2, 3)], e[2], e[1], e[0]]
         .map(|x| format!("{x:.12}"))
         .join(",");
-    let out = Command::new(BIN)
-        .args([
-            "robot",
-            "--virtual-time",
-            "--json",
-            "move",
-            "--target",
-            &pose,
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&[
+        "robot",
+        "--virtual-time",
+        "--json",
+        "move",
+        "--target",
+        &pose,
+    ]);
     let q = f64s(&v["final_config"]);
     let reached = model
         .get_transform(&mut model.workspace(), &q, "link6", None)
@@ -342,32 +317,18 @@ fn move_to_an_ik_target_from_the_cli() {
     let angle = ((r.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
     assert!(angle < 0.5f64.to_radians(), "{angle} rad");
     // Position-only, and an unreachable target (2 m away) is a one-line error.
-    let out = Command::new(BIN)
-        .args([
-            "robot",
-            "--virtual-time",
-            "--json",
-            "move",
-            "--target",
-            "0.25,0.1,0.3",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&[
+        "robot",
+        "--virtual-time",
+        "--json",
+        "move",
+        "--target",
+        "0.25,0.1,0.3",
+    ]);
     let p = f64s(&v["flange_position"]);
     let d = ((p[0] - 0.25).powi(2) + (p[1] - 0.1).powi(2) + (p[2] - 0.3).powi(2)).sqrt();
     assert!(d < 1e-3, "{p:?}");
-    let out = Command::new(BIN)
-        .args(["robot", "--virtual-time", "move", "--target", "2,0,0"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = fails(&["robot", "--virtual-time", "move", "--target", "2,0,0"]);
     assert!(err.contains("IK found no configuration"), "{err}");
 }
 
@@ -382,17 +343,8 @@ fn follow_a_trajectory_file_and_refuse_a_too_fast_one() {
         r#"[{"time_s": 1.0, "q": [0.2, 0, 0, 0, 0, 0]}, {"time_s": 2.0, "q": [0.2, 0, 0, 0, 0, -0.5]}]"#,
     )
     .unwrap();
-    let out = Command::new(BIN)
-        .args(["robot", "--virtual-time", "--json", "follow", "--file"])
-        .arg(&ok)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ok = ok.to_str().unwrap();
+    let v = json(&["robot", "--virtual-time", "--json", "follow", "--file", ok]);
     let q = f64s(&v["final_config"]);
     assert!(
         (q[0] - 0.2).abs() < 1e-4 && (q[5] + 0.5).abs() < 0.01,
@@ -401,13 +353,13 @@ fn follow_a_trajectory_file_and_refuse_a_too_fast_one() {
     // 1 rad on joint 2 in 1 s is 57 deg/s (max 30): refused.
     let fast = dir.join("fast.json");
     std::fs::write(&fast, r#"[{"time_s": 1.0, "q": [0, 1.0, 0, 0, 0, 0]}]"#).unwrap();
-    let out = Command::new(BIN)
-        .args(["robot", "--virtual-time", "follow", "--file"])
-        .arg(&fast)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = fails(&[
+        "robot",
+        "--virtual-time",
+        "follow",
+        "--file",
+        fast.to_str().unwrap(),
+    ]);
     assert!(err.contains("refused: joint 2 at 57.296 deg/s"), "{err}");
     assert!(
         err.contains("between the current position and trajectory point 0"),
