@@ -100,15 +100,7 @@ impl PathFk {
             if let Some(jr) = &step.r {
                 r *= jr;
             }
-            let v = match step.q {
-                QSource::None => 0.0,
-                QSource::Index(k) => q[k],
-                QSource::Mimic {
-                    index,
-                    mult,
-                    offset,
-                } => mult * q[index] + offset,
-            };
+            let v = step.q.value(q);
             match step.motion {
                 StepMotion::Fixed => {}
                 StepMotion::RevolutePrincipal(k, sign) => {
