@@ -258,8 +258,9 @@ impl<'a> Kinematics<'a> {
         }
     }
 
-    /// The joint axis of frame `f`'s joint in the base frame and the joint frame's origin
-    /// (meaningful for moving joints only).
+    /// The joint axis of frame `f`'s joint in the base frame (a unit vector; zero for a fixed
+    /// joint) and the origin of its joint frame, `x_base_f * inv(ChildToJoint)`. The joint's own
+    /// motion leaves its axis in place, so this is also the axis before the motion.
     pub fn joint_axis_world(&self, f: FrameId) -> (Vector3<f64>, Vector3<f64>) {
         self.model.joint_axis_world_unchecked(self.ws, f.0)
     }
