@@ -145,6 +145,22 @@ proptest! {
         prop_assert!((ab * bc - ac).abs().max() < 1e-12);
         let ba = kin.transform(a, b).to_homogeneous();
         prop_assert!((ab * ba - nalgebra::Matrix4::identity()).abs().max() < 1e-12);
+        // Joint axes by the definition: the joint frame is parent * JointToParent, the axis is
+        // fixed in it.
+        for (i, body) in tree.bodies().iter().enumerate() {
+            let j = body.joint();
+            let parent = tree.parent_index(i).map_or(0, |p| p + 1);
+            let joint_frame = slow[parent] * j.joint_to_parent();
+            let (axis, origin) = kin.joint_axis_world(model.frame(body.name()).unwrap());
+            let want = j.axis().map_or(nalgebra::Vector3::zeros(), |a| joint_frame.rotation * a);
+            prop_assert!((axis - want).norm() < 1e-12, "{}: {axis} vs {want}", j.name());
+            if j.axis().is_some() {
+                // The origin moves along a prismatic axis; a revolute joint's does not move.
+                let o0 = joint_frame.translation.vector;
+                let off = (origin - o0).cross(&want).norm();
+                prop_assert!(off < 1e-12, "{}: origin off the axis by {off}", j.name());
+            }
+        }
     }
 
     #[test]
