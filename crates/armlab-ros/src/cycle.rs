@@ -33,6 +33,30 @@ pub struct NodeCycle {
     last: Instant,
     next: Instant,
     tf: Option<TfTree>,
+    problem: Problem,
+}
+
+/// The backend problem last logged, so that a lasting one (the arm not connected, say) is
+/// logged once when it starts and once when it ends, not every cycle.
+#[derive(Debug, Default)]
+struct Problem(Option<String>);
+
+impl Problem {
+    /// The line to log, if this cycle's problem (or its absence) differs from the last one's.
+    fn change(&mut self, now: Option<String>) -> Option<(LogLevel, String)> {
+        if now == self.0 {
+            return None;
+        }
+        let line = match &now {
+            Some(p) => (LogLevel::Warn, p.clone()),
+            None => (
+                LogLevel::Info,
+                "backend ok again: joint states flowing".to_string(),
+            ),
+        };
+        self.0 = now;
+        Some(line)
+    }
 }
 
 impl NodeCycle {
@@ -53,6 +77,7 @@ impl NodeCycle {
             last: now,
             next: now + period,
             tf,
+            problem: Problem::default(),
         }
     }
 
@@ -62,25 +87,31 @@ impl NodeCycle {
     }
 
     /// Advance the backend by the time since the last call, then read what this cycle
-    /// publishes. Backend problems are logged as warnings.
+    /// publishes. Backend problems are logged as warnings when they start or change, and their
+    /// end as information.
     pub fn advance<B: ArmBackend>(
         &mut self,
         bridge: &mut Bridge<B>,
         log: &mut dyn FnMut(LogLevel, &str),
     ) -> CycleOutput {
         let now = Instant::now();
+        let mut problems = Vec::new();
         if let Err(e) = bridge.tick(now - self.last) {
-            log(LogLevel::Warn, &format!("backend: {e}"));
+            problems.push(format!("backend: {e}"));
         }
         self.last = now;
         let stamp = std::time::SystemTime::now();
         let sample = match bridge.joint_state() {
             Ok(s) => Some(s),
             Err(e) => {
-                log(LogLevel::Warn, &format!("no joint state: {e}"));
+                problems.push(format!("no joint state: {e}"));
                 None
             }
         };
+        let problem = (!problems.is_empty()).then(|| problems.join("; "));
+        if let Some((level, line)) = self.problem.change(problem) {
+            log(level, &line);
+        }
         let tf = match (sample, self.tf.as_mut()) {
             (Some(s), Some(t)) => t.moving(&s.positions),
             _ => Vec::new(),
@@ -109,6 +140,20 @@ impl NodeCycle {
 mod tests {
     use super::*;
     use crate::fake::FakeArm;
+
+    #[test]
+    fn a_lasting_problem_is_logged_when_it_starts_changes_and_ends() {
+        let mut p = Problem::default();
+        let down = || Some("no joint state: the arm is not connected".to_string());
+        assert_eq!(p.change(None), None);
+        assert_eq!(p.change(down()).map(|l| l.0), Some(LogLevel::Warn));
+        assert_eq!(p.change(down()), None);
+        assert_eq!(p.change(down()), None);
+        let other = "backend: bus off".to_string();
+        assert_eq!(p.change(Some(other.clone())), Some((LogLevel::Warn, other)));
+        assert_eq!(p.change(None).map(|l| l.0), Some(LogLevel::Info));
+        assert_eq!(p.change(None), None);
+    }
 
     #[test]
     fn a_cycle_reads_sample_status_and_tf() {
