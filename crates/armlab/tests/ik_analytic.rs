@@ -644,3 +644,34 @@ fn solving_does_not_allocate() {
         drop(v);
     }
 }
+
+/// The forward kinematics every solution is checked with (the chain's own product of
+/// exponentials) is an independent computation that agrees with the model's forward
+/// kinematics (joint frames, fixed joints and all) at 10,000 random configurations per arm,
+/// including angles far outside one turn.
+#[test]
+fn checking_kinematics_equal_the_models() {
+    for (model, body) in [
+        (mover6(), "link6"),
+        (puma_like(), "tool"),
+        (intersecting_shoulder(), "tool"),
+    ] {
+        let solver = AnalyticSolver::new(&model, body).unwrap();
+        let mut ws = model.workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let idx = solver.q_indices();
+        let mut worst = 0.0f64;
+        for i in 0..10_000 {
+            let mut q = model.random_configuration(&mut rng);
+            if i % 10 == 0 {
+                for v in q.iter_mut() {
+                    *v *= 7.0;
+                }
+            }
+            let qc: [f64; 6] = std::array::from_fn(|k| q[idx[k]]);
+            let by_model = pose_of(&model, &mut ws, &q, body);
+            worst = worst.max(pose_diff(&solver.chain_pose(&qc), &by_model));
+        }
+        assert!(worst < 1e-12, "{body}: {worst:e}");
+    }
+}

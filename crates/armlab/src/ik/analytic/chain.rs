@@ -1,13 +1,10 @@
 //! Extracting a chain from a model and deciding whether it has a closed form.
 
-use crate::model::{FrameId, Model, QSource};
+use super::subproblems::{rot, Angle};
+use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
 use crate::tree::JointType;
-use nalgebra::Vector3;
-
-/// The largest model (moving joints in all) the analytic solver accepts: it checks every
-/// solution by forward kinematics of the whole model from a configuration kept on the stack.
-pub const MAX_NQ: usize = 32;
+use nalgebra::{Matrix3, Vector3};
 
 /// Why a chain has no closed form here.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -75,15 +72,12 @@ pub enum Unsupported {
         /// What is missing.
         why: &'static str,
     },
-    /// The model has more moving joints than [`MAX_NQ`].
-    #[error(
-        "the model has {nq} moving joints; the analytic solver handles models of at most {max}"
-    )]
-    TooManyJoints {
-        /// Moving joints of the model.
-        nq: usize,
-        /// The limit.
-        max: usize,
+    /// The chain's product of exponentials does not reproduce the model's forward
+    /// kinematics (a check at construction; it would mean a model the extraction misreads).
+    #[error("the chain read from the model misses the model's forward kinematics by {miss:.3e} at a test configuration")]
+    ChainMismatch {
+        /// The largest difference of the 4x4 matrices' entries.
+        miss: f64,
     },
 }
 
@@ -129,17 +123,29 @@ pub enum Arrangement {
 #[derive(Debug, Clone)]
 pub(crate) struct Chain {
     pub(crate) body: FrameId,
-    pub(crate) frames: [usize; 6],
+    pub(crate) frames: [FrameId; 6],
     pub(crate) q_index: [usize; 6],
     pub(crate) h: [Vector3<f64>; 6],
     pub(crate) o: [Vector3<f64>; 6],
     pub(crate) m: Pose,
+    /// `R_M` as a matrix, and the wrist's lever arms `m_t - o6`, `o6 - o5`, `o5 - o4`.
+    rm: Matrix3<f64>,
+    m_o6: Vector3<f64>,
+    o6_o5: Vector3<f64>,
+    o5_o4: Vector3<f64>,
 }
 
-fn names(model: &Model, frames: &[usize]) -> String {
+/// The product `E1 ... Ek` of the first joints' motions, a rigid motion `x -> r x + p`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Prefix {
+    pub(crate) r: Matrix3<f64>,
+    pub(crate) p: Vector3<f64>,
+}
+
+fn names(model: &Model, frames: &[FrameId]) -> String {
     frames
         .iter()
-        .map(|&f| model.joint_names[f].as_str())
+        .map(|&f| model.joint_name(f).unwrap_or("?"))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -151,28 +157,18 @@ impl Chain {
             body: bname.clone(),
             reason,
         };
-        if model.nq() > MAX_NQ {
-            return Err(unsupported(Unsupported::TooManyJoints {
-                nq: model.nq(),
-                max: MAX_NQ,
-            }));
-        }
-        let mut path: Vec<usize> = model
+        let mut path: Vec<FrameId> = model
             .path_to_base(body)
-            .map(|f| f.index())
-            .filter(|&f| model.joint_types[f] != JointType::Fixed)
+            .filter(|&f| model.joint_type(f) != JointType::Fixed)
             .collect();
         path.reverse();
+        let jname = |f: FrameId| model.joint_name(f).unwrap_or("?").to_string();
         for &f in &path {
-            if model.joint_types[f] == JointType::Prismatic {
-                return Err(unsupported(Unsupported::Prismatic {
-                    joint: model.joint_names[f].clone(),
-                }));
+            if model.joint_type(f) == JointType::Prismatic {
+                return Err(unsupported(Unsupported::Prismatic { joint: jname(f) }));
             }
-            if let QSource::Mimic { .. } = model.qsrc[f] {
-                return Err(unsupported(Unsupported::Mimic {
-                    joint: model.joint_names[f].clone(),
-                }));
+            if model.mimic_of(f).is_some() {
+                return Err(unsupported(Unsupported::Mimic { joint: jname(f) }));
             }
         }
         if path.len() != 6 {
@@ -183,33 +179,97 @@ impl Chain {
         }
         let mut ws = model.workspace();
         let zeros = vec![0.0; model.nq()];
-        model.fk_unchecked(&mut ws, &zeros);
-        let mut frames = [0; 6];
+        let kin = model.forward_kinematics(&mut ws, &zeros)?;
+        let mut frames = [FrameId::BASE; 6];
         let mut q_index = [0; 6];
         let mut h = [Vector3::zeros(); 6];
         let mut o = [Vector3::zeros(); 6];
         for (k, &f) in path.iter().enumerate() {
             frames[k] = f;
-            q_index[k] = match model.qsrc[f] {
-                QSource::Index(i) => i,
-                _ => unreachable!("moving, not mimic"),
-            };
-            let (axis, origin) = model.joint_axis_world_unchecked(&ws, f);
+            q_index[k] = model
+                .q_index(f)
+                .expect("a moving joint that is not a mimic has a configuration index");
+            let (axis, origin) = kin.joint_axis_world(f);
             h[k] = axis.normalize();
             o[k] = origin;
         }
+        let m = *kin.pose(body);
         Ok(Chain {
             body,
             frames,
             q_index,
             h,
             o,
-            m: ws.poses[body.index()],
+            rm: *m.rotation.matrix(),
+            m_o6: m.translation.vector - o[5],
+            o6_o5: o[5] - o[4],
+            o5_o4: o[4] - o[3],
+            m,
         })
     }
 
     pub(crate) fn joint_name<'m>(&self, model: &'m Model, k: usize) -> &'m str {
-        &model.joint_names[self.frames[k]]
+        model.joint_name(self.frames[k]).unwrap_or("?")
+    }
+
+    /// `E1(q1)`, from the angle's sine and cosine.
+    #[inline(always)]
+    pub(crate) fn first(&self, a: Angle) -> Prefix {
+        let r = rot(&self.h[0], a.s, a.c);
+        Prefix {
+            p: self.o[0] - r * self.o[0],
+            r,
+        }
+    }
+
+    /// `pre * Ek(qk)` (`k` counted from 0): `Ek x = Rk (x - ok) + ok`.
+    #[inline(always)]
+    pub(crate) fn push(&self, pre: &Prefix, k: usize, a: Angle) -> Prefix {
+        let rk = rot(&self.h[k], a.s, a.c);
+        Prefix {
+            p: pre.p + pre.r * (self.o[k] - rk * self.o[k]),
+            r: pre.r * rk,
+        }
+    }
+
+    /// The wrist's part `E4(q4) E5(q5) E6(q6) M` as `(R4 R5 R6, E4 E5 E6 m_t)`: the body's pose
+    /// is `pre * (R4 R5 R6 R_M, x)`.
+    #[inline(always)]
+    pub(crate) fn wrist_part(
+        &self,
+        a4: Angle,
+        a5: Angle,
+        a6: Angle,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let r4 = rot(&self.h[3], a4.s, a4.c);
+        let r5 = rot(&self.h[4], a5.s, a5.c);
+        let r6 = rot(&self.h[5], a6.s, a6.c);
+        // E4 E5 E6 m_t = o4 + R4 (o5 - o4 + R5 (o6 - o5 + R6 (m_t - o6))).
+        let x = self.o[3] + r4 * (self.o5_o4 + r5 * (self.o6_o5 + r6 * self.m_o6));
+        (r4 * (r5 * r6), x)
+    }
+
+    /// The body's pose `pre * E4(q4) E5(q5) E6(q6) M` from the prefix of joints 1 to 3, as
+    /// `(R, p)`.
+    #[inline(always)]
+    pub(crate) fn finish(
+        &self,
+        pre: &Prefix,
+        a4: Angle,
+        a5: Angle,
+        a6: Angle,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let (r456, x) = self.wrist_part(a4, a5, a6);
+        (pre.r * (r456 * self.rm), pre.p + pre.r * x)
+    }
+
+    /// Forward kinematics of the chain alone, `E1 ... E6 M`, from each joint's sine and
+    /// cosine: the same steps the solver's check takes.
+    pub(crate) fn fk(&self, a: &[Angle; 6]) -> (Matrix3<f64>, Vector3<f64>) {
+        let p1 = self.first(a[0]);
+        let p2 = self.push(&p1, 1, a[1]);
+        let p3 = self.push(&p2, 2, a[2]);
+        self.finish(&p3, a[3], a[4], a[5])
     }
 }
 

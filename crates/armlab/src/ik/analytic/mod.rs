@@ -22,7 +22,9 @@
 //! the subproblems of Paden and Kahan
 //! (in the form of IK-Geo, Elias and Wen 2022); the orientation left gives `q5` up to sign
 //! (wrist flipped or not), then `q4` and `q6`. Each solution is checked by forward kinematics
-//! of the model, moved by `2 pi` into the joint limits where it can be, marked within or
+//! (the chain's own product of exponentials, from the sines and cosines the solve computed;
+//! [`AnalyticSolver::chain_pose`]; construction makes sure it agrees with the model's),
+//! moved by `2 pi` into the joint limits where it can be, marked within or
 //! outside the limits, and sorted by distance from a reference configuration. At a
 //! singularity the solution says so ([`Singularities`]); for a continuum (wrist aligned,
 //! wrist centre on axis 1) it is one representative that keeps the free joint at its
@@ -48,7 +50,7 @@ mod chain;
 mod solve;
 mod subproblems;
 
-pub use chain::{AnalyticError, Arrangement, Unsupported, MAX_NQ};
+pub use chain::{AnalyticError, Arrangement, Unsupported};
 pub use solve::{
     AnalyticSolver, Branch, Elbow, Shoulder, Singularities, Solution, Solutions, Wrist,
     MAX_SOLUTIONS, VERIFY_TOLERANCE,

@@ -1,9 +1,9 @@
 //! The solver: detection at construction, every solution per pose.
 
 use super::chain::{
-    closest_points, line_distance, AnalyticError, Arrangement, Chain, Unsupported, MAX_NQ,
+    closest_points, line_distance, AnalyticError, Arrangement, Chain, Prefix, Unsupported,
 };
-use super::subproblems::{rot, rotate, sp1, sp1_sc, sp4_coefficients, trig_roots, Roots};
+use super::subproblems::{rotate, sp1, sp4_coefficients, trig_roots, Angle, Harmonic, Roots};
 use crate::model::{FrameId, Model, Workspace};
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Vector3};
@@ -162,7 +162,8 @@ pub struct Solution {
     pub within_limits: bool,
     /// Singularities of this configuration.
     pub singular: Singularities,
-    /// `|p_d - p|` by forward kinematics of the model, metres.
+    /// `|p_d - p|` by forward kinematics of the chain ([`AnalyticSolver::chain_pose`], the
+    /// model's kinematics to rounding), metres.
     pub position_error: f64,
     /// The rotation angle of `R_d R^T`, radians.
     pub orientation_error: f64,
@@ -279,10 +280,15 @@ pub struct AnalyticSolver<'m> {
     /// Two-intersecting: the common point of axes 1 and 2 (`a = o3 - c`, `b = w - o3` are then
     /// stored in `a_perp`, `b_perp` whole).
     c12: Vector3<f64>,
+    /// The elbow's equation `amp cos(theta - phi) = e` has constant `amp` and `phi` (it only
+    /// involves the chain): two-parallel `|a + R(h2, phi) b|^2 = |t|^2` with `h2 x b` kept;
+    /// two-intersecting `a . R(h3, q3) b = e + c0`.
+    elbow: Harmonic,
+    hxb: Vector3<f64>,
+    elbow_c0: f64,
     /// Wrist: `h5 x h4` and `beta`.
     n54: Vector3<f64>,
-    beta: f64,
-    sin_cos_beta: (f64, f64),
+    beta: Angle,
     scale: f64,
     lower: [f64; 6],
     upper: [f64; 6],
@@ -385,9 +391,11 @@ impl<'m> AnalyticSolver<'m> {
             ab2: 0.0,
             front: Vector3::zeros(),
             c12: Vector3::zeros(),
+            elbow: Harmonic::new(0.0, 0.0),
+            hxb: Vector3::zeros(),
+            elbow_c0: 0.0,
             n54,
-            beta,
-            sin_cos_beta: beta.sin_cos(),
+            beta: Angle::of(beta),
             scale,
             lower: [0.0; 6],
             upper: [0.0; 6],
@@ -418,6 +426,8 @@ impl<'m> AnalyticSolver<'m> {
             }
             s.ab2 = s.a_perp.norm_squared() + s.b_perp.norm_squared();
             s.d1 = h2.dot(&(w0 - o[0]));
+            s.hxb = h2.cross(&s.b_perp);
+            s.elbow = Harmonic::new(s.a_perp.dot(&s.b_perp), s.a_perp.dot(&s.hxb));
             let mut f = h[0].cross(&h2).normalize();
             if f.dot(&(w0 - o[0])) < 0.0 {
                 f = -f;
@@ -447,13 +457,47 @@ impl<'m> AnalyticSolver<'m> {
             s.a_perp = a;
             s.b_perp = b;
             s.ab2 = a.norm_squared() + b.norm_squared();
+            let (ca, cb, minus_c0) = sp4_coefficients(&a, &h[2], &b, 0.0);
+            s.elbow = Harmonic::new(ca, cb);
+            s.elbow_c0 = -minus_c0;
             let mut f = h[0].cross(&h[1]).normalize();
             if f.dot(&(w0 - c)) < 0.0 {
                 f = -f;
             }
             s.front = f;
         }
+        s.self_check()?;
         Ok(s)
+    }
+
+    /// Construction's guard for the check every solve makes: the chain's own forward
+    /// kinematics ([`Chain::fk`], which checks each solution) must reproduce the model's
+    /// at a few configurations (other joints of the model at their home values).
+    fn self_check(&self) -> Result<(), AnalyticError> {
+        let model = self.model;
+        let mut ws = model.workspace();
+        let mut q = model.home_configuration();
+        let mut miss = 0.0f64;
+        for t in [0.0, 0.7, -2.1, 2.9] {
+            let mut a = [Angle::of(0.0); 6];
+            for k in 0..6 {
+                let v = t * (1.0 + 0.37 * k as f64);
+                a[k] = Angle::of(v);
+                q[self.chain.q_index[k]] = v;
+            }
+            let (r, p) = self.chain.fk(&a);
+            let want = *model.forward_kinematics(&mut ws, &q)?.pose(self.chain.body);
+            let dr = (r - want.rotation.matrix()).abs().max();
+            let dp = (p - want.translation.vector).abs().max() / self.scale;
+            miss = miss.max(dr).max(dp);
+        }
+        if miss > 1e-9 {
+            return Err(AnalyticError::Unsupported {
+                body: model.frame_name(self.chain.body).to_string(),
+                reason: Unsupported::ChainMismatch { miss },
+            });
+        }
+        Ok(())
     }
 
     /// The model this solver is for.
@@ -487,6 +531,28 @@ impl<'m> AnalyticSolver<'m> {
         self.w0
     }
 
+    /// Forward kinematics of the chain alone: the body's pose at chain joint values `q` (base
+    /// first), as the product of exponentials `E1(q1) ... E6(q6) M` read from the model at
+    /// construction. Every solution of [`solve`](Self::solve) is checked with these same
+    /// steps (from the sines and cosines the solve computed, with no further trigonometry);
+    /// construction refuses a chain where this misses the model's forward kinematics.
+    ///
+    /// ```
+    /// use armlab::ik::analytic::AnalyticSolver;
+    /// let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    /// let solver = AnalyticSolver::new(&model, "link6").unwrap();
+    /// let q = [0.3, -0.2, 0.4, 0.5, 0.6, -0.7];
+    /// let mut ws = model.workspace();
+    /// let by_model = *model.forward_kinematics(&mut ws, &q).unwrap().pose(solver.body());
+    /// let by_chain = solver.chain_pose(&q);
+    /// assert!((by_model.to_homogeneous() - by_chain.to_homogeneous()).abs().max() < 1e-12);
+    /// ```
+    pub fn chain_pose(&self, q: &[f64; 6]) -> Pose {
+        let a = q.map(Angle::of);
+        let (r, p) = self.chain.fk(&a);
+        Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
+    }
+
     /// `q0` with the chain joints replaced by the solution's: a full configuration.
     pub fn config(&self, solution: &Solution, q0: &[f64]) -> Vec<f64> {
         let mut q = q0.to_vec();
@@ -508,9 +574,20 @@ impl<'m> AnalyticSolver<'m> {
     }
 
     /// Every configuration of the chain that puts the body at `target` (base frame), each
-    /// checked by forward kinematics of the model. `q0` (a full configuration) is the
-    /// reference: solutions are sorted by distance from it, a continuum's free joint keeps its
-    /// value, and the joints off the chain keep theirs during the check.
+    /// checked by forward kinematics. `q0` (a full configuration) is the reference: solutions
+    /// are sorted by distance from it and a continuum's free joint keeps its value. `ws` must
+    /// be a workspace of the solver's model (checked; the solve itself writes nothing to it).
+    ///
+    /// # The check
+    ///
+    /// Each solution's pose is computed as `E1 ... E6 M`, the chain's product of exponentials
+    /// ([`chain_pose`](Self::chain_pose)), from the sine and cosine of each of its joint
+    /// angles that the solve already has: no trigonometry, and `E1 E2 E3` is computed once
+    /// for the two wrist solutions that share it. `position_error` and `orientation_error` are
+    /// that pose's true errors against `target` (compared in the frame of `E1 E2 E3`, which
+    /// keeps lengths); a solution missing by more than [`VERIFY_TOLERANCE`] is dropped. The
+    /// chain's kinematics equal the model's (to 1e-12 on the tested arms; construction
+    /// refuses a model where they differ).
     ///
     /// # Method
     ///
@@ -529,7 +606,7 @@ impl<'m> AnalyticSolver<'m> {
         q0: &[f64],
     ) -> Result<Solutions, AnalyticError> {
         ws.check(self.model)?;
-        self.solve_impl(Some(ws), target, q0)
+        self.solve_impl(true, target, q0)
     }
 
     /// [`solve`](Self::solve) without the check by forward kinematics: the same solutions,
@@ -537,17 +614,16 @@ impl<'m> AnalyticSolver<'m> {
     /// (not computed). For callers that check themselves, or that trust the closed form once
     /// [`solve`](Self::solve) has been tested on their chain.
     pub fn solve_unverified(&self, target: &Pose, q0: &[f64]) -> Result<Solutions, AnalyticError> {
-        self.solve_impl(None, target, q0)
+        self.solve_impl(false, target, q0)
     }
 
     fn solve_impl(
         &self,
-        mut ws: Option<&mut Workspace>,
+        verify: bool,
         target: &Pose,
         q0: &[f64],
     ) -> Result<Solutions, AnalyticError> {
-        let model = self.model;
-        model.check_config(q0)?;
+        self.model.check_config(q0)?;
         if !(target.translation.vector.iter().all(|v| v.is_finite())
             && target.rotation.matrix().iter().all(|v| v.is_finite()))
         {
@@ -557,86 +633,38 @@ impl<'m> AnalyticSolver<'m> {
         for k in 0..6 {
             qref[k] = q0[self.chain.q_index[k]];
         }
+        let ctx = Ctx {
+            target,
+            w_d: target.rotation * self.w_body + target.translation.vector,
+            r_g: target.rotation.matrix() * self.rm_t,
+            qref,
+            verify,
+        };
         let mut out = Solutions::default();
-        let mut raw = [([0.0; 6], Branch::default(), Singularities::default()); MAX_SOLUTIONS];
-        let n = self.solve_raw(target, &qref, &mut raw);
-
-        let nq = model.nq();
-        let mut qfull = [0.0; MAX_NQ];
-        qfull[..nq].copy_from_slice(q0);
-        for (q, branch, singular) in raw.iter().take(n) {
-            let mut sol = Solution {
-                q: *q,
-                branch: *branch,
-                singular: *singular,
-                within_limits: true,
-                ..Default::default()
-            };
-            let mut d2 = 0.0;
-            for k in 0..6 {
-                let (v, inside) = fit_limits(q[k], self.lower[k], self.upper[k], qref[k]);
-                sol.q[k] = v;
-                sol.within_limits &= inside;
-                d2 += (v - qref[k]) * (v - qref[k]);
-                qfull[self.chain.q_index[k]] = v;
-            }
-            sol.distance = d2.sqrt();
-            let Some(ws) = ws.as_deref_mut() else {
-                sol.orientation_error = f64::NAN;
-                sol.position_error = f64::NAN;
-                out.push(sol);
-                continue;
-            };
-            model.fk_unchecked(ws, &qfull[..nq]);
-            let reached = &ws.poses[self.chain.body.index()];
-            sol.position_error = (target.translation.vector - reached.translation.vector).norm();
-            sol.orientation_error = rotation_angle_between(target, reached);
-            if sol.orientation_error <= VERIFY_TOLERANCE && sol.position_error <= VERIFY_TOLERANCE {
-                out.push(sol);
-            }
+        match self.arrangement {
+            Arrangement::TwoParallel => self.two_parallel(&ctx, &mut out),
+            Arrangement::TwoIntersecting => self.two_intersecting(&ctx, &mut out),
         }
         out.sort();
         Ok(out)
-    }
-
-    /// The closed form itself: up to 8 raw solutions (angles in any `2 pi` range), no check.
-    fn solve_raw(
-        &self,
-        target: &Pose,
-        qref: &[f64; 6],
-        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
-    ) -> usize {
-        let w_d = target.rotation * self.w_body + target.translation.vector;
-        let r_g = target.rotation.matrix() * self.rm_t;
-        match self.arrangement {
-            Arrangement::TwoParallel => self.two_parallel(&w_d, &r_g, qref, out),
-            Arrangement::TwoIntersecting => self.two_intersecting(&w_d, &r_g, qref, out),
-        }
     }
 
     /// Axes 1 and 2 meet at `c`: `|E3 w - c| = |w_d - c|` gives `q3`; then
     /// `R(h2, q2) x = R(h1, -q1) y = z` with `x = E3 w - c`, `y = w_d - c`, where `z` has
     /// `h1 . z = h1 . y`, `h2 . z = h2 . x`, `|z| = |x|`: `z = alpha h1 + beta h2 + gamma h1 x h2`
     /// with two signs of `gamma` (shoulder).
-    fn two_intersecting(
-        &self,
-        w_d: &Vector3<f64>,
-        r_g: &Matrix3<f64>,
-        qref: &[f64; 6],
-        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
-    ) -> usize {
+    fn two_intersecting(&self, ctx: &Ctx, out: &mut Solutions) {
         let h = &self.chain.h;
         let tol = GEOM_TOL * self.scale;
-        let mut n = 0;
-        let y = w_d - self.c12;
+        let y = ctx.w_d - self.c12;
         let (a, b) = (self.a_perp, self.b_perp);
-        let (ca, cb, e) = sp4_coefficients(&a, &h[2], &b, (y.norm_squared() - self.ab2) * 0.5);
+        let e = (y.norm_squared() - self.ab2) * 0.5 - self.elbow_c0;
         let mut sing = Singularities::default();
-        let (q3s, nq3) = match trig_roots(ca, cb, e, tol * tol, MERGE_TOL) {
-            Roots::None | Roots::Any => return 0,
+        let (q3s, nq3) = match self.elbow.roots(e, tol * tol, MERGE_TOL) {
+            Roots::None | Roots::Any => return,
             Roots::One(t) => {
                 sing.elbow_stretched = true;
-                ([t, 0.0], 1)
+                ([t, t], 1)
             }
             Roots::Two(t1, t2) => ([t1, t2], 2),
         };
@@ -644,10 +672,9 @@ impl<'m> AnalyticSolver<'m> {
         let det = 1.0 - k12 * k12;
         let n12 = h[0].cross(&h[1]);
         let y_off_axis = (y - h[0] * h[0].dot(&y)).norm();
-        for (i3, &q3) in q3s.iter().take(nq3).enumerate() {
+        for (i3, &a3) in q3s.iter().take(nq3).enumerate() {
             let elbow = if i3 == 0 { Elbow::Up } else { Elbow::Down };
-            let (s3, c3) = q3.sin_cos();
-            let x = a + rotate(&h[2], s3, c3, &b);
+            let x = a + rotate(&h[2], a3.s, a3.c, &b);
             let (hy, hx) = (h[0].dot(&y), h[1].dot(&x));
             let alpha = (hy - k12 * hx) / det;
             let beta = (hx - k12 * hy) / det;
@@ -667,71 +694,55 @@ impl<'m> AnalyticSolver<'m> {
                 ([g, -g], 2)
             };
             for &gamma in gammas.iter().take(ng) {
-                let (q1, s1, c1, z) = if sing1.shoulder_on_axis {
-                    let (s1, c1) = qref[0].sin_cos();
-                    (qref[0], s1, c1, rotate(&h[0], -s1, c1, &y))
+                let (a1, z) = if sing1.shoulder_on_axis {
+                    let a1 = Angle::of(ctx.qref[0]);
+                    (a1, rotate(&h[0], -a1.s, a1.c, &y))
                 } else {
                     let z = h[0] * alpha + h[1] * beta + n12 * gamma;
-                    let (t, s, c) = sp1_sc(&h[0], &y, &z);
-                    (-t, -s, c, z)
+                    (sp1(&h[0], &y, &z).neg(), z)
                 };
-                let (q2, s2, c2) = sp1_sc(&h[1], &x, &z);
+                let a2 = sp1(&h[1], &x, &z);
                 let shoulder = if self.front.dot(&z) >= 0.0 {
                     Shoulder::Front
                 } else {
                     Shoulder::Back
                 };
-                let r123 = rot(&h[0], s1, c1) * rot(&h[1], s2, c2) * rot(&h[2], s3, c3);
-                self.wrist(
-                    &r123,
-                    r_g,
-                    qref,
-                    [q1, q2, q3],
-                    shoulder,
-                    elbow,
-                    sing1,
-                    out,
-                    &mut n,
-                );
+                let p1 = self.chain.first(a1);
+                let p2 = self.chain.push(&p1, 1, a2);
+                let p3 = self.chain.push(&p2, 2, a3);
+                self.wrist(ctx, out, &p3, [a1, a2, a3], shoulder, elbow, sing1);
             }
         }
-        n
     }
 
     /// Axes 2 and 3 parallel.
-    fn two_parallel(
-        &self,
-        w_d: &Vector3<f64>,
-        r_g: &Matrix3<f64>,
-        qref: &[f64; 6],
-        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
-    ) -> usize {
+    fn two_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
         let (h, o) = (&self.chain.h, &self.chain.o);
         let tol = GEOM_TOL * self.scale;
-        let mut n = 0;
-        let w_d = *w_d;
+        let w_d = ctx.w_d;
 
         // Shoulder: h2 . R(h1, theta) p = d with theta = -q1.
         let p = w_d - o[0];
         let (a, b, e) = sp4_coefficients(&h[1], &h[0], &p, self.d1);
         let mut sing = Singularities::default();
         let (q1s, nq1) = match trig_roots(a, b, e, tol, MERGE_TOL) {
-            Roots::None => return 0,
+            Roots::None => return,
             Roots::One(t) => {
                 sing.shoulder_boundary = true;
-                ([-t, 0.0], 1)
+                ([t.neg(), t], 1)
             }
-            Roots::Two(t1, t2) => ([-t1, -t2], 2),
+            Roots::Two(t1, t2) => ([t1.neg(), t2.neg()], 2),
             Roots::Any => {
                 sing.shoulder_on_axis = true;
-                ([qref[0], 0.0], 1)
+                let a1 = Angle::of(ctx.qref[0]);
+                ([a1, a1], 1)
             }
         };
         let h2 = h[1];
-        for &q1 in q1s.iter().take(nq1) {
-            let (s1, c1) = q1.sin_cos();
+        let (ab, bb, hxb) = (self.a_perp, self.b_perp, self.hxb);
+        for &a1 in q1s.iter().take(nq1) {
             // v = E1^-1 w_d.
-            let v = o[0] + rotate(&h[0], -s1, c1, &p);
+            let v = o[0] + rotate(&h[0], -a1.s, a1.c, &p);
             let t = {
                 let d = v - o[1];
                 d - h2 * h2.dot(&d)
@@ -742,79 +753,81 @@ impl<'m> AnalyticSolver<'m> {
                 Shoulder::Back
             };
             // Elbow: |a + R(h2, phi) b|^2 = |t|^2, phi = s3 q3.
-            let (ab, bb) = (self.a_perp, self.b_perp);
-            let hxb = h2.cross(&bb);
-            let ea = (t.norm_squared() - self.ab2) * 0.5;
+            let t2 = t.norm_squared();
             let mut sing1 = sing;
-            let (phis, nphi) = match trig_roots(ab.dot(&bb), ab.dot(&hxb), ea, tol * tol, MERGE_TOL)
+            let (phis, nphi) = match self
+                .elbow
+                .roots((t2 - self.ab2) * 0.5, tol * tol, MERGE_TOL)
             {
                 Roots::None | Roots::Any => continue,
                 Roots::One(x) => {
                     sing1.elbow_stretched = true;
-                    ([x, 0.0], 1)
+                    ([x, x], 1)
                 }
                 Roots::Two(x, y) => ([x, y], 2),
             };
-            let r1 = rot(&h[0], s1, c1);
+            let p1 = self.chain.first(a1);
+            // The arm's plane seen from the base: its "up" is the base's z turned back by
+            // joint 1, `R1^T z`, the third row of R1.
+            let up_arm = p1.r.row(2).transpose();
             for &phi in phis.iter().take(nphi) {
-                let (sp, cp) = phi.sin_cos();
-                let pp = ab + bb * cp + hxb * sp;
-                let (q2, s2, c2) = sp1_sc(&h2, &pp, &t);
-                let q3 = self.s3 * phi;
-                let r12 = r1 * rot(&h2, s2, c2);
-                // R(h3, q3) = R(h2, s3 q3) = R(h2, phi).
-                let r123 = r12 * rot(&h2, sp, cp);
-                // Elbow label: the elbow point against the shoulder-to-wrist line, in the base.
-                let sh = o[0] + r1 * (o[1] - o[0]);
-                let el = o[0] + r1 * (o[1] - o[0] + rotate(&h2, s2, c2, &(o[2] - o[1])));
-                // Both in the arm plane (perpendicular to axis 2), where the two elbow roots
-                // are mirror images across the shoulder-to-wrist line.
-                let h2w = r1 * h2;
-                let dl = w_d - sh;
-                let dl = dl - h2w * h2w.dot(&dl);
-                let de = el - sh;
-                let de = de - h2w * h2w.dot(&de);
-                let nrm = de - dl * (dl.dot(&de) / dl.norm_squared().max(f64::MIN_POSITIVE));
-                let up = if nrm.z.abs() > tol {
-                    nrm.z > 0.0
+                let pp = ab + bb * phi.c + hxb * phi.s;
+                let a2 = sp1(&h2, &pp, &t);
+                let a3 = Angle {
+                    q: self.s3 * phi.q,
+                    s: self.s3 * phi.s,
+                    c: phi.c,
+                };
+                let p2 = self.chain.push(&p1, 1, a2);
+                let p3 = self.chain.push(&p2, 2, a3);
+                // Elbow label: the elbow point against the shoulder-to-wrist line, both in the
+                // arm plane (perpendicular to axis 2), where the two elbow roots are mirror
+                // images across that line. Turned back by joint 1 the line is `t` and the
+                // elbow `de = R2 a_perp`.
+                let de = rotate(&h2, a2.s, a2.c, &ab);
+                let nrm = de - t * (t.dot(&de) / t2.max(f64::MIN_POSITIVE));
+                let nz = up_arm.dot(&nrm);
+                let up = if nz.abs() > tol {
+                    nz > 0.0
                 } else {
-                    h2w.dot(&dl.cross(&de)) >= 0.0
+                    h2.dot(&t.cross(&de)) >= 0.0
                 };
                 let elbow = if up { Elbow::Up } else { Elbow::Down };
-                self.wrist(
-                    &r123,
-                    r_g,
-                    qref,
-                    [q1, q2, q3],
-                    shoulder,
-                    elbow,
-                    sing1,
-                    out,
-                    &mut n,
-                );
+                self.wrist(ctx, out, &p3, [a1, a2, a3], shoulder, elbow, sing1);
             }
         }
-        n
     }
 
-    /// The wrist for one arm solution: up to 2 solutions appended to `out`.
+    /// The wrist for one arm solution (`p3 = E1 E2 E3`): up to 2 solutions added to `out`.
+    ///
+    /// `R4 R5 R6 = rw = R123^T R_d R_M^T`; `u = rw h6 = R4 R(h5, gamma) h4` with
+    /// `gamma = q5 + beta` gives `gamma` up to sign and `q4`, then `R6 h5 = R5^T R4^T rw h5`
+    /// gives `q6`. The flipped solution is `(q4 + pi, -gamma - beta, q6 + pi)`: with `h5`
+    /// perpendicular to `h4` and `h6 = R(h5, beta) h4`,
+    /// `R(h4, pi) R(h5, x) R(h4, pi) = R(h5, -x)` and `R(h6, pi) = R(h5, beta) R(h4, pi)
+    /// R(h5, -beta)` turn one product into the other (each is checked on its own).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn wrist(
         &self,
-        r123: &Matrix3<f64>,
-        r_g: &Matrix3<f64>,
-        qref: &[f64; 6],
-        [q1, q2, q3]: [f64; 3],
+        ctx: &Ctx,
+        out: &mut Solutions,
+        p3: &Prefix,
+        [a1, a2, a3]: [Angle; 3],
         shoulder: Shoulder,
         elbow: Elbow,
         sing1: Singularities,
-        out: &mut [([f64; 6], Branch, Singularities); MAX_SOLUTIONS],
-        n: &mut usize,
     ) {
         let h = &self.chain.h;
-        // Wrist: R4 R5 R6 = rw; u = rw h6 = R4 R(h5, gamma) h4, gamma = q5 + beta.
-        let rw = r123.transpose() * r_g;
+        let rw = p3.r.tr_mul(&ctx.r_g);
+        let arm = ArmFrame {
+            rw,
+            p_d: if ctx.verify {
+                p3.r.tr_mul(&(ctx.target.translation.vector - p3.p))
+            } else {
+                Vector3::zeros()
+            },
+        };
         let u = rw * h[5];
         let ch = u.dot(&h[3]);
         let u_perp = u - h[3] * ch;
@@ -822,79 +835,174 @@ impl<'m> AnalyticSolver<'m> {
         let mut sing2 = sing1;
         let aligned = sn < WRIST_ALIGNED_TOL;
         sing2.wrist_aligned = aligned;
-        let nw = if aligned { 1 } else { 2 };
-        for flip in 0..nw {
-            let sign = if flip == 0 { 1.0 } else { -1.0 };
-            let (q4, s4, c4) = if aligned {
-                let (s4, c4) = qref[3].sin_cos();
-                (qref[3], s4, c4)
-            } else {
-                sp1_sc(&h[3], &(self.n54 * sign), &u_perp)
-            };
-            // gamma = +-atan2(sn, ch) (0 or pi when aligned); q5 = gamma - beta.
-            let r = (sn * sn + ch * ch).sqrt(); // 1 up to rounding: u is a unit vector
-            let gamma = sign * sn.atan2(ch);
-            let (sg, cg) = (sign * sn / r, ch / r);
-            let (sb, cb) = self.sin_cos_beta;
-            let q5 = gamma - self.beta;
-            let (s5, c5) = (sg * cb - cg * sb, cg * cb + sg * sb);
-            // R6 h5 = R5^T R4^T rw h5.
-            let y = rw * h[4];
-            let y = rotate(&h[3], -s4, c4, &y);
-            let y = rotate(&h[4], -s5, c5, &y);
-            let q6 = sp1(&h[5], &h[4], &y);
-            let wrist = if gamma >= 0.0 && flip == 0 {
-                Wrist::NotFlipped
-            } else {
-                Wrist::Flipped
-            };
-            out[*n] = (
-                [q1, q2, q3, q4, q5, q6],
-                Branch {
-                    shoulder,
-                    elbow,
-                    wrist,
-                },
-                sing2,
-            );
-            *n += 1;
+        let a4 = if aligned {
+            Angle::of(ctx.qref[3])
+        } else {
+            sp1(&h[3], &self.n54, &u_perp)
+        };
+        // gamma = atan2(sn, ch) in [0, pi] (0 or pi when aligned); q5 = gamma - beta.
+        let gamma = Angle::from_sc(sn, ch);
+        let a5 = gamma.minus(self.beta);
+        // R6 h5 = R5^T R4^T rw h5.
+        let y = rw * h[4];
+        let y = rotate(&h[3], -a4.s, a4.c, &y);
+        let y = rotate(&h[4], -a5.s, a5.c, &y);
+        let a6 = sp1(&h[5], &h[4], &y);
+        let mut branch = Branch {
+            shoulder,
+            elbow,
+            wrist: Wrist::NotFlipped,
+        };
+        self.emit(ctx, out, &arm, [a1, a2, a3, a4, a5, a6], branch, sing2);
+        if !aligned {
+            branch.wrist = Wrist::Flipped;
+            let a5f = gamma.neg().minus(self.beta);
+            let sol = [a1, a2, a3, a4.plus_pi(), a5f, a6.plus_pi()];
+            self.emit(ctx, out, &arm, sol, branch, sing2);
         }
     }
+
+    /// The check of one solution by forward kinematics, `T = E1 E2 E3 * E4 E5 E6 M`, from the
+    /// sines and cosines of its angles: `(position error, orientation error)` against the
+    /// target. With `E1 E2 E3 = (R123, p123)` and the wrist's part `(R456 R_M, x)`,
+    /// `|p_d - p123 - R123 x| = |R123^T (p_d - p123) - x|` and
+    /// `|R_d - R123 R456 R_M|_F = |R123^T R_d R_M^T - R456|_F` (rotations keep lengths), so the
+    /// comparison happens in the arm's frame ([`ArmFrame`], shared by the two wrists).
+    #[inline(always)]
+    fn check(&self, arm: &ArmFrame, a4: Angle, a5: Angle, a6: Angle) -> (f64, f64) {
+        let (r456, x) = self.chain.wrist_part(a4, a5, a6);
+        ((arm.p_d - x).norm(), rotation_angle_between(&arm.rw, &r456))
+    }
+
+    /// One solution: its angles moved into the limits, its distance, and (when verifying)
+    /// its check by forward kinematics ([`check`](Self::check)); dropped if it misses by more
+    /// than [`VERIFY_TOLERANCE`].
+    #[inline(always)]
+    fn emit(
+        &self,
+        ctx: &Ctx,
+        out: &mut Solutions,
+        arm: &ArmFrame,
+        a: [Angle; 6],
+        branch: Branch,
+        singular: Singularities,
+    ) {
+        let mut sol = Solution {
+            branch,
+            singular,
+            within_limits: true,
+            ..Default::default()
+        };
+        let mut d2 = 0.0;
+        #[allow(clippy::needless_range_loop)]
+        for k in 0..6 {
+            let (v, inside) = fit_limits(a[k].q, self.lower[k], self.upper[k], ctx.qref[k]);
+            sol.q[k] = v;
+            sol.within_limits &= inside;
+            d2 += (v - ctx.qref[k]) * (v - ctx.qref[k]);
+        }
+        sol.distance = d2.sqrt();
+        if ctx.verify {
+            (sol.position_error, sol.orientation_error) = self.check(arm, a[3], a[4], a[5]);
+            if !(sol.orientation_error <= VERIFY_TOLERANCE
+                && sol.position_error <= VERIFY_TOLERANCE)
+            {
+                return;
+            }
+        } else {
+            sol.position_error = f64::NAN;
+            sol.orientation_error = f64::NAN;
+        }
+        out.push(sol);
+    }
+}
+
+/// The target seen from the arm: `R123^T R_d R_M^T` (what joints 4 to 6 must turn) and
+/// `R123^T (p_d - p123)` (where they must carry the body's origin), for `E1 E2 E3 = (R123, p123)`.
+struct ArmFrame {
+    rw: Matrix3<f64>,
+    p_d: Vector3<f64>,
+}
+
+/// What one solve works on.
+struct Ctx<'a> {
+    target: &'a Pose,
+    /// The wrist centre's target `T_d M^-1 w`, and the rotation `R_d R_M^T` joints 1 to 6
+    /// must make.
+    w_d: Vector3<f64>,
+    r_g: Matrix3<f64>,
+    qref: [f64; 6],
+    verify: bool,
 }
 
 /// The angle `theta` of `R_a R_b^T`, the norm of the orientation part of
 /// [`pose_error`](crate::ik::pose_error): `|R_a - R_b|_F = 2 sqrt(2) sin(theta / 2)` for
-/// rotations, which is exact and cheaper than the axis-angle conversion.
-fn rotation_angle_between(a: &Pose, b: &Pose) -> f64 {
-    let f = (a.rotation.matrix() - b.rotation.matrix()).norm();
-    2.0 * (f / (2.0 * std::f64::consts::SQRT_2)).min(1.0).asin()
+/// rotations, which is exact and cheaper than the axis-angle conversion. For the small
+/// angles a check meets (`x = sin(theta / 2) < 1e-3`), `asin x = x + x^3/6 + 3 x^5/40` to a
+/// relative `5e-20`.
+#[inline(always)]
+fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    let x = ((a - b).norm() / (2.0 * std::f64::consts::SQRT_2)).min(1.0);
+    if x < 1e-3 {
+        let x2 = x * x;
+        2.0 * x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0)))
+    } else {
+        2.0 * x.asin()
+    }
+}
+
+/// `x` rounded to an integer (ties either way), without the library call `f64::round` is on
+/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^50`.
+#[inline(always)]
+fn round_fast(x: f64) -> f64 {
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    if x.abs() < 1e15 {
+        (x + SHIFTER) - SHIFTER
+    } else {
+        x.round()
+    }
 }
 
 /// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
 /// one; if none, the equivalent nearest `reference`.
+#[inline(always)]
 fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
     // Nearest to the reference first.
-    let base = q - TAU * ((q - reference) / TAU).round();
+    let base = q - TAU * round_fast((q - reference) * (1.0 / TAU));
     if base >= lo && base <= hi {
         return (base, true);
     }
-    let mut best: Option<f64> = None;
-    for k in 1..=3 {
-        for cand in [base + TAU * k as f64, base - TAU * k as f64] {
-            if cand >= lo && cand <= hi {
-                let better = best.is_none_or(|b| (cand - reference).abs() < (b - reference).abs());
-                if better {
-                    best = Some(cand);
-                }
-            }
-        }
-        if best.is_some() {
-            break;
-        }
+    fit_limits_slow(base, lo, hi, reference)
+}
+
+/// `floor(x)` from [`round_fast`].
+#[inline(always)]
+fn floor_fast(x: f64) -> f64 {
+    let r = round_fast(x);
+    if r > x {
+        r - 1.0
+    } else {
+        r
     }
-    match best {
-        Some(b) => (b, true),
-        None => (base, false),
+}
+
+/// `base` (within `pi` of `reference`) is outside `[lo, hi]`: the shifts `base + 2 pi k` inside
+/// are `k` in `[ceil((lo - base) / 2 pi), floor((hi - base) / 2 pi)]`, and the nearest to the
+/// reference is the one with the smallest `|k|`.
+#[inline(never)]
+fn fit_limits_slow(base: f64, lo: f64, hi: f64, _reference: f64) -> (f64, bool) {
+    let kmin = -floor_fast((base - lo) * (1.0 / TAU));
+    let kmax = floor_fast((hi - base) * (1.0 / TAU));
+    if kmin > kmax || kmin.is_nan() || kmax.is_nan() {
+        return (base, false);
+    }
+    let k = if kmin > 0.0 { kmin } else { kmax };
+    let v = base + TAU * k;
+    // Rounding of the products: accept only a value truly inside.
+    if v >= lo && v <= hi {
+        (v, true)
+    } else {
+        (base, false)
     }
 }
 
@@ -906,15 +1014,96 @@ mod tests {
     fn rotation_angle_matches_pose_error() {
         use crate::spatial::{pose_from_xyz_rpy, rpy2rotm};
         let a = pose_from_xyz_rpy([0.1, 0.2, 0.3], [0.3, -1.2, 2.0]);
-        for rpy in [[0.0, 0.0, 1e-7], [0.4, 0.5, -0.6], [3.0, 0.1, 0.2]] {
+        for rpy in [
+            [0.0, 0.0, 1e-7],
+            [1e-4, 2e-4, 0.0],
+            [0.0, 2.1e-3, 0.0],
+            [0.4, 0.5, -0.6],
+            [3.0, 0.1, 0.2],
+        ] {
             let mut b = a;
             b.rotation = nalgebra::Rotation3::from_matrix_unchecked(rpy2rotm(rpy)) * a.rotation;
             let e = crate::ik::pose_error(&a, &b);
             let theta = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+            let ours = rotation_angle_between(a.rotation.matrix(), b.rotation.matrix());
+            assert!((ours - theta).abs() < 1e-12, "{rpy:?}");
+        }
+    }
+
+    #[test]
+    fn small_angle_series_matches_asin() {
+        // The series branch (x < 1e-3) against the library's asin, relative to 1e-15.
+        let k = nalgebra::Vector3::new(0.3, -0.5, 0.8).normalize();
+        for i in 0..400 {
+            let theta = 1e-12 * 1.06f64.powi(i);
+            if theta > 0.01 {
+                break;
+            }
+            let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(k), theta);
+            let x = (r.matrix() - Matrix3::identity()).norm() / (2.0 * std::f64::consts::SQRT_2);
+            let ours = rotation_angle_between(r.matrix(), &Matrix3::identity());
+            let lib = 2.0 * x.asin();
+            assert!((ours - lib).abs() <= 1e-15 * lib, "{theta}: {ours} {lib}");
             assert!(
-                (rotation_angle_between(&a, &b) - theta).abs() < 1e-12,
-                "{rpy:?}"
+                (ours - theta).abs() <= 1e-15 + 1e-12 * theta,
+                "{theta}: {ours}"
             );
+        }
+    }
+
+    #[test]
+    fn fast_rounding_is_rounding() {
+        for x in [
+            0.0,
+            0.49,
+            0.51,
+            -0.51,
+            2.4999,
+            -7.6,
+            1234567.3,
+            -1e14 - 0.7,
+            3e15,
+            -1e300,
+        ] {
+            let r = round_fast(x);
+            assert!((r - x).abs() <= 0.5 && r == r.trunc(), "{x} -> {r}");
+        }
+    }
+
+    /// The check's errors are the true ones: at arbitrary angles and an arbitrary target (not
+    /// a solution, so errors of order 1), they equal the errors of the model's own forward
+    /// kinematics measured by `ik::pose_error`.
+    #[test]
+    fn check_reports_the_true_pose_error() {
+        use rand::{Rng, SeedableRng};
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let solver = AnalyticSolver::new(&model, "link6").unwrap();
+        let mut ws = model.workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..500 {
+            let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let qt = model.random_configuration(&mut rng);
+            let target = *model
+                .forward_kinematics(&mut ws, &qt)
+                .unwrap()
+                .pose(solver.body());
+            let a = q.map(Angle::of);
+            let p1 = solver.chain.first(a[0]);
+            let p3 = solver.chain.push(&solver.chain.push(&p1, 1, a[1]), 2, a[2]);
+            let arm = ArmFrame {
+                rw: p3.r.tr_mul(&(target.rotation.matrix() * solver.rm_t)),
+                p_d: p3.r.tr_mul(&(target.translation.vector - p3.p)),
+            };
+            let (ep, eo) = solver.check(&arm, a[3], a[4], a[5]);
+            let reached = *model
+                .forward_kinematics(&mut ws, &q)
+                .unwrap()
+                .pose(solver.body());
+            let e = crate::ik::pose_error(&target, &reached);
+            let n3 = |v: &[f64]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let (eo_true, ep_true) = (n3(&e[..3]), n3(&e[3..]));
+            assert!((ep - ep_true).abs() < 1e-12, "{ep} {ep_true}");
+            assert!((eo - eo_true).abs() < 1e-9, "{eo} {eo_true}");
         }
     }
 
@@ -930,5 +1119,15 @@ mod tests {
         // Unbounded: nearest the reference, 6.0 is 2 pi away from -0.283.
         let (v, ok) = fit_limits(-0.283, f64::NEG_INFINITY, f64::INFINITY, 6.0);
         assert!(ok && (v - (-0.283 + TAU)).abs() < 1e-12);
+        // Limits two turns away: the nearest equivalent inside, 2 turns up or 3 turns down.
+        let (v, ok) = fit_limits(0.5, 13.0, 14.0, 0.0);
+        assert!(ok && (v - (0.5 + 2.0 * TAU)).abs() < 1e-12, "{v}");
+        let (v, ok) = fit_limits(0.5, -19.0, -18.0, 0.0);
+        assert!(ok && (v - (0.5 - 3.0 * TAU)).abs() < 1e-12, "{v}");
+        // Half-bounded: above 10, nearest 10.
+        let (v, ok) = fit_limits(0.5, 10.0, f64::INFINITY, 0.0);
+        assert!(ok && (v - (0.5 + 2.0 * TAU)).abs() < 1e-12, "{v}");
+        let (v, ok) = fit_limits(0.5, f64::NEG_INFINITY, -10.0, 0.0);
+        assert!(ok && (v - (0.5 - 2.0 * TAU)).abs() < 1e-12, "{v}");
     }
 }

@@ -30,28 +30,87 @@ pub(crate) fn rot(k: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     )
 }
 
-/// Subproblem 1: the angle `theta` about the unit axis `k` that turns `p` onto `q`, in
-/// `(-pi, pi]`. Only the parts of `p` and `q` perpendicular to `k` matter; when they have the
-/// same length the answer is exact, otherwise it is the least-squares angle.
-#[inline(always)]
-pub(crate) fn sp1(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> f64 {
-    let s = k.dot(&p.cross(q));
-    let c = p.dot(q) - k.dot(p) * k.dot(q);
-    s.atan2(c)
+/// An angle with its sine and cosine, carried together so that no step recomputes them: every
+/// solution's forward-kinematics check uses exactly these `(s, c)`, which agree with
+/// `sin(q)`, `cos(q)` to a few units in the last place (each comes from the same geometry as
+/// `q`: `q = atan2(s, c)` or an exact angle-sum identity).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Angle {
+    /// The angle, radians.
+    pub(crate) q: f64,
+    /// `sin(q)`.
+    pub(crate) s: f64,
+    /// `cos(q)`.
+    pub(crate) c: f64,
 }
 
-/// [`sp1`] with the sine and cosine of the angle (no further trigonometry). When the
-/// perpendicular parts vanish the angle is 0.
+impl Angle {
+    /// The angle `q`, with `sin_cos` (only for a continuum's representative).
+    pub(crate) fn of(q: f64) -> Angle {
+        let (s, c) = q.sin_cos();
+        Angle { q, s, c }
+    }
+
+    /// `-q`.
+    #[inline(always)]
+    pub(crate) fn neg(self) -> Angle {
+        Angle {
+            q: -self.q,
+            s: -self.s,
+            c: self.c,
+        }
+    }
+
+    /// `q + pi`.
+    #[inline(always)]
+    pub(crate) fn plus_pi(self) -> Angle {
+        Angle {
+            q: self.q + std::f64::consts::PI,
+            s: -self.s,
+            c: -self.c,
+        }
+    }
+
+    /// `self - other` (angle difference identities, no trigonometry).
+    #[inline(always)]
+    pub(crate) fn minus(self, o: Angle) -> Angle {
+        Angle {
+            q: self.q - o.q,
+            s: self.s * o.c - self.c * o.s,
+            c: self.c * o.c + self.s * o.s,
+        }
+    }
+
+    /// The angle of the direction `(c, s)` (any length): `atan2(s, c)` and the normalised
+    /// pair; 0 when both vanish.
+    #[inline(always)]
+    pub(crate) fn from_sc(s: f64, c: f64) -> Angle {
+        let r = (s * s + c * c).sqrt();
+        if r > 0.0 {
+            Angle {
+                q: s.atan2(c),
+                s: s / r,
+                c: c / r,
+            }
+        } else {
+            Angle {
+                q: 0.0,
+                s: 0.0,
+                c: 1.0,
+            }
+        }
+    }
+}
+
+/// Subproblem 1: the angle `theta` about the unit axis `k` that turns `p` onto `q`, in
+/// `(-pi, pi]`, with its sine and cosine. Only the parts of `p` and `q` perpendicular to `k`
+/// matter; when they have the same length the answer is exact, otherwise it is the
+/// least-squares angle. When the perpendicular parts vanish the angle is 0.
 #[inline(always)]
-pub(crate) fn sp1_sc(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> (f64, f64, f64) {
+pub(crate) fn sp1(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> Angle {
     let s = k.dot(&p.cross(q));
     let c = p.dot(q) - k.dot(p) * k.dot(q);
-    let r = (s * s + c * c).sqrt();
-    if r > 0.0 {
-        (s.atan2(c), s / r, c / r)
-    } else {
-        (0.0, 0.0, 1.0)
-    }
+    Angle::from_sc(s, c)
 }
 
 /// The roots of `a cos(theta) + b sin(theta) = e`.
@@ -60,40 +119,86 @@ pub(crate) enum Roots {
     /// No real root.
     None,
     /// A double root (the two branches merge: a singularity at the boundary).
-    One(f64),
+    One(Angle),
     /// Two distinct roots: `phi + alpha` then `phi - alpha`.
-    Two(f64, f64),
+    Two(Angle, Angle),
     /// `a = b = 0 = e`: every angle is a root (a continuum).
     Any,
 }
 
-/// Solves `a cos(theta) + b sin(theta) = e`. With `amp = hypot(a, b)`: `amp <= amp_tol` is the
-/// degenerate case (`Any` when `|e| <= amp_tol`, else `None`); `|e| / amp` above `1 + merge_tol`
-/// has no root; within `merge_tol` of 1 the two roots merge into one (`One`).
+/// The left side of `a cos(theta) + b sin(theta) = e` as `amp cos(theta - phi)`, with
+/// `amp = hypot(a, b)` and `phi = atan2(b, a)`: built once when `a` and `b` are constants of
+/// the chain, solved for each `e`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Harmonic {
+    amp: f64,
+    phi: Angle,
+}
+
+impl Harmonic {
+    #[inline(always)]
+    pub(crate) fn new(a: f64, b: f64) -> Harmonic {
+        let amp = (a * a + b * b).sqrt();
+        let phi = if amp > 0.0 {
+            Angle {
+                q: b.atan2(a),
+                s: b / amp,
+                c: a / amp,
+            }
+        } else {
+            Angle {
+                q: 0.0,
+                s: 0.0,
+                c: 1.0,
+            }
+        };
+        Harmonic { amp, phi }
+    }
+
+    /// The roots for `e`. `amp <= amp_tol` is the degenerate case (`Any` when
+    /// `|e| <= amp_tol`, else `None`); `|e| / amp` above `1 + merge_tol` has no root; within
+    /// `merge_tol` of 1 the two roots merge into one (`One`). Otherwise `alpha = acos(e / amp)`
+    /// and the roots are `phi +- alpha`, their sines and cosines by the angle-sum identities
+    /// with `sin(alpha) = sqrt((1 - r)(1 + r))`, `r = e / amp`.
+    #[inline(always)]
+    pub(crate) fn roots(&self, e: f64, amp_tol: f64, merge_tol: f64) -> Roots {
+        if self.amp <= amp_tol {
+            return if e.abs() <= amp_tol {
+                Roots::Any
+            } else {
+                Roots::None
+            };
+        }
+        let r = e / self.amp;
+        let phi = self.phi;
+        if r.abs() > 1.0 + merge_tol {
+            Roots::None
+        } else if r.abs() >= 1.0 - merge_tol {
+            Roots::One(if r > 0.0 { phi } else { phi.plus_pi() })
+        } else {
+            let (sa, ca) = (((1.0 - r) * (1.0 + r)).sqrt(), r);
+            let alpha = r.acos();
+            let (sc, cs, cc, ss) = (phi.s * ca, phi.c * sa, phi.c * ca, phi.s * sa);
+            Roots::Two(
+                Angle {
+                    q: phi.q + alpha,
+                    s: sc + cs,
+                    c: cc - ss,
+                },
+                Angle {
+                    q: phi.q - alpha,
+                    s: sc - cs,
+                    c: cc + ss,
+                },
+            )
+        }
+    }
+}
+
+/// Solves `a cos(theta) + b sin(theta) = e` (see [`Harmonic::roots`]).
 #[inline(always)]
 pub(crate) fn trig_roots(a: f64, b: f64, e: f64, amp_tol: f64, merge_tol: f64) -> Roots {
-    let amp = (a * a + b * b).sqrt();
-    if amp <= amp_tol {
-        return if e.abs() <= amp_tol {
-            Roots::Any
-        } else {
-            Roots::None
-        };
-    }
-    let ratio = e / amp;
-    let phi = b.atan2(a);
-    if ratio.abs() > 1.0 + merge_tol {
-        Roots::None
-    } else if ratio.abs() >= 1.0 - merge_tol {
-        Roots::One(if ratio > 0.0 {
-            phi
-        } else {
-            phi + std::f64::consts::PI
-        })
-    } else {
-        let alpha = ratio.acos();
-        Roots::Two(phi + alpha, phi - alpha)
-    }
+    Harmonic::new(a, b).roots(e, amp_tol, merge_tol)
 }
 
 /// Subproblem 4: `h . R(k, theta) p = d` as `a cos + b sin = e` (returns `(a, b, e)`).
@@ -135,7 +240,9 @@ mod tests {
         let p = Vector3::new(0.4, -0.3, 0.9);
         for t in [-3.0, -1.0, 0.0, 0.5, 2.9] {
             let q = rotate(&k, f64::sin(t), f64::cos(t), &p);
-            assert!((sp1(&k, &p, &q) - t).abs() < 1e-13, "{t}");
+            let a = sp1(&k, &p, &q);
+            assert!((a.q - t).abs() < 1e-13, "{t}");
+            assert!((a.s - t.sin()).abs() < 1e-15 && (a.c - t.cos()).abs() < 1e-15);
         }
     }
 
@@ -154,23 +261,48 @@ mod tests {
             panic!("two roots expected")
         };
         for r in [r1, r2] {
-            assert!((h.dot(&rotate(&k, r.sin(), r.cos(), &p)) - d).abs() < 1e-14);
+            assert!((h.dot(&rotate(&k, r.q.sin(), r.q.cos(), &p)) - d).abs() < 1e-14);
+            // The carried sine and cosine are those of the angle.
+            assert!((r.s - r.q.sin()).abs() < 1e-15 && (r.c - r.q.cos()).abs() < 1e-15);
         }
         assert!([r1, r2]
             .iter()
-            .any(|r| crate::spatial::angdiff(*r, t0).abs() < 1e-12));
+            .any(|r| crate::spatial::angdiff(r.q, t0).abs() < 1e-12));
     }
 
     #[test]
     fn trig_roots_degenerate_cases() {
         // cos(theta) = 1: one double root at 0; cos = -1: at pi; cos = 2: none.
-        assert_eq!(trig_roots(1.0, 0.0, 1.0, 1e-12, 1e-12), Roots::One(0.0));
-        assert_eq!(
-            trig_roots(1.0, 0.0, -1.0, 1e-12, 1e-12),
-            Roots::One(std::f64::consts::PI)
-        );
+        let Roots::One(z) = trig_roots(1.0, 0.0, 1.0, 1e-12, 1e-12) else {
+            panic!()
+        };
+        assert_eq!((z.q, z.s, z.c), (0.0, 0.0, 1.0));
+        let Roots::One(p) = trig_roots(1.0, 0.0, -1.0, 1e-12, 1e-12) else {
+            panic!()
+        };
+        assert_eq!((p.q, p.s, p.c), (std::f64::consts::PI, 0.0, -1.0));
         assert_eq!(trig_roots(1.0, 0.0, 2.0, 1e-12, 1e-12), Roots::None);
         assert_eq!(trig_roots(0.0, 0.0, 0.0, 1e-12, 1e-12), Roots::Any);
         assert_eq!(trig_roots(0.0, 0.0, 0.5, 1e-12, 1e-12), Roots::None);
+    }
+
+    #[test]
+    fn carried_sines_and_cosines_match_the_angles() {
+        // Over a grid of directions and equations, (s, c) equal sin q, cos q to 1e-15.
+        let close = |a: Angle| (a.s - a.q.sin()).abs() < 1e-15 && (a.c - a.q.cos()).abs() < 1e-15;
+        for i in 0..200 {
+            let t = -3.1 + 0.031 * i as f64;
+            let (s, c) = t.sin_cos();
+            let a = Angle::from_sc(2.5 * s, 2.5 * c);
+            assert!((a.q - t).abs() < 1e-15 && close(a), "{t}");
+            assert!(close(a.neg()) && close(a.plus_pi()));
+            assert!(close(a.minus(Angle::of(0.7))));
+            for e in [-0.999_999, -0.5, 0.0, 0.3, 0.999_999] {
+                match trig_roots(1.7 * c, 1.7 * s, 1.7 * e, 1e-12, 1e-12) {
+                    Roots::Two(x, y) => assert!(close(x) && close(y), "{t} {e}"),
+                    r => panic!("{r:?}"),
+                }
+            }
+        }
     }
 }
