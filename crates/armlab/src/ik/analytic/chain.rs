@@ -1,6 +1,6 @@
 //! Extracting a chain from a model and deciding whether it has a closed form.
 
-use super::subproblems::{rot, Angle};
+use super::subproblems::{Angle, Axis};
 use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
 use crate::tree::JointType;
@@ -128,6 +128,11 @@ pub(crate) struct Chain {
     pub(crate) h: [Vector3<f64>; 6],
     pub(crate) o: [Vector3<f64>; 6],
     pub(crate) m: Pose,
+    /// The axes with their `k k^T`; for joints 1 to 3, `o - (h . o) h` and `h x o`, which give
+    /// `o - R(h, q) o = (1 - c)(o - (h . o) h) - s (h x o)`.
+    axes: [Axis; 6],
+    o_perp: [Vector3<f64>; 3],
+    h_x_o: [Vector3<f64>; 3],
     /// `R_M` as a matrix, and the wrist's lever arms `m_t - o6`, `o6 - o5`, `o5 - o4`.
     rm: Matrix3<f64>,
     m_o6: Vector3<f64>,
@@ -195,6 +200,9 @@ impl Chain {
         }
         let m = *kin.pose(body);
         Ok(Chain {
+            axes: h.map(Axis::new),
+            o_perp: std::array::from_fn(|k| o[k] - h[k] * h[k].dot(&o[k])),
+            h_x_o: std::array::from_fn(|k| h[k].cross(&o[k])),
             body,
             frames,
             q_index,
@@ -215,20 +223,19 @@ impl Chain {
     /// `E1(q1)`, from the angle's sine and cosine.
     #[inline(always)]
     pub(crate) fn first(&self, a: Angle) -> Prefix {
-        let r = rot(&self.h[0], a.s, a.c);
         Prefix {
-            p: self.o[0] - r * self.o[0],
-            r,
+            p: self.o_perp[0] * (1.0 - a.c) - self.h_x_o[0] * a.s,
+            r: self.axes[0].rot(a.s, a.c),
         }
     }
 
-    /// `pre * Ek(qk)` (`k` counted from 0): `Ek x = Rk (x - ok) + ok`.
+    /// `pre * Ek(qk)` for `k = 1, 2` (counted from 0): `Ek x = Rk (x - ok) + ok`.
     #[inline(always)]
     pub(crate) fn push(&self, pre: &Prefix, k: usize, a: Angle) -> Prefix {
-        let rk = rot(&self.h[k], a.s, a.c);
+        let t = self.o_perp[k] * (1.0 - a.c) - self.h_x_o[k] * a.s;
         Prefix {
-            p: pre.p + pre.r * (self.o[k] - rk * self.o[k]),
-            r: pre.r * rk,
+            p: pre.p + pre.r * t,
+            r: pre.r * self.axes[k].rot(a.s, a.c),
         }
     }
 
@@ -241,9 +248,9 @@ impl Chain {
         a5: Angle,
         a6: Angle,
     ) -> (Matrix3<f64>, Vector3<f64>) {
-        let r4 = rot(&self.h[3], a4.s, a4.c);
-        let r5 = rot(&self.h[4], a5.s, a5.c);
-        let r6 = rot(&self.h[5], a6.s, a6.c);
+        let r4 = self.axes[3].rot(a4.s, a4.c);
+        let r5 = self.axes[4].rot(a5.s, a5.c);
+        let r6 = self.axes[5].rot(a6.s, a6.c);
         // E4 E5 E6 m_t = o4 + R4 (o5 - o4 + R5 (o6 - o5 + R6 (m_t - o6))).
         let x = self.o[3] + r4 * (self.o5_o4 + r5 * (self.o6_o5 + r6 * self.m_o6));
         (r4 * (r5 * r6), x)

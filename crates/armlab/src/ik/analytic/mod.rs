@@ -46,6 +46,7 @@
 //! assert!(best.singular.wrist_aligned);
 //! ```
 
+mod atan;
 mod chain;
 mod solve;
 mod subproblems;

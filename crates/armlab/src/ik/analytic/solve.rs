@@ -224,26 +224,32 @@ impl Solutions {
             .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
-    fn push(&mut self, s: Solution) {
-        if self.len < MAX_SOLUTIONS {
-            self.items[self.len] = s;
-            self.len += 1;
-        }
-    }
-
-    fn sort(&mut self) {
-        // Insertion sort: at most 8 items, no allocation.
-        let key = |s: &Solution| (u8::from(!s.within_limits), s.distance);
+    /// The sorted copy: insertion sort of the indices by (outside the limits, distance),
+    /// then one permuted copy (at most 8 items, no allocation).
+    fn sorted(&self) -> Solutions {
+        let key = |i: u8| {
+            let s = &self.items[i as usize];
+            (!s.within_limits, s.distance)
+        };
+        let mut idx: [u8; MAX_SOLUTIONS] = std::array::from_fn(|i| i as u8);
         for i in 1..self.len {
             let mut j = i;
             while j > 0 && {
-                let (a, b) = (key(&self.items[j - 1]), key(&self.items[j]));
-                a.0 > b.0 || (a.0 == b.0 && a.1 > b.1)
+                let (a, b) = (key(idx[j - 1]), key(idx[j]));
+                a.0 & !b.0 || (a.0 == b.0 && a.1 > b.1)
             } {
-                self.items.swap(j - 1, j);
+                idx.swap(j - 1, j);
                 j -= 1;
             }
         }
+        let mut out = Solutions {
+            len: self.len,
+            ..Default::default()
+        };
+        for (slot, &i) in out.items.iter_mut().zip(&idx).take(self.len) {
+            *slot = self.items[i as usize];
+        }
+        out
     }
 }
 
@@ -645,8 +651,7 @@ impl<'m> AnalyticSolver<'m> {
             Arrangement::TwoParallel => self.two_parallel(&ctx, &mut out),
             Arrangement::TwoIntersecting => self.two_intersecting(&ctx, &mut out),
         }
-        out.sort();
-        Ok(out)
+        Ok(out.sorted())
     }
 
     /// Axes 1 and 2 meet at `c`: `|E3 w - c| = |w_d - c|` gives `q3`; then
@@ -710,7 +715,12 @@ impl<'m> AnalyticSolver<'m> {
                 let p1 = self.chain.first(a1);
                 let p2 = self.chain.push(&p1, 1, a2);
                 let p3 = self.chain.push(&p2, 2, a3);
-                self.wrist(ctx, out, &p3, [a1, a2, a3], shoulder, elbow, sing1);
+                let f = [
+                    self.fit(ctx, 0, a1.q),
+                    self.fit(ctx, 1, a2.q),
+                    self.fit(ctx, 2, a3.q),
+                ];
+                self.wrist(ctx, out, &p3, f, shoulder, elbow, sing1);
             }
         }
     }
@@ -767,6 +777,7 @@ impl<'m> AnalyticSolver<'m> {
                 Roots::Two(x, y) => ([x, y], 2),
             };
             let p1 = self.chain.first(a1);
+            let f1 = self.fit(ctx, 0, a1.q);
             // The arm's plane seen from the base: its "up" is the base's z turned back by
             // joint 1, `R1^T z`, the third row of R1.
             let up_arm = p1.r.row(2).transpose();
@@ -793,7 +804,8 @@ impl<'m> AnalyticSolver<'m> {
                     h2.dot(&t.cross(&de)) >= 0.0
                 };
                 let elbow = if up { Elbow::Up } else { Elbow::Down };
-                self.wrist(ctx, out, &p3, [a1, a2, a3], shoulder, elbow, sing1);
+                let f = [f1, self.fit(ctx, 1, a2.q), self.fit(ctx, 2, a3.q)];
+                self.wrist(ctx, out, &p3, f, shoulder, elbow, sing1);
             }
         }
     }
@@ -813,7 +825,7 @@ impl<'m> AnalyticSolver<'m> {
         ctx: &Ctx,
         out: &mut Solutions,
         p3: &Prefix,
-        [a1, a2, a3]: [Angle; 3],
+        [f1, f2, f3]: [Fit; 3],
         shoulder: Shoulder,
         elbow: Elbow,
         sing1: Singularities,
@@ -853,12 +865,12 @@ impl<'m> AnalyticSolver<'m> {
             elbow,
             wrist: Wrist::NotFlipped,
         };
-        self.emit(ctx, out, &arm, [a1, a2, a3, a4, a5, a6], branch, sing2);
+        let f = [f1, f2, f3];
+        self.emit(ctx, out, &arm, f, [a4, a5, a6], branch, sing2);
         if !aligned {
             branch.wrist = Wrist::Flipped;
-            let a5f = gamma.neg().minus(self.beta);
-            let sol = [a1, a2, a3, a4.plus_pi(), a5f, a6.plus_pi()];
-            self.emit(ctx, out, &arm, sol, branch, sing2);
+            let wf = [a4.plus_pi(), gamma.neg().minus(self.beta), a6.plus_pi()];
+            self.emit(ctx, out, &arm, f, wf, branch, sing2);
         }
     }
 
@@ -874,47 +886,76 @@ impl<'m> AnalyticSolver<'m> {
         ((arm.p_d - x).norm(), rotation_angle_between(&arm.rw, &r456))
     }
 
+    /// Joint `k`'s angle moved into its limits ([`fit_limits`]), with its squared distance
+    /// from the reference.
+    #[inline(always)]
+    fn fit(&self, ctx: &Ctx, k: usize, q: f64) -> Fit {
+        let (v, inside) = fit_limits(q, self.lower[k], self.upper[k], ctx.qref[k]);
+        let d = v - ctx.qref[k];
+        Fit {
+            v,
+            inside,
+            d2: d * d,
+        }
+    }
+
     /// One solution: its angles moved into the limits, its distance, and (when verifying)
     /// its check by forward kinematics ([`check`](Self::check)); dropped if it misses by more
     /// than [`VERIFY_TOLERANCE`].
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn emit(
         &self,
         ctx: &Ctx,
         out: &mut Solutions,
         arm: &ArmFrame,
-        a: [Angle; 6],
+        [f1, f2, f3]: [Fit; 3],
+        [a4, a5, a6]: [Angle; 3],
         branch: Branch,
         singular: Singularities,
     ) {
-        let mut sol = Solution {
-            branch,
-            singular,
-            within_limits: true,
-            ..Default::default()
-        };
-        let mut d2 = 0.0;
-        #[allow(clippy::needless_range_loop)]
-        for k in 0..6 {
-            let (v, inside) = fit_limits(a[k].q, self.lower[k], self.upper[k], ctx.qref[k]);
-            sol.q[k] = v;
-            sol.within_limits &= inside;
-            d2 += (v - ctx.qref[k]) * (v - ctx.qref[k]);
+        if out.len >= MAX_SOLUTIONS {
+            return;
         }
-        sol.distance = d2.sqrt();
-        if ctx.verify {
-            (sol.position_error, sol.orientation_error) = self.check(arm, a[3], a[4], a[5]);
-            if !(sol.orientation_error <= VERIFY_TOLERANCE
-                && sol.position_error <= VERIFY_TOLERANCE)
-            {
+        let (position_error, orientation_error) = if ctx.verify {
+            let (p, o) = self.check(arm, a4, a5, a6);
+            if !(o <= VERIFY_TOLERANCE && p <= VERIFY_TOLERANCE) {
                 return;
             }
+            (p, o)
         } else {
-            sol.position_error = f64::NAN;
-            sol.orientation_error = f64::NAN;
-        }
-        out.push(sol);
+            (f64::NAN, f64::NAN)
+        };
+        let (f4, f5, f6) = (
+            self.fit(ctx, 3, a4.q),
+            self.fit(ctx, 4, a5.q),
+            self.fit(ctx, 5, a6.q),
+        );
+        out.items[out.len] = Solution {
+            q: [f1.v, f2.v, f3.v, f4.v, f5.v, f6.v],
+            branch,
+            within_limits: f1.inside
+                && f2.inside
+                && f3.inside
+                && f4.inside
+                && f5.inside
+                && f6.inside,
+            singular,
+            position_error,
+            orientation_error,
+            distance: (f1.d2 + f2.d2 + f3.d2 + f4.d2 + f5.d2 + f6.d2).sqrt(),
+        };
+        out.len += 1;
     }
+}
+
+/// One joint value moved into the limits: the value, whether it is inside, and its squared
+/// distance from the reference.
+#[derive(Debug, Clone, Copy)]
+struct Fit {
+    v: f64,
+    inside: bool,
+    d2: f64,
 }
 
 /// The target seen from the arm: `R123^T R_d R_M^T` (what joints 4 to 6 must turn) and
@@ -952,57 +993,50 @@ fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
 }
 
 /// `x` rounded to an integer (ties either way), without the library call `f64::round` is on
-/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^50`.
+/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^51`;
+/// larger `|x|` are clamped to `+-1e15` first (angles and references that far out have no
+/// meaningful `2 pi` equivalent anyway).
 #[inline(always)]
 fn round_fast(x: f64) -> f64 {
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    if x.abs() < 1e15 {
-        (x + SHIFTER) - SHIFTER
-    } else {
-        x.round()
-    }
+    (x.clamp(-1e15, 1e15) + SHIFTER) - SHIFTER
 }
 
-/// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
-/// one; if none, the equivalent nearest `reference`.
+/// `ceil(x)` for `x >= 0`, from [`round_fast`].
 #[inline(always)]
-fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
-    // Nearest to the reference first.
-    let base = q - TAU * round_fast((q - reference) * (1.0 / TAU));
-    if base >= lo && base <= hi {
-        return (base, true);
-    }
-    fit_limits_slow(base, lo, hi, reference)
-}
-
-/// `floor(x)` from [`round_fast`].
-#[inline(always)]
-fn floor_fast(x: f64) -> f64 {
+fn ceil_fast(x: f64) -> f64 {
     let r = round_fast(x);
-    if r > x {
-        r - 1.0
+    if r < x {
+        r + 1.0
     } else {
         r
     }
 }
 
-/// `base` (within `pi` of `reference`) is outside `[lo, hi]`: the shifts `base + 2 pi k` inside
-/// are `k` in `[ceil((lo - base) / 2 pi), floor((hi - base) / 2 pi)]`, and the nearest to the
-/// reference is the one with the smallest `|k|`.
-#[inline(never)]
-fn fit_limits_slow(base: f64, lo: f64, hi: f64, _reference: f64) -> (f64, bool) {
-    let kmin = -floor_fast((base - lo) * (1.0 / TAU));
-    let kmax = floor_fast((hi - base) * (1.0 / TAU));
-    if kmin > kmax || kmin.is_nan() || kmax.is_nan() {
-        return (base, false);
-    }
-    let k = if kmin > 0.0 { kmin } else { kmax };
-    let v = base + TAU * k;
-    // Rounding of the products: accept only a value truly inside.
-    if v >= lo && v <= hi {
-        (v, true)
-    } else {
+/// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
+/// one; if none, the equivalent nearest `reference`.
+///
+/// `base`, the equivalent nearest the reference (within `pi` of it), is the answer when it is
+/// inside. When it is below `lo`, the equivalents above it are `base + 2 pi k`, `k >= 1`, each
+/// farther from the reference than the last: the answer is the first that reaches `lo`,
+/// `k = ceil((lo - base) / 2 pi)`, if that is not above `hi`; likewise downwards.
+#[inline(always)]
+fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
+    let base = q - TAU * round_fast((q - reference) * (1.0 / TAU));
+    if base < lo {
+        let v = base + TAU * ceil_fast((lo - base) * (1.0 / TAU));
+        if v >= lo && v <= hi {
+            return (v, true);
+        }
         (base, false)
+    } else if base > hi {
+        let v = base - TAU * ceil_fast((base - hi) * (1.0 / TAU));
+        if v >= lo && v <= hi {
+            return (v, true);
+        }
+        (base, false)
+    } else {
+        (base, true)
     }
 }
 
@@ -1053,20 +1087,13 @@ mod tests {
 
     #[test]
     fn fast_rounding_is_rounding() {
-        for x in [
-            0.0,
-            0.49,
-            0.51,
-            -0.51,
-            2.4999,
-            -7.6,
-            1234567.3,
-            -1e14 - 0.7,
-            3e15,
-            -1e300,
-        ] {
+        for x in [0.0, 0.49, 0.51, -0.51, 2.4999, -7.6, 1234567.3, -1e14 - 0.7] {
             let r = round_fast(x);
             assert!((r - x).abs() <= 0.5 && r == r.trunc(), "{x} -> {r}");
+        }
+        assert_eq!((round_fast(3e15), round_fast(-1e300)), (1e15, -1e15));
+        for x in [0.0, 0.2, 1.0, 1.5, 2.0000001, 17.9] {
+            assert_eq!(ceil_fast(x), x.ceil(), "{x}");
         }
     }
 

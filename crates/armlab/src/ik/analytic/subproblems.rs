@@ -4,6 +4,7 @@
 //! Every rotation is `R(k, theta)`, right-handed about the unit axis `k` (Rodrigues):
 //! `R x = cos(theta) x + sin(theta) (k x x) + (1 - cos(theta)) (k . x) k`.
 
+use super::atan::atan2;
 use nalgebra::{Matrix3, Vector3};
 
 /// `R(k, theta) x`, from `sin(theta)` and `cos(theta)`.
@@ -13,7 +14,7 @@ pub(crate) fn rotate(k: &Vector3<f64>, s: f64, c: f64, x: &Vector3<f64>) -> Vect
 }
 
 /// The matrix `R(k, theta)`, from `sin(theta)` and `cos(theta)`.
-#[inline(always)]
+#[cfg(test)]
 pub(crate) fn rot(k: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let v = 1.0 - c;
     let (x, y, z) = (k.x, k.y, k.z);
@@ -88,9 +89,9 @@ impl Angle {
         let r = (s * s + c * c).sqrt();
         if r > 0.0 {
             Angle {
-                q: s.atan2(c),
-                s: s / r,
-                c: c / r,
+                q: atan2(s, c),
+                s: s * (1.0 / r),
+                c: c * (1.0 / r),
             }
         } else {
             Angle {
@@ -99,6 +100,50 @@ impl Angle {
                 c: 1.0,
             }
         }
+    }
+}
+
+/// An axis with the products `k k^T` its rotation matrices need, computed once.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Axis {
+    k: Vector3<f64>,
+    /// `xx, yy, zz, xy, xz, yz`.
+    kk: [f64; 6],
+}
+
+impl Axis {
+    pub(crate) fn new(k: Vector3<f64>) -> Axis {
+        Axis {
+            k,
+            kk: [
+                k.x * k.x,
+                k.y * k.y,
+                k.z * k.z,
+                k.x * k.y,
+                k.x * k.z,
+                k.y * k.z,
+            ],
+        }
+    }
+
+    /// The matrix `R(k, theta) = c I + s [k]x + (1 - c) k k^T`.
+    #[inline(always)]
+    pub(crate) fn rot(&self, s: f64, c: f64) -> Matrix3<f64> {
+        let v = 1.0 - c;
+        let [xx, yy, zz, xy, xz, yz] = self.kk;
+        let (xs, ys, zs) = (self.k.x * s, self.k.y * s, self.k.z * s);
+        let (xyv, xzv, yzv) = (xy * v, xz * v, yz * v);
+        Matrix3::new(
+            c + xx * v,
+            xyv - zs,
+            xzv + ys,
+            xyv + zs,
+            c + yy * v,
+            yzv - xs,
+            xzv - ys,
+            yzv + xs,
+            c + zz * v,
+        )
     }
 }
 
@@ -141,7 +186,7 @@ impl Harmonic {
         let amp = (a * a + b * b).sqrt();
         let phi = if amp > 0.0 {
             Angle {
-                q: b.atan2(a),
+                q: atan2(b, a),
                 s: b / amp,
                 c: a / amp,
             }
@@ -177,7 +222,8 @@ impl Harmonic {
             Roots::One(if r > 0.0 { phi } else { phi.plus_pi() })
         } else {
             let (sa, ca) = (((1.0 - r) * (1.0 + r)).sqrt(), r);
-            let alpha = r.acos();
+            // acos(r), from the sine and cosine in hand.
+            let alpha = atan2(sa, ca);
             let (sc, cs, cc, ss) = (phi.s * ca, phi.c * sa, phi.c * ca, phi.s * sa);
             Roots::Two(
                 Angle {
@@ -232,6 +278,15 @@ mod tests {
         assert!((r - n.matrix()).norm() < 1e-15);
         let x = Vector3::new(0.2, 0.7, -1.1);
         assert!((rotate(&k, t.sin(), t.cos(), &x) - n * x).norm() < 1e-15);
+    }
+
+    #[test]
+    fn axis_rot_is_rot() {
+        let k = unit(-0.6, 0.2, 0.77);
+        for t in [-2.0f64, 0.1, 1.3, 3.1] {
+            let (s, c) = t.sin_cos();
+            assert!((Axis::new(k).rot(s, c) - rot(&k, s, c)).norm() < 1e-15);
+        }
     }
 
     #[test]
