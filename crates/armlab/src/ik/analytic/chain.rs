@@ -1,6 +1,6 @@
 //! Extracting a chain from a model and deciding whether it has a closed form.
 
-use super::subproblems::{Angle, Axis};
+use super::subproblems::{rotate, Angle, Axis};
 use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
 use crate::tree::JointType;
@@ -138,6 +138,29 @@ pub(crate) struct Chain {
     m_o6: Vector3<f64>,
     o6_o5: Vector3<f64>,
     o5_o4: Vector3<f64>,
+    /// When axes 4, 5 and 6 pass through one point `w` (to `1e-12` of the arm's size):
+    /// `(w, m_t - w)`, and then `E4 E5 E6 m_t = w + R4 R5 R6 (m_t - w)`.
+    wrist_point: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// `Some(s3)` when `h3 = s3 h2` (to 1e-15), `s3 = +-1`: then `R2 R3 = R(h2, q2 + s3 q3)`.
+    h23: Option<f64>,
+}
+
+/// The target seen from joint 1's frame: `R1^T R_d R_M^T` and `R1^T (p_d - p1)`, for
+/// `E1 = (R1, p1)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ShoulderFrame {
+    pub(crate) e1: Prefix,
+    g: Matrix3<f64>,
+    d: Vector3<f64>,
+}
+
+/// The target seen from the arm: `rw = R123^T R_d R_M^T` (what joints 4 to 6 must turn) and
+/// `p_d = R123^T (p_d - p123)` (where they must carry the body's origin), for
+/// `E1 E2 E3 = (R123, p123)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ArmFrame {
+    pub(crate) rw: Matrix3<f64>,
+    pub(crate) p_d: Vector3<f64>,
 }
 
 /// The product `E1 ... Ek` of the first joints' motions, a rigid motion `x -> r x + p`.
@@ -212,8 +235,83 @@ impl Chain {
             m_o6: m.translation.vector - o[5],
             o6_o5: o[5] - o[4],
             o5_o4: o[4] - o[3],
+            wrist_point: None,
+            h23: {
+                let s3 = h[1].dot(&h[2]).signum();
+                ((h[2] - h[1] * s3).norm() <= 1e-15).then_some(s3)
+            },
             m,
         })
+    }
+
+    /// `E1(q1)` and the target (rotation `r_g = R_d R_M^T`, position `p_d`) seen from it; the
+    /// position only when `position` is set.
+    #[inline(always)]
+    pub(crate) fn shoulder_frame(
+        &self,
+        a1: Angle,
+        r_g: &Matrix3<f64>,
+        p_d: &Vector3<f64>,
+        position: bool,
+    ) -> ShoulderFrame {
+        let e1 = self.first(a1);
+        ShoulderFrame {
+            g: e1.r.tr_mul(r_g),
+            d: if position {
+                e1.r.tr_mul(&(p_d - e1.p))
+            } else {
+                Vector3::zeros()
+            },
+            e1,
+        }
+    }
+
+    /// The target seen from the arm after joints 2 and 3: with `Ek = (Rk, tk)`,
+    /// `tk = ok - Rk ok`, `rw = R3^T R2^T g` and `p_d = R3^T (R2^T (d - t2) - t3)` (the
+    /// position only when `position` is set).
+    #[inline(always)]
+    pub(crate) fn arm_frame(
+        &self,
+        sf: &ShoulderFrame,
+        a2: Angle,
+        a3: Angle,
+        position: bool,
+    ) -> ArmFrame {
+        let t2 = self.o_perp[1] * (1.0 - a2.c) - self.h_x_o[1] * a2.s;
+        let t3 = self.o_perp[2] * (1.0 - a3.c) - self.h_x_o[2] * a3.s;
+        match self.h23 {
+            Some(s3) => {
+                // R(h3, q3) = R(h2, s3 q3), so R2 R3 = R(h2, q2 + s3 q3).
+                let (s, c) = (s3 * a3.s, a3.c);
+                let r23 = self.axes[1].rot(a2.s * c + a2.c * s, a2.c * c - a2.s * s);
+                ArmFrame {
+                    rw: r23.tr_mul(&sf.g),
+                    p_d: if position {
+                        r23.tr_mul(&(sf.d - t2)) - rotate(&self.h[2], -a3.s, a3.c, &t3)
+                    } else {
+                        Vector3::zeros()
+                    },
+                }
+            }
+            None => {
+                let r2 = self.axes[1].rot(a2.s, a2.c);
+                let r3 = self.axes[2].rot(a3.s, a3.c);
+                ArmFrame {
+                    rw: r3.tr_mul(&r2.tr_mul(&sf.g)),
+                    p_d: if position {
+                        r3.tr_mul(&(r2.tr_mul(&(sf.d - t2)) - t3))
+                    } else {
+                        Vector3::zeros()
+                    },
+                }
+            }
+        }
+    }
+
+    /// Records the wrist centre `w` when axes 4 to 6 pass through it within `tol`.
+    pub(crate) fn set_wrist_point(&mut self, w: Vector3<f64>, tol: f64) {
+        let on_axes = (3..6).all(|k| line_distance(&w, &self.o[k], &self.h[k]) <= tol);
+        self.wrist_point = on_axes.then(|| (w, self.m.translation.vector - w));
     }
 
     pub(crate) fn joint_name<'m>(&self, model: &'m Model, k: usize) -> &'m str {
@@ -251,9 +349,13 @@ impl Chain {
         let r4 = self.axes[3].rot(a4.s, a4.c);
         let r5 = self.axes[4].rot(a5.s, a5.c);
         let r6 = self.axes[5].rot(a6.s, a6.c);
-        // E4 E5 E6 m_t = o4 + R4 (o5 - o4 + R5 (o6 - o5 + R6 (m_t - o6))).
-        let x = self.o[3] + r4 * (self.o5_o4 + r5 * (self.o6_o5 + r6 * self.m_o6));
-        (r4 * (r5 * r6), x)
+        let r456 = r4 * (r5 * r6);
+        let x = match &self.wrist_point {
+            Some((w, m_w)) => w + r456 * m_w,
+            // E4 E5 E6 m_t = o4 + R4 (o5 - o4 + R5 (o6 - o5 + R6 (m_t - o6))).
+            None => self.o[3] + r4 * (self.o5_o4 + r5 * (self.o6_o5 + r6 * self.m_o6)),
+        };
+        (r456, x)
     }
 
     /// The body's pose `pre * E4(q4) E5(q5) E6(q6) M` from the prefix of joints 1 to 3, as
@@ -300,4 +402,66 @@ pub(crate) fn closest_points(
 pub(crate) fn line_distance(x: &Vector3<f64>, p: &Vector3<f64>, u: &Vector3<f64>) -> f64 {
     let d = x - p;
     (d - u * u.dot(&d)).norm()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The arm frame with `R2 R3 = R(h2, q2 + s3 q3)` (the Mover6's axes 2 and 3 are exactly
+    /// parallel) equals the general product, and both equal the definition
+    /// `R123^T R_d R_M^T`, `R123^T (p_d - p123)` from the forward prefix `E1 E2 E3`.
+    #[test]
+    fn arm_frame_is_the_target_seen_from_joint_3() {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let body = model.frame("link6").unwrap();
+        let chain = Chain::extract(&model, body).unwrap();
+        assert!(chain.h23.is_some());
+        let general = Chain {
+            h23: None,
+            ..chain.clone()
+        };
+        let r_g = *crate::spatial::pose_from_xyz_rpy([0.0; 3], [0.3, -0.4, 1.1])
+            .rotation
+            .matrix();
+        let p_d = Vector3::new(0.2, -0.1, 0.35);
+        for i in 0..100 {
+            let t = -3.0 + 0.06 * i as f64;
+            let a = [Angle::of(t), Angle::of(0.7 * t + 0.2), Angle::of(-1.3 * t)];
+            let p3 = chain.push(&chain.push(&chain.first(a[0]), 1, a[1]), 2, a[2]);
+            let want_r = p3.r.tr_mul(&r_g);
+            let want_p = p3.r.tr_mul(&(p_d - p3.p));
+            for c in [&chain, &general] {
+                let f = c.arm_frame(&c.shoulder_frame(a[0], &r_g, &p_d, true), a[1], a[2], true);
+                assert!((f.rw - want_r).norm() < 1e-14, "{t}");
+                assert!((f.p_d - want_p).norm() < 1e-14, "{t}");
+            }
+        }
+    }
+
+    /// The wrist's part through the wrist centre equals the general product through each
+    /// joint's own origin.
+    #[test]
+    fn wrist_point_shortcut_equals_the_general_product() {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let body = model.frame("link6").unwrap();
+        let mut chain = Chain::extract(&model, body).unwrap();
+        let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
+        chain.set_wrist_point((p4 + p5) * 0.5, 1e-12);
+        assert!(chain.wrist_point.is_some());
+        let general = Chain {
+            wrist_point: None,
+            ..chain.clone()
+        };
+        for i in 0..100 {
+            let t = -3.0 + 0.06 * i as f64;
+            let a = [Angle::of(t), Angle::of(0.7 * t + 0.2), Angle::of(-1.3 * t)];
+            let (r1, x1) = chain.wrist_part(a[0], a[1], a[2]);
+            let (r2, x2) = general.wrist_part(a[0], a[1], a[2]);
+            assert!((r1 - r2).norm() < 1e-15 && (x1 - x2).norm() < 1e-15, "{t}");
+        }
+        // A point off the axes is not taken.
+        chain.set_wrist_point((p4 + p5) * 0.5 + Vector3::new(0.0, 0.0, 1e-6), 1e-12);
+        assert!(chain.wrist_point.is_none());
+    }
 }

@@ -1,7 +1,7 @@
 //! The solver: detection at construction, every solution per pose.
 
 use super::chain::{
-    closest_points, line_distance, AnalyticError, Arrangement, Chain, Prefix, Unsupported,
+    closest_points, line_distance, AnalyticError, ArmFrame, Arrangement, Chain, Unsupported,
 };
 use super::subproblems::{rotate, sp1, sp4_coefficients, trig_roots, Angle, Harmonic, Roots};
 use crate::model::{FrameId, Model, Workspace};
@@ -472,6 +472,7 @@ impl<'m> AnalyticSolver<'m> {
             }
             s.front = f;
         }
+        s.chain.set_wrist_point(w0, 1e-12 * scale);
         s.self_check()?;
         Ok(s)
     }
@@ -640,9 +641,9 @@ impl<'m> AnalyticSolver<'m> {
             qref[k] = q0[self.chain.q_index[k]];
         }
         let ctx = Ctx {
-            target,
             w_d: target.rotation * self.w_body + target.translation.vector,
             r_g: target.rotation.matrix() * self.rm_t,
+            p_d: target.translation.vector,
             qref,
             verify,
         };
@@ -712,15 +713,16 @@ impl<'m> AnalyticSolver<'m> {
                 } else {
                     Shoulder::Back
                 };
-                let p1 = self.chain.first(a1);
-                let p2 = self.chain.push(&p1, 1, a2);
-                let p3 = self.chain.push(&p2, 2, a3);
+                let sf = self
+                    .chain
+                    .shoulder_frame(a1, &ctx.r_g, &ctx.p_d, ctx.verify);
+                let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
                 let f = [
                     self.fit(ctx, 0, a1.q),
                     self.fit(ctx, 1, a2.q),
                     self.fit(ctx, 2, a3.q),
                 ];
-                self.wrist(ctx, out, &p3, f, shoulder, elbow, sing1);
+                self.wrist(ctx, out, &arm, f, shoulder, elbow, sing1);
             }
         }
     }
@@ -776,11 +778,13 @@ impl<'m> AnalyticSolver<'m> {
                 }
                 Roots::Two(x, y) => ([x, y], 2),
             };
-            let p1 = self.chain.first(a1);
+            let sf = self
+                .chain
+                .shoulder_frame(a1, &ctx.r_g, &ctx.p_d, ctx.verify);
             let f1 = self.fit(ctx, 0, a1.q);
             // The arm's plane seen from the base: its "up" is the base's z turned back by
             // joint 1, `R1^T z`, the third row of R1.
-            let up_arm = p1.r.row(2).transpose();
+            let up_arm = sf.e1.r.row(2).transpose();
             for &phi in phis.iter().take(nphi) {
                 let pp = ab + bb * phi.c + hxb * phi.s;
                 let a2 = sp1(&h2, &pp, &t);
@@ -789,8 +793,7 @@ impl<'m> AnalyticSolver<'m> {
                     s: self.s3 * phi.s,
                     c: phi.c,
                 };
-                let p2 = self.chain.push(&p1, 1, a2);
-                let p3 = self.chain.push(&p2, 2, a3);
+                let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
                 // Elbow label: the elbow point against the shoulder-to-wrist line, both in the
                 // arm plane (perpendicular to axis 2), where the two elbow roots are mirror
                 // images across that line. Turned back by joint 1 the line is `t` and the
@@ -805,12 +808,13 @@ impl<'m> AnalyticSolver<'m> {
                 };
                 let elbow = if up { Elbow::Up } else { Elbow::Down };
                 let f = [f1, self.fit(ctx, 1, a2.q), self.fit(ctx, 2, a3.q)];
-                self.wrist(ctx, out, &p3, f, shoulder, elbow, sing1);
+                self.wrist(ctx, out, &arm, f, shoulder, elbow, sing1);
             }
         }
     }
 
-    /// The wrist for one arm solution (`p3 = E1 E2 E3`): up to 2 solutions added to `out`.
+    /// The wrist for one arm solution (the target seen from its joint 3, `arm`): up to 2
+    /// solutions added to `out`.
     ///
     /// `R4 R5 R6 = rw = R123^T R_d R_M^T`; `u = rw h6 = R4 R(h5, gamma) h4` with
     /// `gamma = q5 + beta` gives `gamma` up to sign and `q4`, then `R6 h5 = R5^T R4^T rw h5`
@@ -824,22 +828,14 @@ impl<'m> AnalyticSolver<'m> {
         &self,
         ctx: &Ctx,
         out: &mut Solutions,
-        p3: &Prefix,
+        arm: &ArmFrame,
         [f1, f2, f3]: [Fit; 3],
         shoulder: Shoulder,
         elbow: Elbow,
         sing1: Singularities,
     ) {
         let h = &self.chain.h;
-        let rw = p3.r.tr_mul(&ctx.r_g);
-        let arm = ArmFrame {
-            rw,
-            p_d: if ctx.verify {
-                p3.r.tr_mul(&(ctx.target.translation.vector - p3.p))
-            } else {
-                Vector3::zeros()
-            },
-        };
+        let rw = arm.rw;
         let u = rw * h[5];
         let ch = u.dot(&h[3]);
         let u_perp = u - h[3] * ch;
@@ -866,11 +862,11 @@ impl<'m> AnalyticSolver<'m> {
             wrist: Wrist::NotFlipped,
         };
         let f = [f1, f2, f3];
-        self.emit(ctx, out, &arm, f, [a4, a5, a6], branch, sing2);
+        self.emit(ctx, out, arm, f, [a4, a5, a6], branch, sing2);
         if !aligned {
             branch.wrist = Wrist::Flipped;
             let wf = [a4.plus_pi(), gamma.neg().minus(self.beta), a6.plus_pi()];
-            self.emit(ctx, out, &arm, f, wf, branch, sing2);
+            self.emit(ctx, out, arm, f, wf, branch, sing2);
         }
     }
 
@@ -958,20 +954,14 @@ struct Fit {
     d2: f64,
 }
 
-/// The target seen from the arm: `R123^T R_d R_M^T` (what joints 4 to 6 must turn) and
-/// `R123^T (p_d - p123)` (where they must carry the body's origin), for `E1 E2 E3 = (R123, p123)`.
-struct ArmFrame {
-    rw: Matrix3<f64>,
-    p_d: Vector3<f64>,
-}
-
 /// What one solve works on.
-struct Ctx<'a> {
-    target: &'a Pose,
+struct Ctx {
     /// The wrist centre's target `T_d M^-1 w`, and the rotation `R_d R_M^T` joints 1 to 6
     /// must make.
     w_d: Vector3<f64>,
     r_g: Matrix3<f64>,
+    /// The body's target position.
+    p_d: Vector3<f64>,
     qref: [f64; 6],
     verify: bool,
 }
@@ -1115,12 +1105,11 @@ mod tests {
                 .unwrap()
                 .pose(solver.body());
             let a = q.map(Angle::of);
-            let p1 = solver.chain.first(a[0]);
-            let p3 = solver.chain.push(&solver.chain.push(&p1, 1, a[1]), 2, a[2]);
-            let arm = ArmFrame {
-                rw: p3.r.tr_mul(&(target.rotation.matrix() * solver.rm_t)),
-                p_d: p3.r.tr_mul(&(target.translation.vector - p3.p)),
-            };
+            let r_g = target.rotation.matrix() * solver.rm_t;
+            let sf = solver
+                .chain
+                .shoulder_frame(a[0], &r_g, &target.translation.vector, true);
+            let arm = solver.chain.arm_frame(&sf, a[1], a[2], true);
             let (ep, eo) = solver.check(&arm, a[3], a[4], a[5]);
             let reached = *model
                 .forward_kinematics(&mut ws, &q)
