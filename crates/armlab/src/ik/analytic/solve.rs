@@ -292,8 +292,12 @@ pub struct AnalyticSolver<'m> {
     elbow: Harmonic,
     hxb: Vector3<f64>,
     elbow_c0: f64,
-    /// Wrist: `h5 x h4` and `beta`.
-    n54: Vector3<f64>,
+    /// Wrist: subproblem 1 with constant vectors, `sp1(k, p, x)` as `atan2(n . x, m . x)` with
+    /// `n = k x p`, `m = p - (k . p) k`: for `q4` (`k = h4`, `p = h5 x h4`) and `q6`
+    /// (`k = h6`, `p = h5`).
+    sp1_q4: (Vector3<f64>, Vector3<f64>),
+    sp1_q6: (Vector3<f64>, Vector3<f64>),
+    /// The angle from axis 4 to axis 6 about axis 5 at zero.
     beta: Angle,
     scale: f64,
     lower: [f64; 6],
@@ -400,7 +404,8 @@ impl<'m> AnalyticSolver<'m> {
             elbow: Harmonic::new(0.0, 0.0),
             hxb: Vector3::zeros(),
             elbow_c0: 0.0,
-            n54,
+            sp1_q4: (h[3].cross(&n54), n54 - h[3] * h[3].dot(&n54)),
+            sp1_q6: (h[5].cross(&h[4]), h[4] - h[5] * h[5].dot(&h[4])),
             beta: Angle::of(beta),
             scale,
             lower: [0.0; 6],
@@ -846,7 +851,8 @@ impl<'m> AnalyticSolver<'m> {
         let a4 = if aligned {
             Angle::of(ctx.qref[3])
         } else {
-            sp1(&h[3], &self.n54, &u_perp)
+            let (n, m) = &self.sp1_q4;
+            Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))
         };
         // gamma = atan2(sn, ch) in [0, pi] (0 or pi when aligned); q5 = gamma - beta.
         let gamma = Angle::from_sc(sn, ch);
@@ -855,7 +861,10 @@ impl<'m> AnalyticSolver<'m> {
         let y = rw * h[4];
         let y = rotate(&h[3], -a4.s, a4.c, &y);
         let y = rotate(&h[4], -a5.s, a5.c, &y);
-        let a6 = sp1(&h[5], &h[4], &y);
+        let a6 = {
+            let (n, m) = &self.sp1_q6;
+            Angle::from_sc(n.dot(&y), m.dot(&y))
+        };
         let mut branch = Branch {
             shoulder,
             elbow,
