@@ -1,10 +1,16 @@
 //! Every closed-form solution of one Mover6 pose: armlab against the `ik-geo` crate (IK-Geo,
-//! Elias and Wen 2022, `spherical_two_parallel`) on the same 256 poses.
+//! Elias and Wen 2022, `spherical_two_parallel`) on the same 256 poses, which both solve
+//! completely (2048 solutions each, counted before timing).
 //!
-//! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each moved into the joint limits
-//!   by `2 pi` where it can be, checked by forward kinematics of the model, named and sorted.
+//! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each checked by forward
+//!   kinematics (the chain's product of exponentials from the solve's sines and cosines, with
+//!   the true position and orientation errors; a miss over 1e-6 drops the branch), moved by
+//!   `2 pi` into the joint limits where it can be, named, marked within/outside the limits
+//!   and sorted by distance from the reference. Returned in a fixed-size array.
 //! - `armlab/solve_unverified`: the same without the forward-kinematics check.
-//! - `ik-geo/ik`: `Robot::ik`: all branches, raw angles, no check (it returns `Vec`s).
+//! - `ik-geo/ik`: `Robot::ik`: all branches as raw angles in `(-pi, pi]` with a flag for
+//!   least-squares (inexact) ones, in a `Vec`. It checks nothing by forward kinematics, and
+//!   does no limits, naming or sorting: the same solutions, less work than `armlab/solve`.
 //!
 //! Run: `cargo bench -p armlab --bench analytic`.
 
@@ -70,13 +76,25 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
 
-    // Same poses, same answers: both find every branch of every pose.
+    // Same poses, same answers: both find every branch of every pose, and each exact ik-geo
+    // solution is one of armlab's (modulo 2 pi).
     let (mut ours, mut theirs) = (0, 0);
     for (t, g) in poses.iter().zip(&geo_targets) {
-        ours += solver.solve(&mut ws, t, &home).unwrap().len();
-        theirs += robot.ik(g.0, g.1).iter().filter(|(_, ls)| !ls).count();
+        let sols = solver.solve(&mut ws, t, &home).unwrap();
+        ours += sols.len();
+        for (q, _) in robot.ik(g.0, g.1).iter().filter(|(_, ls)| !ls) {
+            theirs += 1;
+            let found = sols
+                .as_slice()
+                .iter()
+                .any(|s| (0..6).all(|k| armlab::spatial::angdiff(s.q[k], q[k]).abs() < 1e-6));
+            assert!(found, "ik-geo solution {q:?} not among armlab's");
+        }
     }
-    eprintln!("solutions over {POSES} poses: armlab {ours}, ik-geo {theirs} (exact ones)");
+    assert_eq!(ours, theirs);
+    eprintln!(
+        "solutions over {POSES} poses: armlab {ours}, ik-geo {theirs} (exact ones), the same"
+    );
 
     let mut g = c.benchmark_group("mover6_all_solutions");
     let mut i = 0;
