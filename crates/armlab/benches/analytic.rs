@@ -13,13 +13,19 @@
 //!   does no limits, naming or sorting: the same solutions, less work than `armlab/solve`.
 //!
 //! Run: `cargo bench -p armlab --bench analytic`.
+//!
+//! Instruction counts (repeatable where wall times are not, on a shared machine): with
+//! `ARMLAB_ANALYTIC_LOOP=VARIANT:N` (`solve`, `unverified` or `ik-geo`) the binary skips
+//! criterion, checks the solutions as above, and runs that variant `N` times over the 256 poses;
+//! under `valgrind --tool=callgrind`, `(count at N) - (count at 0)` over `256 N` is the count
+//! per pose.
 
 // criterion's macros generate undocumented functions.
 #![allow(missing_docs)]
 
 use armlab::ik::analytic::AnalyticSolver;
 use armlab::spatial::Pose;
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, Criterion};
 use ik_geo::nalgebra as na32;
 use ik_geo::robot::IKSolver;
 
@@ -96,6 +102,26 @@ fn bench(c: &mut Criterion) {
         "solutions over {POSES} poses: armlab {ours}, ik-geo {theirs} (exact ones), the same"
     );
 
+    if let Ok(spec) = std::env::var("ARMLAB_ANALYTIC_LOOP") {
+        let (variant, n) = spec.split_once(':').expect("VARIANT:N");
+        let n: usize = n.parse().expect("N");
+        let mut count = 0;
+        for _ in 0..n {
+            for (t, g) in poses.iter().zip(&geo_targets) {
+                count += match variant {
+                    "solve" => black_box(solver.solve(&mut ws, black_box(t), &home).unwrap()).len(),
+                    "unverified" => {
+                        black_box(solver.solve_unverified(black_box(t), &home).unwrap()).len()
+                    }
+                    "ik-geo" => black_box(robot.ik(black_box(g.0), black_box(g.1))).len(),
+                    _ => panic!("variant: solve, unverified or ik-geo"),
+                };
+            }
+        }
+        eprintln!("{variant}: {count} solutions in {n} rounds of {POSES} poses");
+        return;
+    }
+
     let mut g = c.benchmark_group("mover6_all_solutions");
     let mut i = 0;
     g.bench_function("armlab/solve", |b| {
@@ -126,5 +152,8 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+fn main() {
+    let mut c = Criterion::default().configure_from_args();
+    bench(&mut c);
+    c.final_summary();
+}
