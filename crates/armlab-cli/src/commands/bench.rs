@@ -177,6 +177,11 @@ pub fn run(a: Args) -> Result<()> {
         let tol = IkParams::bfgs().solution_tolerance;
         let mut times = Vec::with_capacity(a.samples);
         let (mut ok, mut worst) = (0, 0.0f64);
+        // One untimed pass first (the whole row is a few milliseconds of work, so the first
+        // solves would otherwise pay for cold caches and branch predictors).
+        for t in &targets {
+            std::hint::black_box(solver.solve(&mut ws2, t, &home)?);
+        }
         for t in &targets {
             let t0 = Instant::now();
             let sols = solver.solve(&mut ws2, t, &home)?;
