@@ -358,6 +358,36 @@ impl Chain {
         (r456, x)
     }
 
+    /// [`wrist_part`](Self::wrist_part) compared with `rw`: `(|R4 R5 R6 - rw|_F^2, x)`. The
+    /// first two columns of `R4 R5 R6` are those of `R6` turned by `R5` then `R4` (Rodrigues,
+    /// on vectors), the third their cross product (a rotation's third column; equal to the
+    /// product's to rounding).
+    #[inline(always)]
+    pub(crate) fn wrist_part_against(
+        &self,
+        a4: Angle,
+        a5: Angle,
+        a6: Angle,
+        rw: &Matrix3<f64>,
+    ) -> (f64, Vector3<f64>) {
+        let Some((w, m_w)) = &self.wrist_point else {
+            let (r456, x) = self.wrist_part(a4, a5, a6);
+            return ((r456 - rw).norm_squared(), x);
+        };
+        let r6 = self.axes[5].rot(a6.s, a6.c);
+        let turn = |v: Vector3<f64>| {
+            let v = rotate(&self.h[4], a5.s, a5.c, &v);
+            rotate(&self.h[3], a4.s, a4.c, &v)
+        };
+        let c1 = turn(r6.column(0).into());
+        let c2 = turn(r6.column(1).into());
+        let c3 = c1.cross(&c2);
+        let f2 = (c1 - rw.column(0)).norm_squared()
+            + (c2 - rw.column(1)).norm_squared()
+            + (c3 - rw.column(2)).norm_squared();
+        (f2, w + c1 * m_w.x + c2 * m_w.y + c3 * m_w.z)
+    }
+
     /// The body's pose `pre * E4(q4) E5(q5) E6(q6) M` from the prefix of joints 1 to 3, as
     /// `(R, p)`.
     #[inline(always)]
@@ -435,6 +465,34 @@ mod tests {
                 let f = c.arm_frame(&c.shoulder_frame(a[0], &r_g, &p_d, true), a[1], a[2], true);
                 assert!((f.rw - want_r).norm() < 1e-14, "{t}");
                 assert!((f.p_d - want_p).norm() < 1e-14, "{t}");
+            }
+        }
+    }
+
+    /// The check's column-by-column comparison equals the comparison with the full product,
+    /// through the wrist centre or not.
+    #[test]
+    fn wrist_comparison_equals_the_full_product() {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let body = model.frame("link6").unwrap();
+        let mut chain = Chain::extract(&model, body).unwrap();
+        let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
+        chain.set_wrist_point((p4 + p5) * 0.5, 1e-12);
+        let general = Chain {
+            wrist_point: None,
+            ..chain.clone()
+        };
+        let rw = *crate::spatial::pose_from_xyz_rpy([0.0; 3], [0.3, -0.4, 1.1])
+            .rotation
+            .matrix();
+        for i in 0..100 {
+            let t = -3.0 + 0.06 * i as f64;
+            let a = [Angle::of(t), Angle::of(0.7 * t + 0.2), Angle::of(-1.3 * t)];
+            let (r456, x) = general.wrist_part(a[0], a[1], a[2]);
+            let want = (r456 - rw).norm_squared();
+            for c in [&chain, &general] {
+                let (f2, y) = c.wrist_part_against(a[0], a[1], a[2], &rw);
+                assert!((f2 - want).abs() < 1e-14 && (y - x).norm() < 1e-15, "{t}");
             }
         }
     }

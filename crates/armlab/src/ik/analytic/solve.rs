@@ -887,8 +887,11 @@ impl<'m> AnalyticSolver<'m> {
     /// comparison happens in the arm's frame ([`ArmFrame`], shared by the two wrists).
     #[inline(always)]
     fn check(&self, arm: &ArmFrame, a4: Angle, a5: Angle, a6: Angle) -> (f64, f64) {
-        let (r456, x) = self.chain.wrist_part(a4, a5, a6);
-        ((arm.p_d - x).norm(), rotation_angle_between(&arm.rw, &r456))
+        let (f2, x) = self.chain.wrist_part_against(a4, a5, a6, &arm.rw);
+        (
+            (arm.p_d - x).norm(),
+            rotation_angle_from_frobenius(f2.sqrt()),
+        )
     }
 
     /// Joint `k`'s angle moved into its limits ([`fit_limits`]), with its squared distance
@@ -980,9 +983,15 @@ struct Ctx {
 /// rotations, which is exact and cheaper than the axis-angle conversion. For the small
 /// angles a check meets (`x = sin(theta / 2) < 1e-3`), `asin x = x + x^3/6 + 3 x^5/40` to a
 /// relative `5e-20`.
-#[inline(always)]
+#[cfg(test)]
 fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
-    let x = ((a - b).norm() / (2.0 * std::f64::consts::SQRT_2)).min(1.0);
+    rotation_angle_from_frobenius((a - b).norm())
+}
+
+/// [`rotation_angle_between`] from `f = |R_a - R_b|_F`.
+#[inline(always)]
+fn rotation_angle_from_frobenius(f: f64) -> f64 {
+    let x = (f / (2.0 * std::f64::consts::SQRT_2)).min(1.0);
     if x < 1e-3 {
         let x2 = x * x;
         2.0 * x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0)))
