@@ -1,19 +1,31 @@
 //! Every closed-form solution of one Mover6 pose: armlab against the `ik-geo` crate (IK-Geo,
-//! Elias and Wen 2022, `spherical_two_parallel`) on the same 256 poses.
+//! Elias and Wen 2022, `spherical_two_parallel`) on the same 256 poses, which both solve
+//! completely (2048 solutions each, counted before timing).
 //!
-//! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each moved into the joint limits
-//!   by `2 pi` where it can be, checked by forward kinematics of the model, named and sorted.
+//! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each checked by forward
+//!   kinematics (the chain's product of exponentials from the solve's sines and cosines, with
+//!   the true position and orientation errors; a miss over 1e-6 drops the branch), moved by
+//!   `2 pi` into the joint limits where it can be, named, marked within/outside the limits
+//!   and sorted by distance from the reference. Returned in a fixed-size array.
 //! - `armlab/solve_unverified`: the same without the forward-kinematics check.
-//! - `ik-geo/ik`: `Robot::ik`: all branches, raw angles, no check (it returns `Vec`s).
+//! - `ik-geo/ik`: `Robot::ik`: all branches as raw angles in `(-pi, pi]` with a flag for
+//!   least-squares (inexact) ones, in a `Vec`. It checks nothing by forward kinematics, and
+//!   does no limits, naming or sorting: the same solutions, less work than `armlab/solve`.
 //!
 //! Run: `cargo bench -p armlab --bench analytic`.
+//!
+//! Instruction counts (repeatable where wall times are not, on a shared machine): with
+//! `ARMLAB_ANALYTIC_LOOP=VARIANT:N` (`solve`, `unverified` or `ik-geo`) the binary skips
+//! criterion, checks the solutions as above, and runs that variant `N` times over the 256 poses;
+//! under `valgrind --tool=callgrind`, `(count at N) - (count at 0)` over `256 N` is the count
+//! per pose.
 
 // criterion's macros generate undocumented functions.
 #![allow(missing_docs)]
 
 use armlab::ik::analytic::AnalyticSolver;
 use armlab::spatial::Pose;
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, Criterion};
 use ik_geo::nalgebra as na32;
 use ik_geo::robot::IKSolver;
 
@@ -70,13 +82,45 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
 
-    // Same poses, same answers: both find every branch of every pose.
+    // Same poses, same answers: both find every branch of every pose, and each exact ik-geo
+    // solution is one of armlab's (modulo 2 pi).
     let (mut ours, mut theirs) = (0, 0);
     for (t, g) in poses.iter().zip(&geo_targets) {
-        ours += solver.solve(&mut ws, t, &home).unwrap().len();
-        theirs += robot.ik(g.0, g.1).iter().filter(|(_, ls)| !ls).count();
+        let sols = solver.solve(&mut ws, t, &home).unwrap();
+        ours += sols.len();
+        for (q, _) in robot.ik(g.0, g.1).iter().filter(|(_, ls)| !ls) {
+            theirs += 1;
+            let found = sols
+                .as_slice()
+                .iter()
+                .any(|s| (0..6).all(|k| armlab::spatial::angdiff(s.q[k], q[k]).abs() < 1e-6));
+            assert!(found, "ik-geo solution {q:?} not among armlab's");
+        }
     }
-    eprintln!("solutions over {POSES} poses: armlab {ours}, ik-geo {theirs} (exact ones)");
+    assert_eq!(ours, theirs);
+    eprintln!(
+        "solutions over {POSES} poses: armlab {ours}, ik-geo {theirs} (exact ones), the same"
+    );
+
+    if let Ok(spec) = std::env::var("ARMLAB_ANALYTIC_LOOP") {
+        let (variant, n) = spec.split_once(':').expect("VARIANT:N");
+        let n: usize = n.parse().expect("N");
+        let mut count = 0;
+        for _ in 0..n {
+            for (t, g) in poses.iter().zip(&geo_targets) {
+                count += match variant {
+                    "solve" => black_box(solver.solve(&mut ws, black_box(t), &home).unwrap()).len(),
+                    "unverified" => {
+                        black_box(solver.solve_unverified(black_box(t), &home).unwrap()).len()
+                    }
+                    "ik-geo" => black_box(robot.ik(black_box(g.0), black_box(g.1))).len(),
+                    _ => panic!("variant: solve, unverified or ik-geo"),
+                };
+            }
+        }
+        eprintln!("{variant}: {count} solutions in {n} rounds of {POSES} poses");
+        return;
+    }
 
     let mut g = c.benchmark_group("mover6_all_solutions");
     let mut i = 0;
@@ -108,5 +152,8 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+fn main() {
+    let mut c = Criterion::default().configure_from_args();
+    bench(&mut c);
+    c.final_summary();
+}
