@@ -225,31 +225,36 @@ impl Solutions {
     }
 
     /// The sorted copy: insertion sort of the indices by (outside the limits, distance),
-    /// then one permuted copy (at most 8 items, no allocation).
+    /// then one permuted copy (at most 8 items, no allocation). The key is one integer: the
+    /// bits of the distance (non-negative, so its bits order as the values do) with the top
+    /// bit set outside the limits.
     fn sorted(&self) -> Solutions {
-        let key = |i: u8| {
-            let s = &self.items[i as usize];
-            (!s.within_limits, s.distance)
-        };
+        let n = self.len.min(MAX_SOLUTIONS);
+        let keys: [u64; MAX_SOLUTIONS] = std::array::from_fn(|i| {
+            let s = &self.items[i];
+            (s.distance.abs().to_bits() & !(1 << 63)) | (u64::from(!s.within_limits) << 63)
+        });
         let mut idx: [u8; MAX_SOLUTIONS] = std::array::from_fn(|i| i as u8);
-        for i in 1..self.len {
+        for i in 1..n {
+            let x = idx[i];
+            let kx = keys[x as usize];
             let mut j = i;
-            while j > 0 && {
-                let (a, b) = (key(idx[j - 1]), key(idx[j]));
-                a.0 & !b.0 || (a.0 == b.0 && a.1 > b.1)
-            } {
-                idx.swap(j - 1, j);
+            while j > 0 && keys[idx[j - 1] as usize] > kx {
+                idx[j] = idx[j - 1];
                 j -= 1;
             }
+            idx[j] = x;
         }
-        let mut out = Solutions {
-            len: self.len,
-            ..Default::default()
-        };
-        for (slot, &i) in out.items.iter_mut().zip(&idx).take(self.len) {
-            *slot = self.items[i as usize];
+        Solutions {
+            items: std::array::from_fn(|i| {
+                if i < n {
+                    self.items[idx[i] as usize]
+                } else {
+                    Solution::default()
+                }
+            }),
+            len: n,
         }
-        out
     }
 }
 
@@ -706,7 +711,7 @@ impl<'m> AnalyticSolver<'m> {
             };
             for &gamma in gammas.iter().take(ng) {
                 let (a1, z) = if sing1.shoulder_on_axis {
-                    let a1 = Angle::of(ctx.qref[0]);
+                    let a1 = Angle::of_singular(ctx.qref[0]);
                     (a1, rotate(&h[0], -a1.s, a1.c, &y))
                 } else {
                     let z = h[0] * alpha + h[1] * beta + n12 * gamma;
@@ -751,7 +756,7 @@ impl<'m> AnalyticSolver<'m> {
             Roots::Two(t1, t2) => ([t1.neg(), t2.neg()], 2),
             Roots::Any => {
                 sing.shoulder_on_axis = true;
-                let a1 = Angle::of(ctx.qref[0]);
+                let a1 = Angle::of_singular(ctx.qref[0]);
                 ([a1, a1], 1)
             }
         };
@@ -849,7 +854,7 @@ impl<'m> AnalyticSolver<'m> {
         let aligned = sn < WRIST_ALIGNED_TOL;
         sing2.wrist_aligned = aligned;
         let a4 = if aligned {
-            Angle::of(ctx.qref[3])
+            Angle::of_singular(ctx.qref[3])
         } else {
             let (n, m) = &self.sp1_q4;
             Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))

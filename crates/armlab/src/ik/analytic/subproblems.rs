@@ -52,6 +52,14 @@ impl Angle {
         Angle { q, s, c }
     }
 
+    /// [`Angle::of`] kept out of line, for the singular branches of a solve: the compiler
+    /// otherwise hoists the (pure) `sin_cos` out of the loops and pays for it on every solve.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn of_singular(q: f64) -> Angle {
+        Angle::of(q)
+    }
+
     /// `-q`.
     #[inline(always)]
     pub(crate) fn neg(self) -> Angle {
