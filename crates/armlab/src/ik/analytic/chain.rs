@@ -143,6 +143,33 @@ pub(crate) struct Chain {
     wrist_point: Option<(Vector3<f64>, Vector3<f64>)>,
     /// `Some(s3)` when `h3 = s3 h2` (to 1e-15), `s3 = +-1`: then `R2 R3 = R(h2, q2 + s3 q3)`.
     h23: Option<f64>,
+    /// The wrist in its own basis, when it has a centre and `h5` is perpendicular to `h4`
+    /// and `h6` to 1e-15 ([`WristBasis`]).
+    wrist_basis: Option<WristBasis>,
+}
+
+/// The wrist's part in the orthonormal basis `B = [h4, h5, h4 x h5]` (when `h5` is
+/// perpendicular to `h4` and `h6`, and the axes meet in `w`). There `h6 = Ry(beta) e1`, with
+/// `beta` the angle from `h4` to `h6` about `h5`, so `R(h4, q4) = B Rx(q4) B^T`,
+/// `R(h5, q5) = B Ry(q5) B^T`, `R(h6, q6) = B Ry(beta) Rx(q6) Ry(-beta) B^T` and
+/// `R4 R5 R6 = B L Ry(-beta) B^T` with `L = Rx(q4) Ry(q5 + beta) Rx(q6)`, a product of
+/// three elementary rotations written out entry by entry. Rotations keep lengths, so
+/// `|R4 R5 R6 - rw|_F = |L - B^T rw B Ry(beta)|_F` and, with `x = w + R4 R5 R6 (m_t - w)`,
+/// `|p - x| = |B^T (p - w) - L Ry(-beta) B^T (m_t - w)|`: the same product, in other
+/// coordinates.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WristBasis {
+    /// `B^T`.
+    bt: Matrix3<f64>,
+    /// `B Ry(beta)`.
+    b_beta: Matrix3<f64>,
+    /// `Ry(-beta) B^T (m_t - w)`.
+    m: Vector3<f64>,
+    /// The wrist centre.
+    w: Vector3<f64>,
+    /// `sin beta`, `cos beta`.
+    sb: f64,
+    cb: f64,
 }
 
 /// The target seen from joint 1's frame: `R1^T R_d R_M^T` and `R1^T (p_d - p1)`, for
@@ -161,6 +188,10 @@ pub(crate) struct ShoulderFrame {
 pub(crate) struct ArmFrame {
     pub(crate) rw: Matrix3<f64>,
     pub(crate) p_d: Vector3<f64>,
+    /// With a [`WristBasis`] (and the position asked for): `B^T rw B Ry(beta)` and
+    /// `B^T (p_d - w)`, what the check compares with; zero otherwise.
+    g: Matrix3<f64>,
+    pw: Vector3<f64>,
 }
 
 /// The product `E1 ... Ek` of the first joints' motions, a rigid motion `x -> r x + p`.
@@ -240,6 +271,7 @@ impl Chain {
                 let s3 = h[1].dot(&h[2]).signum();
                 ((h[2] - h[1] * s3).norm() <= 1e-15).then_some(s3)
             },
+            wrist_basis: None,
             m,
         })
     }
@@ -284,34 +316,69 @@ impl Chain {
                 // R(h3, q3) = R(h2, s3 q3), so R2 R3 = R(h2, q2 + s3 q3).
                 let (s, c) = (s3 * a3.s, a3.c);
                 let r23 = self.axes[1].rot(a2.s * c + a2.c * s, a2.c * c - a2.s * s);
-                ArmFrame {
-                    rw: r23.tr_mul(&sf.g),
-                    p_d: if position {
+                self.arm(
+                    r23.tr_mul(&sf.g),
+                    if position {
                         r23.tr_mul(&(sf.d - t2)) - rotate(&self.h[2], -a3.s, a3.c, &t3)
                     } else {
                         Vector3::zeros()
                     },
-                }
+                    position,
+                )
             }
             None => {
                 let r2 = self.axes[1].rot(a2.s, a2.c);
                 let r3 = self.axes[2].rot(a3.s, a3.c);
-                ArmFrame {
-                    rw: r3.tr_mul(&r2.tr_mul(&sf.g)),
-                    p_d: if position {
+                self.arm(
+                    r3.tr_mul(&r2.tr_mul(&sf.g)),
+                    if position {
                         r3.tr_mul(&(r2.tr_mul(&(sf.d - t2)) - t3))
                     } else {
                         Vector3::zeros()
                     },
-                }
+                    position,
+                )
             }
         }
     }
 
-    /// Records the wrist centre `w` when axes 4 to 6 pass through it within `tol`.
+    /// The arm frame `(rw, p_d)` with what the check compares in the [`WristBasis`].
+    #[inline(always)]
+    fn arm(&self, rw: Matrix3<f64>, p_d: Vector3<f64>, position: bool) -> ArmFrame {
+        let (g, pw) = match (&self.wrist_basis, position) {
+            (Some(wb), true) => (wb.bt * (rw * wb.b_beta), wb.bt * (p_d - wb.w)),
+            _ => (Matrix3::zeros(), Vector3::zeros()),
+        };
+        ArmFrame { rw, p_d, g, pw }
+    }
+
+    /// Records the wrist centre `w` when axes 4 to 6 pass through it within `tol`, and the
+    /// [`WristBasis`] when `h5` is also perpendicular to `h4` and `h6` to 1e-15.
     pub(crate) fn set_wrist_point(&mut self, w: Vector3<f64>, tol: f64) {
         let on_axes = (3..6).all(|k| line_distance(&w, &self.o[k], &self.h[k]) <= tol);
         self.wrist_point = on_axes.then(|| (w, self.m.translation.vector - w));
+        let (h4, h5, h6) = (self.h[3], self.h[4], self.h[5]);
+        let square = h4.dot(&h5).abs() <= 1e-15 && h5.dot(&h6).abs() <= 1e-15;
+        self.wrist_basis = match self.wrist_point {
+            Some((w, m_w)) if square => {
+                let n = h4.cross(&h5);
+                let b = Matrix3::from_columns(&[h4, h5, n]);
+                // h6 = cos(beta) h4 - sin(beta) n.
+                let (sb, cb) = (-n.dot(&h6), h4.dot(&h6));
+                let r = sb.hypot(cb);
+                let (sb, cb) = (sb / r, cb / r);
+                let ry = Matrix3::new(cb, 0.0, sb, 0.0, 1.0, 0.0, -sb, 0.0, cb);
+                Some(WristBasis {
+                    bt: b.transpose(),
+                    b_beta: b * ry,
+                    m: ry.tr_mul(&(b.tr_mul(&m_w))),
+                    w,
+                    sb,
+                    cb,
+                })
+            }
+            _ => None,
+        };
     }
 
     pub(crate) fn joint_name<'m>(&self, model: &'m Model, k: usize) -> &'m str {
@@ -386,6 +453,44 @@ impl Chain {
             + (c2 - rw.column(1)).norm_squared()
             + (c3 - rw.column(2)).norm_squared();
         (f2, w + c1 * m_w.x + c2 * m_w.y + c3 * m_w.z)
+    }
+
+    /// The check of the wrist against an arm frame: `(|R4 R5 R6 - rw|_F^2, |p_d - x|^2)`
+    /// with `x = E4 E5 E6 m_t`, through the [`WristBasis`] when there is one (the arm frame
+    /// must then have been made with the position), else through
+    /// [`wrist_part_against`](Self::wrist_part_against).
+    #[inline(always)]
+    pub(crate) fn wrist_errors(
+        &self,
+        arm: &ArmFrame,
+        a4: Angle,
+        a5: Angle,
+        a6: Angle,
+    ) -> (f64, f64) {
+        let Some(wb) = &self.wrist_basis else {
+            let (f2, x) = self.wrist_part_against(a4, a5, a6, &arm.rw);
+            return (f2, (arm.p_d - x).norm_squared());
+        };
+        // L = Rx(a) Ry(g) Rx(b), g = q5 + beta.
+        let (sa, ca, sb, cb) = (a4.s, a4.c, a6.s, a6.c);
+        let sg = a5.s * wb.cb + a5.c * wb.sb;
+        let cg = a5.c * wb.cb - a5.s * wb.sb;
+        let (cg_sb, cg_cb) = (cg * sb, cg * cb);
+        let l = Matrix3::new(
+            cg,
+            sg * sb,
+            sg * cb,
+            sa * sg,
+            ca * cb - sa * cg_sb,
+            -ca * sb - sa * cg_cb,
+            -ca * sg,
+            sa * cb + ca * cg_sb,
+            ca * cg_cb - sa * sb,
+        );
+        (
+            (l - arm.g).norm_squared(),
+            (arm.pw - l * wb.m).norm_squared(),
+        )
     }
 
     /// The body's pose `pre * E4(q4) E5(q5) E6(q6) M` from the prefix of joints 1 to 3, as
@@ -495,6 +600,50 @@ mod tests {
                 assert!((f2 - want).abs() < 1e-14 && (y - x).norm() < 1e-15, "{t}");
             }
         }
+    }
+
+    /// The check in the wrist's basis equals the comparison with the general product
+    /// `E4 E5 E6 M` through each joint's own origin, at arbitrary angles and an arbitrary
+    /// arm frame (errors of order 1); a wrist whose axis 5 is not perpendicular gets none.
+    #[test]
+    fn wrist_basis_errors_equal_the_general_product() {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let body = model.frame("link6").unwrap();
+        let mut chain = Chain::extract(&model, body).unwrap();
+        let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
+        chain.set_wrist_point((p4 + p5) * 0.5, 1e-12);
+        assert!(chain.wrist_basis.is_some());
+        let general = Chain {
+            wrist_point: None,
+            wrist_basis: None,
+            ..chain.clone()
+        };
+        let r_g = *crate::spatial::pose_from_xyz_rpy([0.0; 3], [0.3, -0.4, 1.1])
+            .rotation
+            .matrix();
+        let p_d = Vector3::new(0.2, -0.1, 0.35);
+        for i in 0..100 {
+            let t = -3.0 + 0.06 * i as f64;
+            let a: [Angle; 6] =
+                std::array::from_fn(|k| Angle::of(t * (0.5 + 0.3 * k as f64) + 0.1));
+            let sf = chain.shoulder_frame(a[0], &r_g, &p_d, true);
+            let arm = chain.arm_frame(&sf, a[1], a[2], true);
+            let (r456, x) = general.wrist_part(a[3], a[4], a[5]);
+            let want = ((r456 - arm.rw).norm_squared(), (arm.p_d - x).norm_squared());
+            let got = chain.wrist_errors(&arm, a[3], a[4], a[5]);
+            assert!(
+                want.0 > 1e-3 && want.1 > 1e-6,
+                "{t}: not a meaningful comparison"
+            );
+            assert!((got.0 - want.0).abs() < 1e-13, "{t}: {got:?} {want:?}");
+            assert!((got.1 - want.1).abs() < 1e-15, "{t}: {got:?} {want:?}");
+            assert_eq!(general.wrist_errors(&arm, a[3], a[4], a[5]), want);
+        }
+        // Axis 5 tilted by 1e-9 from perpendicular to axis 4: no basis.
+        let mut tilted = chain.clone();
+        tilted.h[4] = (tilted.h[4] + tilted.h[3] * 1e-9).normalize();
+        tilted.set_wrist_point(chain.wrist_point.unwrap().0, 1.0);
+        assert!(tilted.wrist_point.is_some() && tilted.wrist_basis.is_none());
     }
 
     /// The wrist's part through the wrist centre equals the general product through each

@@ -761,7 +761,7 @@ impl<'m> AnalyticSolver<'m> {
             }
         };
         let h2 = h[1];
-        let (ab, bb, hxb) = (self.a_perp, self.b_perp, self.hxb);
+        let (ab, bb, hxb) = (&self.a_perp, &self.b_perp, &self.hxb);
         for &a1 in q1s.iter().take(nq1) {
             // v = E1^-1 w_d.
             let v = o[0] + rotate(&h[0], -a1.s, a1.c, &p);
@@ -808,7 +808,7 @@ impl<'m> AnalyticSolver<'m> {
                 // arm plane (perpendicular to axis 2), where the two elbow roots are mirror
                 // images across that line. Turned back by joint 1 the line is `t` and the
                 // elbow `de = R2 a_perp`.
-                let de = rotate(&h2, a2.s, a2.c, &ab);
+                let de = rotate(&h2, a2.s, a2.c, ab);
                 let nrm = de - t * (t.dot(&de) / t2.max(f64::MIN_POSITIVE));
                 let nz = up_arm.dot(&nrm);
                 let up = if nz.abs() > tol {
@@ -892,11 +892,8 @@ impl<'m> AnalyticSolver<'m> {
     /// comparison happens in the arm's frame ([`ArmFrame`], shared by the two wrists).
     #[inline(always)]
     fn check(&self, arm: &ArmFrame, a4: Angle, a5: Angle, a6: Angle) -> (f64, f64) {
-        let (f2, x) = self.chain.wrist_part_against(a4, a5, a6, &arm.rw);
-        (
-            (arm.p_d - x).norm(),
-            rotation_angle_from_frobenius(f2.sqrt()),
-        )
+        let (f2, p2) = self.chain.wrist_errors(arm, a4, a5, a6);
+        (p2.sqrt(), rotation_angle_from_frobenius(f2.sqrt()))
     }
 
     /// Joint `k`'s angle moved into its limits ([`fit_limits`]), with its squared distance
