@@ -188,10 +188,19 @@ pub(crate) struct ShoulderFrame {
 pub(crate) struct ArmFrame {
     pub(crate) rw: Matrix3<f64>,
     pub(crate) p_d: Vector3<f64>,
-    /// With a [`WristBasis`] (and the position asked for): `B^T rw B Ry(beta)` and
-    /// `B^T (p_d - w)`, what the check compares with; zero otherwise.
-    g: Matrix3<f64>,
+    /// With a [`WristBasis`]: `B^T rw B Ry(beta)` and (when the position is asked for)
+    /// `B^T (p_d - w)`, what the wrist is solved and checked in.
+    g: Option<Matrix3<f64>>,
     pw: Vector3<f64>,
+}
+
+impl ArmFrame {
+    /// `B^T rw B Ry(beta)`, the rotation the wrist must make seen in its [`WristBasis`]
+    /// (`Rx(q4) Ry(q5 + beta) Rx(q6)`), when the chain has one.
+    #[inline(always)]
+    pub(crate) fn wrist_target(&self) -> Option<&Matrix3<f64>> {
+        self.g.as_ref()
+    }
 }
 
 /// The product `E1 ... Ek` of the first joints' motions, a rigid motion `x -> r x + p`.
@@ -342,12 +351,31 @@ impl Chain {
         }
     }
 
+    /// Whether the wrist is solved and checked in a [`WristBasis`].
+    #[cfg(test)]
+    pub(crate) fn has_wrist_basis(&self) -> bool {
+        self.wrist_basis.is_some()
+    }
+
+    /// Forgets the [`WristBasis`]: the general wrist, for tests comparing the two.
+    #[cfg(test)]
+    pub(crate) fn drop_wrist_basis(&mut self) {
+        self.wrist_basis = None;
+    }
+
     /// The arm frame `(rw, p_d)` with what the check compares in the [`WristBasis`].
     #[inline(always)]
     fn arm(&self, rw: Matrix3<f64>, p_d: Vector3<f64>, position: bool) -> ArmFrame {
-        let (g, pw) = match (&self.wrist_basis, position) {
-            (Some(wb), true) => (wb.bt * (rw * wb.b_beta), wb.bt * (p_d - wb.w)),
-            _ => (Matrix3::zeros(), Vector3::zeros()),
+        let (g, pw) = match &self.wrist_basis {
+            Some(wb) => (
+                Some(wb.bt * (rw * wb.b_beta)),
+                if position {
+                    wb.bt * (p_d - wb.w)
+                } else {
+                    Vector3::zeros()
+                },
+            ),
+            None => (None, Vector3::zeros()),
         };
         ArmFrame { rw, p_d, g, pw }
     }
@@ -467,7 +495,7 @@ impl Chain {
         a5: Angle,
         a6: Angle,
     ) -> (f64, f64) {
-        let Some(wb) = &self.wrist_basis else {
+        let (Some(wb), Some(g)) = (&self.wrist_basis, &arm.g) else {
             let (f2, x) = self.wrist_part_against(a4, a5, a6, &arm.rw);
             return (f2, (arm.p_d - x).norm_squared());
         };
@@ -487,10 +515,7 @@ impl Chain {
             sa * cb + ca * cg_sb,
             ca * cg_cb - sa * sb,
         );
-        (
-            (l - arm.g).norm_squared(),
-            (arm.pw - l * wb.m).norm_squared(),
-        )
+        ((l - g).norm_squared(), (arm.pw - l * wb.m).norm_squared())
     }
 
     /// The body's pose `pre * E4(q4) E5(q5) E6(q6) M` from the prefix of joints 1 to 3, as

@@ -228,6 +228,7 @@ impl Solutions {
     /// then one permuted copy (at most 8 items, no allocation). The key is one integer: the
     /// bits of the distance (non-negative, so its bits order as the values do) with the top
     /// bit set outside the limits.
+    #[inline(always)]
     fn sorted(&self) -> Solutions {
         let n = self.len.min(MAX_SOLUTIONS);
         let keys: [u64; MAX_SOLUTIONS] = std::array::from_fn(|i| {
@@ -634,6 +635,7 @@ impl<'m> AnalyticSolver<'m> {
         self.solve_impl(false, target, q0)
     }
 
+    #[inline(always)]
     fn solve_impl(
         &self,
         verify: bool,
@@ -844,32 +846,58 @@ impl<'m> AnalyticSolver<'m> {
         elbow: Elbow,
         sing1: Singularities,
     ) {
-        let h = &self.chain.h;
-        let rw = arm.rw;
-        let u = rw * h[5];
-        let ch = u.dot(&h[3]);
-        let u_perp = u - h[3] * ch;
-        let sn = u_perp.norm();
         let mut sing2 = sing1;
-        let aligned = sn < WRIST_ALIGNED_TOL;
+        let (a4, gamma, a6, aligned) = match arm.wrist_target() {
+            Some(g) => {
+                // In the wrist's basis ([`WristBasis`](super::chain::WristBasis)) the
+                // target is `G = Rx(q4) Ry(gamma) Rx(q6)`: its first column
+                // `(cos gamma, sin q4 sin gamma, -cos q4 sin gamma)` gives gamma and q4,
+                // then `Rx(q6) = Ry(-gamma) Rx(-q4) G`, whose second column is
+                // `(0, cos q6, sin q6)`, gives q6.
+                let sn = g.m21.hypot(g.m31);
+                let aligned = sn < WRIST_ALIGNED_TOL;
+                let a4 = if aligned {
+                    Angle::of_singular(ctx.qref[3])
+                } else {
+                    Angle::from_sc(g.m21, -g.m31)
+                };
+                let gamma = Angle::from_sc(sn, g.m11);
+                let (v0, v1, v2) = (g.m12, g.m22, g.m32);
+                let w1 = a4.c * v1 + a4.s * v2;
+                let w2 = a4.c * v2 - a4.s * v1;
+                let a6 = Angle::from_sc(gamma.s * v0 + gamma.c * w2, w1);
+                (a4, gamma, a6, aligned)
+            }
+            None => {
+                let h = &self.chain.h;
+                let rw = arm.rw;
+                let u = rw * h[5];
+                let ch = u.dot(&h[3]);
+                let u_perp = u - h[3] * ch;
+                let sn = u_perp.norm();
+                let aligned = sn < WRIST_ALIGNED_TOL;
+                let a4 = if aligned {
+                    Angle::of_singular(ctx.qref[3])
+                } else {
+                    let (n, m) = &self.sp1_q4;
+                    Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))
+                };
+                // gamma = atan2(sn, ch) in [0, pi] (0 or pi when aligned); q5 = gamma - beta.
+                let gamma = Angle::from_sc(sn, ch);
+                let a5 = gamma.minus(self.beta);
+                // R6 h5 = R5^T R4^T rw h5.
+                let y = rw * h[4];
+                let y = rotate(&h[3], -a4.s, a4.c, &y);
+                let y = rotate(&h[4], -a5.s, a5.c, &y);
+                let a6 = {
+                    let (n, m) = &self.sp1_q6;
+                    Angle::from_sc(n.dot(&y), m.dot(&y))
+                };
+                (a4, gamma, a6, aligned)
+            }
+        };
         sing2.wrist_aligned = aligned;
-        let a4 = if aligned {
-            Angle::of_singular(ctx.qref[3])
-        } else {
-            let (n, m) = &self.sp1_q4;
-            Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))
-        };
-        // gamma = atan2(sn, ch) in [0, pi] (0 or pi when aligned); q5 = gamma - beta.
-        let gamma = Angle::from_sc(sn, ch);
         let a5 = gamma.minus(self.beta);
-        // R6 h5 = R5^T R4^T rw h5.
-        let y = rw * h[4];
-        let y = rotate(&h[3], -a4.s, a4.c, &y);
-        let y = rotate(&h[4], -a5.s, a5.c, &y);
-        let a6 = {
-            let (n, m) = &self.sp1_q6;
-            Angle::from_sc(n.dot(&y), m.dot(&y))
-        };
         let mut branch = Branch {
             shoulder,
             elbow,
@@ -1141,6 +1169,52 @@ mod tests {
             assert!((ep - ep_true).abs() < 1e-12, "{ep} {ep_true}");
             assert!((eo - eo_true).abs() < 1e-9, "{eo} {eo_true}");
         }
+    }
+
+    /// The wrist solved in its basis and the general wrist (solved with vector
+    /// subproblems, checked by the full product) give the same solutions, errors and names,
+    /// at random configurations and at the wrist-aligned home pose.
+    #[test]
+    fn wrist_basis_and_general_wrist_agree() {
+        use rand::SeedableRng;
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let solver = AnalyticSolver::new(&model, "link6").unwrap();
+        assert!(solver.chain.has_wrist_basis());
+        let mut general = solver.clone();
+        general.chain.drop_wrist_basis();
+        let mut ws = model.workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut total = 0;
+        for i in 0..300 {
+            let q = if i == 0 {
+                model.home_configuration()
+            } else {
+                model.random_configuration(&mut rng)
+            };
+            let target = *model
+                .forward_kinematics(&mut ws, &q)
+                .unwrap()
+                .pose(solver.body());
+            let q0 = model.random_configuration(&mut rng);
+            let a = solver.solve(&mut ws, &target, &q0).unwrap();
+            let b = general.solve(&mut ws, &target, &q0).unwrap();
+            assert_eq!(a.len(), b.len(), "{q:?}");
+            if i == 0 {
+                assert!(a.as_slice().iter().any(|s| s.singular.wrist_aligned));
+            }
+            for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+                let dq = (0..6).map(|k| (x.q[k] - y.q[k]).abs()).fold(0.0, f64::max);
+                assert!(dq < 1e-9, "{q:?}: {x:?} {y:?}");
+                assert_eq!(
+                    (x.branch, x.singular, x.within_limits),
+                    (y.branch, y.singular, y.within_limits)
+                );
+                assert!((x.position_error - y.position_error).abs() < 1e-12);
+                assert!((x.orientation_error - y.orientation_error).abs() < 1e-9);
+                total += 1;
+            }
+        }
+        assert!(total > 1000, "{total}");
     }
 
     #[test]
