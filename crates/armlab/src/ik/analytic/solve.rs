@@ -854,7 +854,7 @@ impl<'m> AnalyticSolver<'m> {
                 // `(cos gamma, sin q4 sin gamma, -cos q4 sin gamma)` gives gamma and q4,
                 // then `Rx(q6) = Ry(-gamma) Rx(-q4) G`, whose second column is
                 // `(0, cos q6, sin q6)`, gives q6.
-                let sn = g.m21.hypot(g.m31);
+                let sn = (g.m21 * g.m21 + g.m31 * g.m31).sqrt();
                 let aligned = sn < WRIST_ALIGNED_TOL;
                 let a4 = if aligned {
                     Angle::of_singular(ctx.qref[3])
