@@ -420,8 +420,8 @@ impl<'m> AnalyticSolver<'m> {
         };
         for k in 0..6 {
             let i = s.chain.q_index[k];
-            s.lower[k] = model.lower[i];
-            s.upper[k] = model.upper[i];
+            s.lower[k] = model.lower[i].clamp(-LIMIT_BOUND, LIMIT_BOUND);
+            s.upper[k] = model.upper[i].clamp(-LIMIT_BOUND, LIMIT_BOUND);
         }
         let (h, o) = (&s.chain.h, &s.chain.o);
         if parallel(&h[1], &h[2]) {
@@ -657,6 +657,7 @@ impl<'m> AnalyticSolver<'m> {
             r_g: target.rotation.matrix() * self.rm_t,
             p_d: target.translation.vector,
             qref,
+            qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
             verify,
         };
         let mut out = Solutions::default();
@@ -713,7 +714,7 @@ impl<'m> AnalyticSolver<'m> {
             };
             for &gamma in gammas.iter().take(ng) {
                 let (a1, z) = if sing1.shoulder_on_axis {
-                    let a1 = Angle::of_singular(ctx.qref[0]);
+                    let a1 = Angle::of_singular(ctx.qfit[0]);
                     (a1, rotate(&h[0], -a1.s, a1.c, &y))
                 } else {
                     let z = h[0] * alpha + h[1] * beta + n12 * gamma;
@@ -758,7 +759,7 @@ impl<'m> AnalyticSolver<'m> {
             Roots::Two(t1, t2) => ([t1.neg(), t2.neg()], 2),
             Roots::Any => {
                 sing.shoulder_on_axis = true;
-                let a1 = Angle::of_singular(ctx.qref[0]);
+                let a1 = Angle::of_singular(ctx.qfit[0]);
                 ([a1, a1], 1)
             }
         };
@@ -857,7 +858,7 @@ impl<'m> AnalyticSolver<'m> {
                 let sn = (g.m21 * g.m21 + g.m31 * g.m31).sqrt();
                 let aligned = sn < WRIST_ALIGNED_TOL;
                 let a4 = if aligned {
-                    Angle::of_singular(ctx.qref[3])
+                    Angle::of_singular(ctx.qfit[3])
                 } else {
                     Angle::from_sc(g.m21, -g.m31)
                 };
@@ -877,7 +878,7 @@ impl<'m> AnalyticSolver<'m> {
                 let sn = u_perp.norm();
                 let aligned = sn < WRIST_ALIGNED_TOL;
                 let a4 = if aligned {
-                    Angle::of_singular(ctx.qref[3])
+                    Angle::of_singular(ctx.qfit[3])
                 } else {
                     let (n, m) = &self.sp1_q4;
                     Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))
@@ -928,7 +929,7 @@ impl<'m> AnalyticSolver<'m> {
     /// from the reference.
     #[inline(always)]
     fn fit(&self, ctx: &Ctx, k: usize, q: f64) -> Fit {
-        let (v, inside) = fit_limits(q, self.lower[k], self.upper[k], ctx.qref[k]);
+        let (v, inside) = fit_limits(q, self.lower[k], self.upper[k], ctx.qfit[k]);
         let d = v - ctx.qref[k];
         Fit {
             v,
@@ -1005,8 +1006,18 @@ struct Ctx {
     /// The body's target position.
     p_d: Vector3<f64>,
     qref: [f64; 6],
+    /// `qref` clamped to `+-REF_BOUND`: the reference of the fit to the limits, and the
+    /// value a continuum's free joint keeps (equal to `qref` for any meaningful reference).
+    qfit: [f64; 6],
     verify: bool,
 }
+
+/// References beyond `+-REF_BOUND` radians are taken at the bound, and joint limits beyond
+/// `+-LIMIT_BOUND` (infinite ones included) at theirs: the fit to the limits then rounds
+/// its multiples of `2 pi` exactly ([`fit_limits`]), and every angle the solver can return
+/// is within the bounds.
+const REF_BOUND: f64 = 1e15;
+const LIMIT_BOUND: f64 = 2e15;
 
 /// The angle `theta` of `R_a R_b^T`, the norm of the orientation part of
 /// [`pose_error`](crate::ik::pose_error): `|R_a - R_b|_F = 2 sqrt(2) sin(theta / 2)` for
@@ -1031,19 +1042,19 @@ fn rotation_angle_from_frobenius(f: f64) -> f64 {
 }
 
 /// `x` rounded to an integer (ties either way), without the library call `f64::round` is on
-/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^51`;
-/// larger `|x|` are clamped to `+-1e15` first (angles and references that far out have no
-/// meaningful `2 pi` equivalent anyway).
+/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^51`
+/// (the callers keep their arguments below `1e15`, see [`fit_limits`]; no clamp, which
+/// keeps NaN and costs more than the rounding).
 #[inline(always)]
-fn round_fast(x: f64) -> f64 {
+fn round_small(x: f64) -> f64 {
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    (x.clamp(-1e15, 1e15) + SHIFTER) - SHIFTER
+    (x + SHIFTER) - SHIFTER
 }
 
-/// `ceil(x)` for `x >= 0`, from [`round_fast`].
+/// `ceil(x)` for `0 <= x < 2^51`, from [`round_small`].
 #[inline(always)]
 fn ceil_fast(x: f64) -> f64 {
-    let r = round_fast(x);
+    let r = round_small(x);
     if r < x {
         r + 1.0
     } else {
@@ -1052,7 +1063,10 @@ fn ceil_fast(x: f64) -> f64 {
 }
 
 /// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
-/// one; if none, the equivalent nearest `reference`.
+/// one; if none, the equivalent nearest `reference`. For `|q - reference| < 1e15` and
+/// finite limits within `+-2e15` (the solver's angles are within a few `pi` of zero, its
+/// references within [`REF_BOUND`] and its limits within [`LIMIT_BOUND`]), so that the
+/// multiples of `2 pi` round exactly without a clamp.
 ///
 /// `base`, the equivalent nearest the reference (within `pi` of it), is the answer when it is
 /// inside. When it is below `lo`, the equivalents above it are `base + 2 pi k`, `k >= 1`, each
@@ -1060,7 +1074,7 @@ fn ceil_fast(x: f64) -> f64 {
 /// `k = ceil((lo - base) / 2 pi)`, if that is not above `hi`; likewise downwards.
 #[inline(always)]
 fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
-    let base = q - TAU * round_fast((q - reference) * (1.0 / TAU));
+    let base = q - TAU * round_small((q - reference) * (1.0 / TAU));
     if base < lo {
         let v = base + TAU * ceil_fast((lo - base) * (1.0 / TAU));
         if v >= lo && v <= hi {
@@ -1125,11 +1139,20 @@ mod tests {
 
     #[test]
     fn fast_rounding_is_rounding() {
-        for x in [0.0, 0.49, 0.51, -0.51, 2.4999, -7.6, 1234567.3, -1e14 - 0.7] {
-            let r = round_fast(x);
+        for x in [
+            0.0,
+            0.49,
+            0.51,
+            -0.51,
+            2.4999,
+            -7.6,
+            1234567.3,
+            -1e14 - 0.7,
+            4.8e14 + 0.4,
+        ] {
+            let r = round_small(x);
             assert!((r - x).abs() <= 0.5 && r == r.trunc(), "{x} -> {r}");
         }
-        assert_eq!((round_fast(3e15), round_fast(-1e300)), (1e15, -1e15));
         for x in [0.0, 0.2, 1.0, 1.5, 2.0000001, 17.9] {
             assert_eq!(ceil_fast(x), x.ceil(), "{x}");
         }
