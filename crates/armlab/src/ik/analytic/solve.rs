@@ -1032,12 +1032,14 @@ fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
 /// [`rotation_angle_between`] from `f = |R_a - R_b|_F`.
 #[inline(always)]
 fn rotation_angle_from_frobenius(f: f64) -> f64 {
-    let x = (f / (2.0 * std::f64::consts::SQRT_2)).min(1.0);
+    // 1 / (2 sqrt 2) = sqrt(2) / 4, a multiplication instead of a division.
+    let x = f * (std::f64::consts::SQRT_2 / 4.0);
     if x < 1e-3 {
         let x2 = x * x;
         2.0 * x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0)))
     } else {
-        2.0 * x.asin()
+        // Rounding may put x a little above 1 (and NaN goes to 1, as before: pi).
+        2.0 * x.min(1.0).asin()
     }
 }
 
