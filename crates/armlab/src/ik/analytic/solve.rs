@@ -603,7 +603,9 @@ impl<'m> AnalyticSolver<'m> {
     /// angles that the solve already has: no trigonometry, and `E1 E2 E3` is computed once
     /// for the two wrist solutions that share it. `position_error` and `orientation_error` are
     /// that pose's true errors against `target` (compared in the frame of `E1 E2 E3`, which
-    /// keeps lengths); a solution missing by more than [`VERIFY_TOLERANCE`] is dropped. The
+    /// keeps lengths, and for a wrist whose axis 5 is perpendicular to axes 4 and 6 in the
+    /// wrist's basis `[h4, h5, h4 x h5]`, where `E4 E5 E6` is `Rx Ry Rx` written out); a
+    /// solution missing by more than [`VERIFY_TOLERANCE`] is dropped. The
     /// chain's kinematics equal the model's (to 1e-12 on the tested arms; construction
     /// refuses a model where they differ).
     ///
