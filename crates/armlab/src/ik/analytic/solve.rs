@@ -225,31 +225,37 @@ impl Solutions {
     }
 
     /// The sorted copy: insertion sort of the indices by (outside the limits, distance),
-    /// then one permuted copy (at most 8 items, no allocation).
+    /// then one permuted copy (at most 8 items, no allocation). The key is one integer: the
+    /// bits of the distance (non-negative, so its bits order as the values do) with the top
+    /// bit set outside the limits.
+    #[inline(always)]
     fn sorted(&self) -> Solutions {
-        let key = |i: u8| {
-            let s = &self.items[i as usize];
-            (!s.within_limits, s.distance)
-        };
+        let n = self.len.min(MAX_SOLUTIONS);
+        let keys: [u64; MAX_SOLUTIONS] = std::array::from_fn(|i| {
+            let s = &self.items[i];
+            (s.distance.abs().to_bits() & !(1 << 63)) | (u64::from(!s.within_limits) << 63)
+        });
         let mut idx: [u8; MAX_SOLUTIONS] = std::array::from_fn(|i| i as u8);
-        for i in 1..self.len {
+        for i in 1..n {
+            let x = idx[i];
+            let kx = keys[x as usize];
             let mut j = i;
-            while j > 0 && {
-                let (a, b) = (key(idx[j - 1]), key(idx[j]));
-                a.0 & !b.0 || (a.0 == b.0 && a.1 > b.1)
-            } {
-                idx.swap(j - 1, j);
+            while j > 0 && keys[idx[j - 1] as usize] > kx {
+                idx[j] = idx[j - 1];
                 j -= 1;
             }
+            idx[j] = x;
         }
-        let mut out = Solutions {
-            len: self.len,
-            ..Default::default()
-        };
-        for (slot, &i) in out.items.iter_mut().zip(&idx).take(self.len) {
-            *slot = self.items[i as usize];
+        Solutions {
+            items: std::array::from_fn(|i| {
+                if i < n {
+                    self.items[idx[i] as usize]
+                } else {
+                    Solution::default()
+                }
+            }),
+            len: n,
         }
-        out
     }
 }
 
@@ -414,8 +420,8 @@ impl<'m> AnalyticSolver<'m> {
         };
         for k in 0..6 {
             let i = s.chain.q_index[k];
-            s.lower[k] = model.lower[i];
-            s.upper[k] = model.upper[i];
+            s.lower[k] = model.lower[i].clamp(-LIMIT_BOUND, LIMIT_BOUND);
+            s.upper[k] = model.upper[i].clamp(-LIMIT_BOUND, LIMIT_BOUND);
         }
         let (h, o) = (&s.chain.h, &s.chain.o);
         if parallel(&h[1], &h[2]) {
@@ -597,7 +603,9 @@ impl<'m> AnalyticSolver<'m> {
     /// angles that the solve already has: no trigonometry, and `E1 E2 E3` is computed once
     /// for the two wrist solutions that share it. `position_error` and `orientation_error` are
     /// that pose's true errors against `target` (compared in the frame of `E1 E2 E3`, which
-    /// keeps lengths); a solution missing by more than [`VERIFY_TOLERANCE`] is dropped. The
+    /// keeps lengths, and for a wrist whose axis 5 is perpendicular to axes 4 and 6 in the
+    /// wrist's basis `[h4, h5, h4 x h5]`, where `E4 E5 E6` is `Rx Ry Rx` written out); a
+    /// solution missing by more than [`VERIFY_TOLERANCE`] is dropped. The
     /// chain's kinematics equal the model's (to 1e-12 on the tested arms; construction
     /// refuses a model where they differ).
     ///
@@ -629,6 +637,7 @@ impl<'m> AnalyticSolver<'m> {
         self.solve_impl(false, target, q0)
     }
 
+    #[inline(always)]
     fn solve_impl(
         &self,
         verify: bool,
@@ -650,6 +659,7 @@ impl<'m> AnalyticSolver<'m> {
             r_g: target.rotation.matrix() * self.rm_t,
             p_d: target.translation.vector,
             qref,
+            qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
             verify,
         };
         let mut out = Solutions::default();
@@ -706,7 +716,7 @@ impl<'m> AnalyticSolver<'m> {
             };
             for &gamma in gammas.iter().take(ng) {
                 let (a1, z) = if sing1.shoulder_on_axis {
-                    let a1 = Angle::of(ctx.qref[0]);
+                    let a1 = Angle::of_singular(ctx.qfit[0]);
                     (a1, rotate(&h[0], -a1.s, a1.c, &y))
                 } else {
                     let z = h[0] * alpha + h[1] * beta + n12 * gamma;
@@ -751,12 +761,12 @@ impl<'m> AnalyticSolver<'m> {
             Roots::Two(t1, t2) => ([t1.neg(), t2.neg()], 2),
             Roots::Any => {
                 sing.shoulder_on_axis = true;
-                let a1 = Angle::of(ctx.qref[0]);
+                let a1 = Angle::of_singular(ctx.qfit[0]);
                 ([a1, a1], 1)
             }
         };
         let h2 = h[1];
-        let (ab, bb, hxb) = (self.a_perp, self.b_perp, self.hxb);
+        let (ab, bb, hxb) = (&self.a_perp, &self.b_perp, &self.hxb);
         for &a1 in q1s.iter().take(nq1) {
             // v = E1^-1 w_d.
             let v = o[0] + rotate(&h[0], -a1.s, a1.c, &p);
@@ -803,7 +813,7 @@ impl<'m> AnalyticSolver<'m> {
                 // arm plane (perpendicular to axis 2), where the two elbow roots are mirror
                 // images across that line. Turned back by joint 1 the line is `t` and the
                 // elbow `de = R2 a_perp`.
-                let de = rotate(&h2, a2.s, a2.c, &ab);
+                let de = rotate(&h2, a2.s, a2.c, ab);
                 let nrm = de - t * (t.dot(&de) / t2.max(f64::MIN_POSITIVE));
                 let nz = up_arm.dot(&nrm);
                 let up = if nz.abs() > tol {
@@ -839,32 +849,58 @@ impl<'m> AnalyticSolver<'m> {
         elbow: Elbow,
         sing1: Singularities,
     ) {
-        let h = &self.chain.h;
-        let rw = arm.rw;
-        let u = rw * h[5];
-        let ch = u.dot(&h[3]);
-        let u_perp = u - h[3] * ch;
-        let sn = u_perp.norm();
         let mut sing2 = sing1;
-        let aligned = sn < WRIST_ALIGNED_TOL;
+        let (a4, gamma, a6, aligned) = match arm.wrist_target() {
+            Some(g) => {
+                // In the wrist's basis ([`WristBasis`](super::chain::WristBasis)) the
+                // target is `G = Rx(q4) Ry(gamma) Rx(q6)`: its first column
+                // `(cos gamma, sin q4 sin gamma, -cos q4 sin gamma)` gives gamma and q4,
+                // then `Rx(q6) = Ry(-gamma) Rx(-q4) G`, whose second column is
+                // `(0, cos q6, sin q6)`, gives q6.
+                let sn = (g.m21 * g.m21 + g.m31 * g.m31).sqrt();
+                let aligned = sn < WRIST_ALIGNED_TOL;
+                let a4 = if aligned {
+                    Angle::of_singular(ctx.qfit[3])
+                } else {
+                    Angle::from_sc(g.m21, -g.m31)
+                };
+                let gamma = Angle::from_sc(sn, g.m11);
+                let (v0, v1, v2) = (g.m12, g.m22, g.m32);
+                let w1 = a4.c * v1 + a4.s * v2;
+                let w2 = a4.c * v2 - a4.s * v1;
+                let a6 = Angle::from_sc(gamma.s * v0 + gamma.c * w2, w1);
+                (a4, gamma, a6, aligned)
+            }
+            None => {
+                let h = &self.chain.h;
+                let rw = arm.rw;
+                let u = rw * h[5];
+                let ch = u.dot(&h[3]);
+                let u_perp = u - h[3] * ch;
+                let sn = u_perp.norm();
+                let aligned = sn < WRIST_ALIGNED_TOL;
+                let a4 = if aligned {
+                    Angle::of_singular(ctx.qfit[3])
+                } else {
+                    let (n, m) = &self.sp1_q4;
+                    Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))
+                };
+                // gamma = atan2(sn, ch) in [0, pi] (0 or pi when aligned); q5 = gamma - beta.
+                let gamma = Angle::from_sc(sn, ch);
+                let a5 = gamma.minus(self.beta);
+                // R6 h5 = R5^T R4^T rw h5.
+                let y = rw * h[4];
+                let y = rotate(&h[3], -a4.s, a4.c, &y);
+                let y = rotate(&h[4], -a5.s, a5.c, &y);
+                let a6 = {
+                    let (n, m) = &self.sp1_q6;
+                    Angle::from_sc(n.dot(&y), m.dot(&y))
+                };
+                (a4, gamma, a6, aligned)
+            }
+        };
         sing2.wrist_aligned = aligned;
-        let a4 = if aligned {
-            Angle::of(ctx.qref[3])
-        } else {
-            let (n, m) = &self.sp1_q4;
-            Angle::from_sc(n.dot(&u_perp), m.dot(&u_perp))
-        };
-        // gamma = atan2(sn, ch) in [0, pi] (0 or pi when aligned); q5 = gamma - beta.
-        let gamma = Angle::from_sc(sn, ch);
         let a5 = gamma.minus(self.beta);
-        // R6 h5 = R5^T R4^T rw h5.
-        let y = rw * h[4];
-        let y = rotate(&h[3], -a4.s, a4.c, &y);
-        let y = rotate(&h[4], -a5.s, a5.c, &y);
-        let a6 = {
-            let (n, m) = &self.sp1_q6;
-            Angle::from_sc(n.dot(&y), m.dot(&y))
-        };
         let mut branch = Branch {
             shoulder,
             elbow,
@@ -887,18 +923,15 @@ impl<'m> AnalyticSolver<'m> {
     /// comparison happens in the arm's frame ([`ArmFrame`], shared by the two wrists).
     #[inline(always)]
     fn check(&self, arm: &ArmFrame, a4: Angle, a5: Angle, a6: Angle) -> (f64, f64) {
-        let (f2, x) = self.chain.wrist_part_against(a4, a5, a6, &arm.rw);
-        (
-            (arm.p_d - x).norm(),
-            rotation_angle_from_frobenius(f2.sqrt()),
-        )
+        let (f2, p2) = self.chain.wrist_errors(arm, a4, a5, a6);
+        (p2.sqrt(), rotation_angle_from_frobenius(f2.sqrt()))
     }
 
     /// Joint `k`'s angle moved into its limits ([`fit_limits`]), with its squared distance
     /// from the reference.
     #[inline(always)]
     fn fit(&self, ctx: &Ctx, k: usize, q: f64) -> Fit {
-        let (v, inside) = fit_limits(q, self.lower[k], self.upper[k], ctx.qref[k]);
+        let (v, inside) = fit_limits(q, self.lower[k], self.upper[k], ctx.qfit[k]);
         let d = v - ctx.qref[k];
         Fit {
             v,
@@ -975,8 +1008,18 @@ struct Ctx {
     /// The body's target position.
     p_d: Vector3<f64>,
     qref: [f64; 6],
+    /// `qref` clamped to `+-REF_BOUND`: the reference of the fit to the limits, and the
+    /// value a continuum's free joint keeps (equal to `qref` for any meaningful reference).
+    qfit: [f64; 6],
     verify: bool,
 }
+
+/// References beyond `+-REF_BOUND` radians are taken at the bound, and joint limits beyond
+/// `+-LIMIT_BOUND` (infinite ones included) at theirs: the fit to the limits then rounds
+/// its multiples of `2 pi` exactly ([`fit_limits`]), and every angle the solver can return
+/// is within the bounds.
+const REF_BOUND: f64 = 1e15;
+const LIMIT_BOUND: f64 = 2e15;
 
 /// The angle `theta` of `R_a R_b^T`, the norm of the orientation part of
 /// [`pose_error`](crate::ik::pose_error): `|R_a - R_b|_F = 2 sqrt(2) sin(theta / 2)` for
@@ -991,29 +1034,31 @@ fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
 /// [`rotation_angle_between`] from `f = |R_a - R_b|_F`.
 #[inline(always)]
 fn rotation_angle_from_frobenius(f: f64) -> f64 {
-    let x = (f / (2.0 * std::f64::consts::SQRT_2)).min(1.0);
+    // 1 / (2 sqrt 2) = sqrt(2) / 4, a multiplication instead of a division.
+    let x = f * (std::f64::consts::SQRT_2 / 4.0);
     if x < 1e-3 {
         let x2 = x * x;
         2.0 * x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0)))
     } else {
-        2.0 * x.asin()
+        // Rounding may put x a little above 1 (and NaN goes to 1, as before: pi).
+        2.0 * x.min(1.0).asin()
     }
 }
 
 /// `x` rounded to an integer (ties either way), without the library call `f64::round` is on
-/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^51`;
-/// larger `|x|` are clamped to `+-1e15` first (angles and references that far out have no
-/// meaningful `2 pi` equivalent anyway).
+/// baseline x86_64: adding and subtracting `1.5 * 2^52` rounds, exactly for `|x| < 2^51`
+/// (the callers keep their arguments below `1e15`, see [`fit_limits`]; no clamp, which
+/// keeps NaN and costs more than the rounding).
 #[inline(always)]
-fn round_fast(x: f64) -> f64 {
+fn round_small(x: f64) -> f64 {
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    (x.clamp(-1e15, 1e15) + SHIFTER) - SHIFTER
+    (x + SHIFTER) - SHIFTER
 }
 
-/// `ceil(x)` for `x >= 0`, from [`round_fast`].
+/// `ceil(x)` for `0 <= x < 2^51`, from [`round_small`].
 #[inline(always)]
 fn ceil_fast(x: f64) -> f64 {
-    let r = round_fast(x);
+    let r = round_small(x);
     if r < x {
         r + 1.0
     } else {
@@ -1022,7 +1067,10 @@ fn ceil_fast(x: f64) -> f64 {
 }
 
 /// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
-/// one; if none, the equivalent nearest `reference`.
+/// one; if none, the equivalent nearest `reference`. For `|q - reference| < 1e15` and
+/// finite limits within `+-2e15` (the solver's angles are within a few `pi` of zero, its
+/// references within [`REF_BOUND`] and its limits within [`LIMIT_BOUND`]), so that the
+/// multiples of `2 pi` round exactly without a clamp.
 ///
 /// `base`, the equivalent nearest the reference (within `pi` of it), is the answer when it is
 /// inside. When it is below `lo`, the equivalents above it are `base + 2 pi k`, `k >= 1`, each
@@ -1030,7 +1078,7 @@ fn ceil_fast(x: f64) -> f64 {
 /// `k = ceil((lo - base) / 2 pi)`, if that is not above `hi`; likewise downwards.
 #[inline(always)]
 fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
-    let base = q - TAU * round_fast((q - reference) * (1.0 / TAU));
+    let base = q - TAU * round_small((q - reference) * (1.0 / TAU));
     if base < lo {
         let v = base + TAU * ceil_fast((lo - base) * (1.0 / TAU));
         if v >= lo && v <= hi {
@@ -1095,11 +1143,20 @@ mod tests {
 
     #[test]
     fn fast_rounding_is_rounding() {
-        for x in [0.0, 0.49, 0.51, -0.51, 2.4999, -7.6, 1234567.3, -1e14 - 0.7] {
-            let r = round_fast(x);
+        for x in [
+            0.0,
+            0.49,
+            0.51,
+            -0.51,
+            2.4999,
+            -7.6,
+            1234567.3,
+            -1e14 - 0.7,
+            4.8e14 + 0.4,
+        ] {
+            let r = round_small(x);
             assert!((r - x).abs() <= 0.5 && r == r.trunc(), "{x} -> {r}");
         }
-        assert_eq!((round_fast(3e15), round_fast(-1e300)), (1e15, -1e15));
         for x in [0.0, 0.2, 1.0, 1.5, 2.0000001, 17.9] {
             assert_eq!(ceil_fast(x), x.ceil(), "{x}");
         }
@@ -1139,6 +1196,52 @@ mod tests {
             assert!((ep - ep_true).abs() < 1e-12, "{ep} {ep_true}");
             assert!((eo - eo_true).abs() < 1e-9, "{eo} {eo_true}");
         }
+    }
+
+    /// The wrist solved in its basis and the general wrist (solved with vector
+    /// subproblems, checked by the full product) give the same solutions, errors and names,
+    /// at random configurations and at the wrist-aligned home pose.
+    #[test]
+    fn wrist_basis_and_general_wrist_agree() {
+        use rand::SeedableRng;
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let solver = AnalyticSolver::new(&model, "link6").unwrap();
+        assert!(solver.chain.has_wrist_basis());
+        let mut general = solver.clone();
+        general.chain.drop_wrist_basis();
+        let mut ws = model.workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut total = 0;
+        for i in 0..300 {
+            let q = if i == 0 {
+                model.home_configuration()
+            } else {
+                model.random_configuration(&mut rng)
+            };
+            let target = *model
+                .forward_kinematics(&mut ws, &q)
+                .unwrap()
+                .pose(solver.body());
+            let q0 = model.random_configuration(&mut rng);
+            let a = solver.solve(&mut ws, &target, &q0).unwrap();
+            let b = general.solve(&mut ws, &target, &q0).unwrap();
+            assert_eq!(a.len(), b.len(), "{q:?}");
+            if i == 0 {
+                assert!(a.as_slice().iter().any(|s| s.singular.wrist_aligned));
+            }
+            for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+                let dq = (0..6).map(|k| (x.q[k] - y.q[k]).abs()).fold(0.0, f64::max);
+                assert!(dq < 1e-9, "{q:?}: {x:?} {y:?}");
+                assert_eq!(
+                    (x.branch, x.singular, x.within_limits),
+                    (y.branch, y.singular, y.within_limits)
+                );
+                assert!((x.position_error - y.position_error).abs() < 1e-12);
+                assert!((x.orientation_error - y.orientation_error).abs() < 1e-9);
+                total += 1;
+            }
+        }
+        assert!(total > 1000, "{total}");
     }
 
     #[test]
