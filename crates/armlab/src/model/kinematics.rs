@@ -148,35 +148,21 @@ impl Model {
         ws: &Workspace,
         f: usize,
     ) -> (Vector3<f64>, Vector3<f64>) {
+        let x = &ws.poses[f];
         let a = match self.motion[f] {
-            Motion::Fixed => return (Vector3::zeros(), ws.poses[f].translation.vector),
+            Motion::Fixed => return (Vector3::zeros(), x.translation.vector),
+            // A principal axis is a column of the frame's rotation: no product needed.
+            Motion::Revolute(Axis::Principal(k, sign)) if self.ctj_identity[f] => {
+                return (x.rotation.matrix().column(k) * sign, x.translation.vector)
+            }
             Motion::Revolute(ax) => ax.vector(),
             Motion::Prismatic(a) => a,
         };
-        let x = &ws.poses[f];
         if self.ctj_identity[f] {
             (x.rotation * a, x.translation.vector)
         } else {
             let xj = x * self.ctj[f].inverse();
             (xj.rotation * a, xj.translation.vector)
-        }
-    }
-
-    /// [`Self::joint_axis_world_unchecked`] for a revolute frame: a principal axis is a column
-    /// of the frame's rotation, no product needed.
-    #[inline(always)]
-    fn revolute_axis_world(
-        &self,
-        ws: &Workspace,
-        f: usize,
-        axis: Axis,
-    ) -> (Vector3<f64>, Vector3<f64>) {
-        match axis {
-            Axis::Principal(k, sign) if self.ctj_identity[f] => {
-                let x = &ws.poses[f];
-                (x.rotation.matrix().column(k) * sign, x.translation.vector)
-            }
-            _ => self.joint_axis_world_unchecked(ws, f),
         }
     }
 
@@ -195,8 +181,8 @@ impl Model {
                 QSource::Mimic { index, mult, .. } => (index, mult),
             };
             let (ang, lin) = match self.motion[i] {
-                Motion::Revolute(axis) => {
-                    let (w, origin) = self.revolute_axis_world(ws, i, axis);
+                Motion::Revolute(_) => {
+                    let (w, origin) = self.joint_axis_world_unchecked(ws, i);
                     (w, w.cross(&(pb - origin)))
                 }
                 Motion::Prismatic(_) => {
