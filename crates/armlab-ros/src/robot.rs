@@ -73,9 +73,10 @@ fn backend_err(e: RobotError) -> BackendError {
 }
 
 impl Shared {
-    fn record_status(&mut self, s: &driver::ArmStatus) {
+    /// Records measured positions `q` now; velocities are the difference quotient since the
+    /// previous record (kept as they were when less than 0.1 ms has passed).
+    fn record_positions(&mut self, q: [f64; NUM_JOINTS]) {
         let now = Instant::now();
-        let q = s.positions();
         if let Some(t) = self.last_t {
             let dt = (now - t).as_secs_f64();
             if dt > 1e-4 {
@@ -86,6 +87,10 @@ impl Shared {
         }
         self.sample.positions = q;
         self.last_t = Some(now);
+    }
+
+    fn record_status(&mut self, s: &driver::ArmStatus) {
+        self.record_positions(s.positions());
         for (i, j) in s.joints.iter().enumerate().take(NUM_JOINTS) {
             self.errors[i] = j.errors.0;
             self.referenced[i] = j.referenced;
@@ -94,18 +99,7 @@ impl Shared {
     }
 
     fn record_progress(&mut self, p: &Progress) {
-        let now = Instant::now();
-        let q = p.sample.measured;
-        if let Some(t) = self.last_t {
-            let dt = (now - t).as_secs_f64();
-            if dt > 1e-4 {
-                for i in 0..NUM_JOINTS {
-                    self.sample.velocities[i] = (q[i] - self.sample.positions[i]) / dt;
-                }
-            }
-        }
-        self.sample.positions = q;
-        self.last_t = Some(now);
+        self.record_positions(p.sample.measured);
     }
 }
 
