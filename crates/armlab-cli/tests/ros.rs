@@ -700,7 +700,13 @@ fn ros1_node_against_roscore_and_rostopic() {
         &yaml,
     );
     let passed = wait_echo(&mut echoed, &|q| q[0] > 20f64.to_radians(), 10);
-    assert!(passed, "the move did not start: {:?}", latest(&echoed));
+    drain(&node_log, &mut nlog);
+    assert!(
+        passed,
+        "the move did not start: {:?}; node log:\n{}",
+        latest(&echoed),
+        nlog.join("\n")
+    );
     let out = call("/stop", &[]);
     assert!(out.contains("success: True"), "{out}");
     std::thread::sleep(Duration::from_millis(300));

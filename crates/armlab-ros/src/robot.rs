@@ -145,13 +145,22 @@ impl DriverBackend {
             let mut drv: Option<DynDriver> = None;
             // A request that interrupted a motion, to run next.
             let mut next: Option<Req> = None;
+            // The idle poll runs on a deadline, one cycle after the previous one started, so
+            // that the time a poll takes and a stream of requests never stretch the gap
+            // between two watchdog feeds beyond a cycle plus one poll.
+            let mut due = Instant::now() + cycle;
+            let poll = |drv: &mut Option<DynDriver>, due: &mut Instant| {
+                let start = Instant::now();
+                Self::poll(drv, &sh);
+                *due = start + cycle;
+            };
             loop {
                 let req = match next.take() {
                     Some(r) => r,
-                    None => match rx.recv_timeout(cycle) {
+                    None => match rx.recv_timeout(due.saturating_duration_since(Instant::now())) {
                         Ok(r) => r,
                         Err(mpsc::RecvTimeoutError::Timeout) => {
-                            Self::poll(&mut drv, &sh);
+                            poll(&mut drv, &mut due);
                             continue;
                         }
                         Err(mpsc::RecvTimeoutError::Disconnected) => Req::Quit,
@@ -180,6 +189,10 @@ impl DriverBackend {
                             s.failures.push(format!("motion failed: {e}"));
                         }
                     }
+                }
+                // A request took the poll's turn: feed the watchdog now if it is due.
+                if next.is_none() && Instant::now() >= due {
+                    poll(&mut drv, &mut due);
                 }
             }
         });
