@@ -11,9 +11,9 @@
 //! - [`doc`]: the report's blocks, rendered to Markdown and HTML; numbers live in id-tagged
 //!   values blocks that [`doc::parse_values`] reads back.
 //! - [`report`]: the sections (steps 1-2, Tasks 1-4) as functions of the library's answers.
-//! - [`Task4Solvers`]: the inverse kinematics that Task 4 uses, behind a trait so that the
-//!   report can say "pending" honestly when a solver is not available. [`LibrarySolvers`]
-//!   is wired to `armlab::ik`.
+//!   Task 4 calls the library's inverse kinematics directly (a private module): the numeric
+//!   solves are `armlab::ik::numeric` (BFGS gradient projection), the branches
+//!   `armlab::ik::analytic` (every closed-form branch of the Mover6).
 //!
 //! ## Reproducibility
 //!
@@ -24,7 +24,6 @@
 //! ```no_run
 //! let out = armlab_lab::run_lab(
 //!     &armlab_lab::LabOptions { out_dir: "lab-report".into(), seed: 42 },
-//!     &armlab_lab::LibrarySolvers,
 //!     &mut |_p: armlab_lab::Progress| {},
 //! ).unwrap();
 //! println!("{}", out.markdown.display());
@@ -33,8 +32,6 @@
 pub mod doc;
 pub mod report;
 mod solvers;
-
-pub use solvers::{Branch, LibrarySolvers, Pending, Task4Solvers};
 
 use std::path::PathBuf;
 
@@ -45,6 +42,10 @@ pub enum LabError {
     /// The library refused something (would be a bug in the lab code).
     #[error(transparent)]
     Model(#[from] armlab::Error),
+    /// The closed-form solver refused the Mover6 or the Task 4 target (would be a bug: the
+    /// target is the pose of a configuration of the same model).
+    #[error(transparent)]
+    Analytic(#[from] armlab::ik::analytic::AnalyticError),
     /// A figure could not be drawn or written.
     #[error(transparent)]
     Viz(#[from] armlab_viz::VizError),
@@ -104,19 +105,13 @@ pub struct LabOutput {
     pub html: PathBuf,
     /// Every figure file written (SVG and PNG).
     pub figures: Vec<PathBuf>,
-    /// Task 4 parts that could not run because a solver is not available.
-    pub pending: Vec<String>,
 }
 
 /// Runs the lab: writes the report and its figures into `opts.out_dir`, calling `progress`
 /// before each step. A report from an earlier run in the folder is removed first, and the new
 /// one is written last, each file through a temporary file and a rename, so an interrupted run
 /// never leaves a report that looks complete.
-pub fn run_lab(
-    opts: &LabOptions,
-    solvers: &dyn Task4Solvers,
-    progress: &mut dyn FnMut(Progress),
-) -> Result<LabOutput> {
+pub fn run_lab(opts: &LabOptions, progress: &mut dyn FnMut(Progress)) -> Result<LabOutput> {
     let figures_dir = opts.out_dir.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(|error| LabError::Folder {
         path: opts.out_dir.clone(),
@@ -151,7 +146,7 @@ pub fn run_lab(
             total,
             message,
         });
-        step(&mut r, solvers)?;
+        step(&mut r)?;
     }
     progress(Progress {
         done: steps.len(),

@@ -2,7 +2,7 @@
 //! id-tagged values blocks (ids listed in `docs/viz.md`).
 
 use crate::doc::{self, num, Block};
-use crate::solvers::{Branch, Task4Solvers};
+use crate::solvers::{self, Branch};
 use crate::{LabOutput, Result};
 use armlab::ik::{pose_error_norm, IkParams, IkSolution, Weights};
 use armlab::spatial::{
@@ -13,7 +13,7 @@ use armlab_viz::{build_scene, render_svg, Layout, SceneOptions, Style, View, Vie
 use std::path::PathBuf;
 
 /// One step of the lab.
-pub type Step = fn(&mut Report, &dyn Task4Solvers) -> Result<()>;
+pub type Step = fn(&mut Report) -> Result<()>;
 
 /// The lab's IK weights: orientation x y z, position x y z.
 pub const LAB_WEIGHTS: [f64; 6] = [0.25, 0.25, 0.25, 1.0, 1.0, 1.0];
@@ -31,7 +31,6 @@ pub struct Report {
     seed: u64,
     blocks: Vec<Block>,
     figures: Vec<PathBuf>,
-    pending: Vec<String>,
     task4: Option<Task4State>,
 }
 
@@ -148,7 +147,6 @@ impl Report {
             seed,
             blocks: Vec::new(),
             figures: Vec::new(),
-            pending: Vec::new(),
             task4: None,
         };
         r.heading(
@@ -189,11 +187,6 @@ impl Report {
 
     fn small(&mut self, id: &str, rows: Vec<Vec<f64>>) {
         self.blocks.push(Block::Small(id.into(), rows));
-    }
-
-    fn pending(&mut self, what: &str, text: &str) {
-        self.pending.push(what.into());
-        self.blocks.push(Block::Pending(text.into()));
     }
 
     /// Draws `configs` of `model` into `figures/STEM.svg` and `.png`.
@@ -243,13 +236,12 @@ impl Report {
             markdown: md_path,
             html: html_path,
             figures: self.figures,
-            pending: self.pending,
         })
     }
 }
 
 /// Steps 1 and 2: `body1` with `jnt1`, then a tree with it.
-pub fn steps_1_2(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
+pub fn steps_1_2(r: &mut Report) -> Result<()> {
     r.heading(2, "Steps 1-2: a body, a joint and a tree", "steps-1-2");
     r.heading(3, "Step 1: body1 and jnt1", "step-1");
     let mut body1 = RigidBody::new("body1")?;
@@ -344,7 +336,7 @@ pub fn steps_1_2(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
 }
 
 /// Task 1: the four-joint planar arm.
-pub fn task1(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
+pub fn task1(r: &mut Report) -> Result<()> {
     r.heading(2, "Task 1: the four-joint planar arm", "task-1");
     let tree = armlab::robots::lab_task1()?;
     r.para(
@@ -395,7 +387,7 @@ pub fn task1(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
 }
 
 /// Task 2: transforms (a), (b), their meaning (c), and the chain walked pair by pair (d).
-pub fn task2(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
+pub fn task2(r: &mut Report) -> Result<()> {
     r.heading(2, "Task 2: transforms", "task-2");
     let model = armlab::robots::lab_task1()?.compile()?;
     let q = model.home_configuration();
@@ -498,7 +490,7 @@ pub fn task2(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
 }
 
 /// The Mover6 from its URDF geometry, and Task 3: the home transform derived point to point.
-pub fn task3(r: &mut Report, _: &dyn Task4Solvers) -> Result<()> {
+pub fn task3(r: &mut Report) -> Result<()> {
     r.heading(2, "The Mover6 and Task 3: forward kinematics", "task-3");
     let tree = mover6_urdf_tree()?;
     r.para(&format!(
@@ -697,7 +689,7 @@ pub fn task4_guess(model: &Model, seed: u64, k: usize) -> Vec<f64> {
 }
 
 /// Task 4: a random configuration, its pose, IK from home, 4a and 4b.
-pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
+pub fn task4(r: &mut Report) -> Result<()> {
     r.heading(2, "Task 4: inverse kinematics", "task-4");
     let model = mover6_urdf_tree()?.compile()?;
     let seed = r.seed;
@@ -733,29 +725,11 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
          budget is lifted so that the report does not depend on the machine's speed. The lab's reference MATLAB solve \
          took 49 iterations.",
         format!("{LAB_WEIGHTS:?}").replace(".0,", ",").replace(".0]", "]"),
-        solvers.numeric_name(),
+        solvers::NUMERIC_NAME,
         task4_restart_seed(seed, 0)
     ));
     let params = task4_params(task4_restart_seed(seed, 0));
-    let Some(first) = solvers.numeric(&model, "link6", &target, &weights, &home, &params) else {
-        r.pending(
-            "task 4 numeric IK",
-            "The numeric IK solver (`armlab::ik::numeric`) is not in this build yet, so the IK \
-             solution, its report, the comparison picture and Tasks 4a and 4b are not shown. \
-             Nothing here is faked: rebuild with the solver to fill them in.",
-        );
-        return r.figure(
-            "task4-random",
-            "Task 4: the random configuration (its link6 pose is the IK target)",
-            &model,
-            &[q_rand],
-            &["random configuration".into()],
-            View::default(),
-            Layout::Overlay,
-            false,
-        );
-    };
-    let sol = first?;
+    let sol = solvers::numeric(&model, "link6", &target, &weights, &home, &params)?;
     r.para("The solution (values `task4.solution`, rad; `task4.solution-deg`, deg):");
     r.values("task4.solution", vec![sol.config.clone()]);
     r.values("task4.solution-deg", vec![deg(&sol.config)]);
@@ -796,9 +770,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
     let mut sols_a = Vec::new();
     for k in 0..REPEATS {
         let p = task4_params(task4_restart_seed(seed, k));
-        let s = solvers
-            .numeric(&model, "link6", &target, &weights, &home, &p)
-            .expect("the solver answered once")?;
+        let s = solvers::numeric(&model, "link6", &target, &weights, &home, &p)?;
         rows_a.push((k, p.seed, s.clone()));
         sols_a.push(s.config);
     }
@@ -845,9 +817,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
     let mut reports_b = Vec::new();
     for k in 0..GUESSES {
         let g = task4_guess(&model, seed, k);
-        let s = solvers
-            .numeric(&model, "link6", &target, &weights, &g, &params)
-            .expect("the solver answered once")?;
+        let s = solvers::numeric(&model, "link6", &target, &weights, &g, &params)?;
         guesses.push(g);
         sols_b.push(s.config.clone());
         reports_b.push(s.report);
@@ -908,7 +878,7 @@ pub fn task4(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
 }
 
 /// Task 4, every closed-form branch: configuration, posture, picture and discussion.
-pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> {
+pub fn task4_branches(r: &mut Report) -> Result<()> {
     r.heading(3, "Every closed-form branch", "task-4-branches");
     let Some(state) = r.task4.take() else {
         return Ok(());
@@ -921,25 +891,7 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
          2 x 2 x 2 = 8 configurations give the same flange pose.",
     );
     let home = model.home_configuration();
-    let Some(branches) = solvers.closed_form(&model, "link6", &state.target, &home) else {
-        r.pending(
-            "task 4 closed-form branches",
-            "The closed-form solver (`armlab::ik::analytic`) is not in this build yet, so the \
-             branches are not listed. Nothing here is faked: rebuild with the solver to fill \
-             them in.",
-        );
-        return Ok(());
-    };
-    let branches: Vec<Branch> = match branches {
-        Ok(b) => b,
-        Err(e) => {
-            r.pending(
-                "task 4 closed-form branches",
-                &format!("The closed-form solver could not solve this target: {e}"),
-            );
-            return Ok(());
-        }
-    };
+    let branches: Vec<Branch> = solvers::closed_form(&model, "link6", &state.target, &home)?;
     let weights = Weights::new(LAB_WEIGHTS)?;
     let f6 = model.frame("link6")?;
     let mut ws = model.workspace();
@@ -953,7 +905,7 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
         let inside = inside_driver_limits(&b.config);
         table.push(vec![
             (k + 1).to_string(),
-            b.label.clone().unwrap_or_default(),
+            b.label.clone(),
             w[0].into(),
             w[1].into(),
             w[2].into(),
@@ -963,19 +915,17 @@ pub fn task4_branches(r: &mut Report, solvers: &dyn Task4Solvers) -> Result<()> 
     // The solver's own names against the classification from the frames.
     let mut disagree = Vec::new();
     for (k, (b, row)) in branches.iter().zip(&table).enumerate() {
-        if let Some(label) = &b.label {
-            let words = [
-                format!("shoulder {}", row[2]),
-                format!("elbow {}", row[3]),
-                if row[4].starts_with("flipped") {
-                    "wrist flipped".to_string()
-                } else {
-                    "wrist not flipped".to_string()
-                },
-            ];
-            if !words.iter().all(|w| label.contains(w.as_str())) {
-                disagree.push((k + 1).to_string());
-            }
+        let words = [
+            format!("shoulder {}", row[2]),
+            format!("elbow {}", row[3]),
+            if row[4].starts_with("flipped") {
+                "wrist flipped".to_string()
+            } else {
+                "wrist not flipped".to_string()
+            },
+        ];
+        if !words.iter().all(|w| b.label.contains(w.as_str())) {
+            disagree.push((k + 1).to_string());
         }
     }
     let agreement = if disagree.is_empty() {

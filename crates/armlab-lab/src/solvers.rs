@@ -1,143 +1,113 @@
-//! The inverse kinematics Task 4 needs, behind one trait.
+//! The inverse kinematics Task 4 asks for, straight from the library: [`numeric`] is
+//! `armlab::ik::numeric` (BFGS gradient projection), [`closed_form`] is `armlab::ik::analytic`
+//! (every branch of a 6R spherical-wrist arm).
 
-use armlab::ik::analytic::AnalyticSolver;
+use armlab::ik::analytic::{AnalyticError, AnalyticSolver};
 use armlab::ik::numeric::IkSolver;
 use armlab::ik::{Algorithm, IkParams, IkSolution, Weights};
 use armlab::spatial::Pose;
 use armlab::Model;
 
+/// The numeric solver's name, as the report prints it.
+pub(crate) const NUMERIC_NAME: &str = "BFGS gradient projection (`armlab::ik::numeric`)";
+
 /// One closed-form solution branch.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Branch {
+pub(crate) struct Branch {
     /// Joint values, configuration order.
-    pub config: Vec<f64>,
-    /// The solver's own name for the branch, if it has one.
-    pub label: Option<String>,
+    pub(crate) config: Vec<f64>,
+    /// The solver's name for the branch (`shoulder front, elbow up, ...`), with its
+    /// singularities if it has any.
+    pub(crate) label: String,
 }
 
-/// Inverse kinematics for Task 4. `None` means "this solver is not available": the report then
-/// marks that part as pending instead of inventing an answer.
-pub trait Task4Solvers {
-    /// The numeric solver's name for the report (`BFGS gradient projection`, say).
-    fn numeric_name(&self) -> String;
-
-    /// Numeric IK of `end_effector` to `target` (pose in the base frame) with `weights`
-    /// (orientation xyz, position xyz) from `initial_guess`, with `params`.
-    fn numeric(
-        &self,
-        model: &Model,
-        end_effector: &str,
-        target: &Pose,
-        weights: &Weights,
-        initial_guess: &[f64],
-        params: &IkParams,
-    ) -> Option<armlab::Result<IkSolution>>;
-
-    /// Every closed-form branch for `target`, whether or not inside the joint limits, computed
-    /// with `reference` as the reference configuration (free joints of a continuum keep its
-    /// values). Errors are the solver's message.
-    fn closed_form(
-        &self,
-        model: &Model,
-        end_effector: &str,
-        target: &Pose,
-        reference: &[f64],
-    ) -> Option<Result<Vec<Branch>, String>>;
+/// Numeric IK of `end_effector` to `target` (pose in the base frame) with `weights`
+/// (orientation xyz, position xyz) from `initial_guess`, with `params`.
+pub(crate) fn numeric(
+    model: &Model,
+    end_effector: &str,
+    target: &Pose,
+    weights: &Weights,
+    initial_guess: &[f64],
+    params: &IkParams,
+) -> armlab::Result<IkSolution> {
+    let body = model.body_frame(end_effector, "it cannot be the end effector of IK")?;
+    let mut ik = IkSolver::new(model, Algorithm::Bfgs, params.clone())?;
+    ik.solve(body, target, weights, initial_guess)
 }
 
-/// No solver at all: every IK part of Task 4 is reported as pending.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Pending;
-
-impl Task4Solvers for Pending {
-    fn numeric_name(&self) -> String {
-        "none".into()
-    }
-
-    fn numeric(
-        &self,
-        _: &Model,
-        _: &str,
-        _: &Pose,
-        _: &Weights,
-        _: &[f64],
-        _: &IkParams,
-    ) -> Option<armlab::Result<IkSolution>> {
-        None
-    }
-
-    fn closed_form(
-        &self,
-        _: &Model,
-        _: &str,
-        _: &Pose,
-        _: &[f64],
-    ) -> Option<Result<Vec<Branch>, String>> {
-        None
-    }
+/// Every closed-form branch for `target`, whether or not inside the joint limits, as full
+/// configurations: `reference` supplies the joints outside the chain and is the solver's
+/// reference configuration (free joints of a continuum keep its values; branches come sorted
+/// by distance from it). An unreachable target has no branches.
+pub(crate) fn closed_form(
+    model: &Model,
+    end_effector: &str,
+    target: &Pose,
+    reference: &[f64],
+) -> Result<Vec<Branch>, AnalyticError> {
+    let solver = AnalyticSolver::new(model, end_effector)?;
+    let mut ws = model.workspace();
+    let sols = solver.solve(&mut ws, target, reference)?;
+    Ok(sols
+        .as_slice()
+        .iter()
+        .map(|s| {
+            let mut label = s.branch.to_string();
+            if s.singular.any() {
+                label.push_str(&format!(" (singular: {})", s.singular));
+            }
+            Branch {
+                config: solver.config(s, reference),
+                label,
+            }
+        })
+        .collect())
 }
 
-/// The solvers of the `armlab` library: `armlab::ik::numeric` (BFGS gradient projection) for
-/// the numeric solves, `armlab::ik::analytic` (every branch of a 6R spherical-wrist arm) for the
-/// closed form.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct LibrarySolvers;
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armlab::ik::pose_error_norm;
 
-impl Task4Solvers for LibrarySolvers {
-    fn numeric_name(&self) -> String {
-        "BFGS gradient projection (`armlab::ik::numeric`)".into()
+    /// A configuration off every singularity is one of the branches of its own pose (the
+    /// first: it is the reference, at distance 0), the solver's name for it is the posture read
+    /// from the frames, and every branch reaches the pose.
+    #[test]
+    fn a_configuration_is_the_first_branch_of_its_own_pose() {
+        let m = armlab::robots::mover6().unwrap().compile().unwrap();
+        let q = vec![0.3, 0.2, -0.4, 0.5, 0.6, -0.2];
+        let f6 = m.frame("link6").unwrap();
+        let mut ws = m.workspace();
+        let target = *m.forward_kinematics(&mut ws, &q).unwrap().pose(f6);
+        let b = closed_form(&m, "link6", &target, &q).unwrap();
+        assert!(b.len() >= 2 && b.len() <= 8, "{}", b.len());
+        assert!(crate::report::config_distance(&b[0].config, &q) < 1e-9);
+        let w = crate::report::posture(&m, &q).unwrap().words();
+        let name = format!("shoulder {}, elbow {}, wrist not flipped", w[0], w[1]);
+        assert_eq!(b[0].label, name);
+        let unit = Weights::new([1.0; 6]).unwrap();
+        for x in &b {
+            let p = *m.forward_kinematics(&mut ws, &x.config).unwrap().pose(f6);
+            assert!(pose_error_norm(&target, &p, &unit) < 1e-9, "{x:?}");
+        }
     }
 
-    fn numeric(
-        &self,
-        model: &Model,
-        end_effector: &str,
-        target: &Pose,
-        weights: &Weights,
-        initial_guess: &[f64],
-        params: &IkParams,
-    ) -> Option<armlab::Result<IkSolution>> {
-        let solve = || {
-            let body = model.body_frame(end_effector, "it cannot be the end effector of IK")?;
-            let mut ik = IkSolver::new(model, Algorithm::Bfgs, params.clone())?;
-            ik.solve(body, target, weights, initial_guess)
-        };
-        Some(solve())
-    }
-
-    fn closed_form(
-        &self,
-        model: &Model,
-        end_effector: &str,
-        target: &Pose,
-        reference: &[f64],
-    ) -> Option<Result<Vec<Branch>, String>> {
-        let run = || -> Result<Vec<Branch>, String> {
-            let solver = AnalyticSolver::new(model, end_effector).map_err(|e| e.to_string())?;
-            let mut ws = model.workspace();
-            let sols = solver
-                .solve(&mut ws, target, reference)
-                .map_err(|e| e.to_string())?;
-            let idx = solver.q_indices();
-            Ok(sols
-                .as_slice()
-                .iter()
-                .map(|s| {
-                    let mut q = reference.to_vec();
-                    for (k, &i) in idx.iter().enumerate() {
-                        q[i] = s.q[k];
-                    }
-                    let mut label = s.branch.to_string();
-                    if s.singular.any() {
-                        label.push_str(&format!(" (singular: {})", s.singular));
-                    }
-                    Branch {
-                        config: q,
-                        label: Some(label),
-                    }
-                })
-                .collect())
-        };
-        Some(run())
+    #[test]
+    fn the_base_is_not_an_end_effector() {
+        let m = armlab::robots::mover6().unwrap().compile().unwrap();
+        let home = m.home_configuration();
+        let w = Weights::new([1.0; 6]).unwrap();
+        let e = numeric(
+            &m,
+            m.base_name(),
+            &Pose::identity(),
+            &w,
+            &home,
+            &IkParams::bfgs(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains(m.base_name()), "{e}");
+        assert!(closed_form(&m, "no-such-body", &Pose::identity(), &home).is_err());
     }
 }

@@ -1,5 +1,5 @@
 //! The report's numbers, parsed back and compared with the library (and, where the lab gives
-//! them, with values worked out by hand); determinism; pending parts; bad output folders.
+//! them, with values worked out by hand); determinism; failed runs; bad output folders.
 
 use armlab::ik::analytic::AnalyticSolver;
 use armlab::ik::numeric::IkSolver;
@@ -11,7 +11,7 @@ use armlab_lab::report::{
     config_distance, distinct, inside_driver_limits, mover6_urdf_tree, posture, task4_guess,
     task4_params, task4_random, task4_restart_seed, GUESSES, LAB_WEIGHTS, REPEATS,
 };
-use armlab_lab::{run_lab, LabOptions, LabOutput, LibrarySolvers, Pending, Task4Solvers};
+use armlab_lab::{run_lab, LabOptions, LabOutput};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -22,13 +22,12 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-fn run(name: &str, seed: u64, solvers: &dyn Task4Solvers) -> (LabOutput, String) {
+fn run(name: &str, seed: u64) -> (LabOutput, String) {
     let out = run_lab(
         &LabOptions {
             out_dir: tmp(name),
             seed,
         },
-        solvers,
         &mut |_| {},
     )
     .unwrap();
@@ -84,7 +83,7 @@ fn solve(model: &Model, target: &armlab::spatial::Pose, q0: &[f64], seed: u64) -
 #[test]
 fn every_number_in_the_report_is_the_librarys() {
     let seed = 7;
-    let (out, md) = run("numbers", seed, &LibrarySolvers);
+    let (out, md) = run("numbers", seed);
     let values: Vec<(String, Vec<Vec<f64>>)> = parse_values(&md);
     let mut v: BTreeMap<String, Vec<Vec<f64>>> = BTreeMap::new();
     for (id, r) in values {
@@ -404,14 +403,13 @@ fn every_number_in_the_report_is_the_librarys() {
         "ids not checked: {:?}",
         v.keys().collect::<Vec<_>>()
     );
-    assert!(out.pending.is_empty(), "{:?}", out.pending);
     std::fs::remove_dir_all(&out.dir).unwrap();
 }
 
 #[test]
 fn same_seed_same_bytes_other_seed_other_task4() {
-    let (a, md_a) = run("det-a", 3, &LibrarySolvers);
-    let (b, md_b) = run("det-b", 3, &LibrarySolvers);
+    let (a, md_a) = run("det-a", 3);
+    let (b, md_b) = run("det-b", 3);
     assert_eq!(md_a, md_b);
     assert_eq!(
         std::fs::read(&a.html).unwrap(),
@@ -426,7 +424,7 @@ fn same_seed_same_bytes_other_seed_other_task4() {
             "{fa:?}"
         );
     }
-    let (c, md_c) = run("det-c", 4, &LibrarySolvers);
+    let (c, md_c) = run("det-c", 4);
     let get = |md: &str| {
         parse_values(md)
             .into_iter()
@@ -445,7 +443,7 @@ fn same_seed_same_bytes_other_seed_other_task4() {
 
 #[test]
 fn html_carries_the_same_values_and_figures() {
-    let (out, md) = run("html", 2, &LibrarySolvers);
+    let (out, md) = run("html", 2);
     let html = std::fs::read_to_string(&out.html).unwrap();
     let md_ids: Vec<String> = parse_values(&md).into_iter().map(|(id, _)| id).collect();
     let html_ids: Vec<String> = html
@@ -472,63 +470,25 @@ fn html_carries_the_same_values_and_figures() {
     std::fs::remove_dir_all(&out.dir).unwrap();
 }
 
-#[test]
-fn without_solvers_task4_is_pending_not_faked() {
-    let (out, md) = run("pending", 1, &Pending);
-    assert_eq!(out.pending.len(), 2);
-    assert_eq!(md.matches("> **Pending.**").count(), 2);
-    let ids: Vec<String> = parse_values(&md).into_iter().map(|(id, _)| id).collect();
-    assert!(ids.contains(&"task4.target".to_string()));
-    assert!(!ids
-        .iter()
-        .any(|id| id.starts_with("task4.solution") || id.starts_with("task4a")));
-    std::fs::remove_dir_all(&out.dir).unwrap();
-}
-
-/// A solver that fails: the run stops with the error and leaves no report behind, not even the
-/// one an earlier run wrote.
-struct Broken;
-
-impl Task4Solvers for Broken {
-    fn numeric_name(&self) -> String {
-        "broken".into()
-    }
-    fn numeric(
-        &self,
-        _: &Model,
-        _: &str,
-        _: &armlab::spatial::Pose,
-        _: &Weights,
-        _: &[f64],
-        _: &armlab::ik::IkParams,
-    ) -> Option<armlab::Result<IkSolution>> {
-        Some(Err(armlab::Error::Invalid("solver exploded".into())))
-    }
-    fn closed_form(
-        &self,
-        _: &Model,
-        _: &str,
-        _: &armlab::spatial::Pose,
-        _: &[f64],
-    ) -> Option<Result<Vec<armlab_lab::Branch>, String>> {
-        None
-    }
-}
-
+/// A run that fails half way stops with the error and leaves no report behind, not even the
+/// one an earlier run wrote: here a folder sits where Task 4b's figure goes, so the rename onto
+/// it fails after steps 1-3 and the Task 4 solves have run.
 #[test]
 fn a_failed_run_leaves_no_report() {
-    let (out, _) = run("broken", 1, &Pending);
+    let (out, _) = run("broken", 1);
     assert!(out.markdown.exists());
+    let blocker = out.dir.join("figures/task4b-distinct.svg");
+    std::fs::remove_file(&blocker).unwrap();
+    std::fs::create_dir_all(blocker.join("occupied")).unwrap();
     let e = run_lab(
         &LabOptions {
             out_dir: out.dir.clone(),
             seed: 1,
         },
-        &Broken,
         &mut |_| {},
     )
     .unwrap_err();
-    assert!(e.to_string().contains("solver exploded"), "{e}");
+    assert!(e.to_string().contains("task4b-distinct.svg"), "{e}");
     assert!(!out.markdown.exists() && !out.html.exists());
     std::fs::remove_dir_all(&out.dir).unwrap();
 }
@@ -542,7 +502,6 @@ fn an_output_folder_that_cannot_be_made_is_one_clear_error() {
             out_dir: file.clone(),
             seed: 1,
         },
-        &Pending,
         &mut |_| {},
     )
     .unwrap_err();
@@ -552,81 +511,52 @@ fn an_output_folder_that_cannot_be_made_is_one_clear_error() {
     std::fs::remove_file(&file).unwrap();
 }
 
-/// A closed-form stand-in for the report's branch section: the target's own configuration and
-/// its wrist flip `(q4 + pi, -q5, q6 + pi)`, which reach the same flange pose on the Mover6
-/// (`Rz(pi) Ry(-a) Rz(pi) = Ry(a)`, and the flange offset lies on axis 6).
-struct FlipOnly;
-
-impl Task4Solvers for FlipOnly {
-    fn numeric_name(&self) -> String {
-        LibrarySolvers.numeric_name()
-    }
-    fn numeric(
-        &self,
-        model: &Model,
-        ee: &str,
-        target: &armlab::spatial::Pose,
-        w: &Weights,
-        q0: &[f64],
-        p: &armlab::ik::IkParams,
-    ) -> Option<armlab::Result<IkSolution>> {
-        LibrarySolvers.numeric(model, ee, target, w, q0, p)
-    }
-    fn closed_form(
-        &self,
-        model: &Model,
-        _: &str,
-        _: &armlab::spatial::Pose,
-        _: &[f64],
-    ) -> Option<Result<Vec<armlab_lab::Branch>, String>> {
-        let q = task4_random(model, 11);
-        let mut f = q.clone();
-        f[3] += PI;
-        f[4] = -f[4];
-        f[5] += PI;
-        Some(Ok(vec![
-            armlab_lab::Branch {
-                config: q,
-                label: Some("own".into()),
-            },
-            armlab_lab::Branch {
-                config: f,
-                label: Some("flipped".into()),
-            },
-        ]))
-    }
-}
-
+/// The branch section checked against the geometry rather than the solver: the target's own
+/// configuration and its wrist flip `(q4 + pi, -q5, q6 + pi)` reach the same flange pose on the
+/// Mover6 (`Rz(pi) Ry(-a) Rz(pi) = Ry(a)`, and the flange offset lies on axis 6), so both are
+/// among the branches (angles wrapped), and every branch gets a row, a check and a picture.
 #[test]
-fn closed_form_branches_get_a_row_a_check_and_a_picture() {
-    let (out, md) = run("branches", 11, &FlipOnly);
-    assert!(out.pending.is_empty(), "{:?}", out.pending);
+fn closed_form_branches_include_the_target_and_its_wrist_flip() {
+    let (out, md) = run("branches", 11);
     let v: BTreeMap<String, Vec<Vec<f64>>> = parse_values(&md).into_iter().collect();
     let m = mover6_urdf_tree().unwrap().compile().unwrap();
     let q = task4_random(&m, 11);
+    let mut f = q.clone();
+    f[3] += PI;
+    f[4] = -f[4];
+    f[5] += PI;
     let b = &v["task4.branches"];
-    close("branch 1", &b[..1], std::slice::from_ref(&q));
-    assert!((b[1][4] + q[4]).abs() < 1e-6);
-    // Both reach the target: the recomputed errors are tiny.
-    for e in &v["task4.branch-errors"][0] {
+    // Printed with 6 decimals: each entry within 5e-7 of the solver's, which is exact to ~1e-12.
+    let find = |c: &[f64]| b.iter().position(|x| config_distance(x, c) <= 1e-6);
+    let own = find(&q).expect("the target's configuration is a branch");
+    let flip = find(&f).expect("its wrist flip is a branch");
+    assert_ne!(own, flip);
+    // Both reach the target, and so does every other branch: the recomputed errors are tiny.
+    let errs = &v["task4.branch-errors"][0];
+    assert_eq!(errs.len(), b.len());
+    for e in errs {
         assert!(*e < 1e-9, "{e}");
     }
-    // Opposite signs of q5: one wrist flipped, one not.
-    let p1 = posture(&m, &b[0]).unwrap();
-    let p2 = posture(&m, &b[1]).unwrap();
+    // Opposite signs of q5: one wrist flipped, one not; the same shoulder and elbow.
+    let p1 = posture(&m, &b[own]).unwrap();
+    let p2 = posture(&m, &b[flip]).unwrap();
     assert_ne!(p1.wrist_positive, p2.wrist_positive);
     assert_eq!(
         (p1.shoulder_front, p1.elbow_up),
         (p2.shoulder_front, p2.elbow_up)
     );
-    for k in 1..=2 {
+    for k in 1..=b.len() {
         assert!(out
             .dir
             .join(format!("figures/task4-branch-{k}.png"))
             .exists());
         assert!(md.contains(&format!("figures/task4-branch-{k}.png")));
+        assert!(md.contains(&format!("| {k} | shoulder ")), "row {k}");
     }
-    assert!(md.contains("| 1 | own |") && md.contains("| 2 | flipped |"));
+    assert!(!out
+        .dir
+        .join(format!("figures/task4-branch-{}.png", b.len() + 1))
+        .exists());
     assert!(md.contains("**Wrist or flipped wrist.**"));
     std::fs::remove_dir_all(&out.dir).unwrap();
 }

@@ -1,7 +1,7 @@
 //! `armlab lab [--out DIR] [--seed N]`: the whole lab sheet as one report.
 
 use anyhow::Result;
-use armlab_lab::{run_lab, LabOptions, LibrarySolvers};
+use armlab_lab::{run_lab, LabOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -15,7 +15,7 @@ pub struct Args {
     /// seed gives the same report, byte for byte.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Print JSON: `{"dir", "markdown", "html", "figures": [..], "pending": [..]}`.
+    /// Print JSON: `{"dir", "markdown", "html", "figures": [..]}`.
     #[arg(long)]
     pub json: bool,
 }
@@ -33,7 +33,6 @@ pub fn run(a: Args) -> Result<()> {
             out_dir: a.out.clone(),
             seed: a.seed,
         },
-        &LibrarySolvers,
         &mut |p| {
             bar.set_length(p.total as u64);
             bar.set_message(p.message.to_string());
@@ -42,16 +41,12 @@ pub fn run(a: Args) -> Result<()> {
     );
     bar.finish_and_clear();
     let out = out?;
-    for p in &out.pending {
-        eprintln!("warning: {p} is pending (its solver is not in this build)");
-    }
     if a.json {
         crate::common::print_json(&serde_json::json!({
             "dir": out.dir.display().to_string(),
             "markdown": out.markdown.display().to_string(),
             "html": out.html.display().to_string(),
             "figures": out.figures.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
-            "pending": out.pending,
         }))
     } else {
         println!(
