@@ -30,8 +30,6 @@ pub enum Block {
     /// A figure: file stem under `figures/` (`STEM.png` in Markdown, `STEM.svg` in HTML) and a
     /// caption.
     Figure(String, String),
-    /// A note that something is pending (rendered as a quote).
-    Pending(String),
 }
 
 /// Decimals of every number in a values block.
@@ -122,9 +120,6 @@ pub fn to_markdown(blocks: &[Block]) -> String {
             }
             Block::Figure(stem, caption) => {
                 let _ = writeln!(s, "![{caption}](figures/{stem}.png)\n\n*{caption}*\n");
-            }
-            Block::Pending(t) => {
-                let _ = writeln!(s, "> **Pending.** {t}\n");
             }
         }
     }
@@ -252,13 +247,6 @@ pub fn to_html(title: &str, blocks: &[Block]) -> String {
                     s,
                     "<figure><img src=\"figures/{stem}.svg\" alt=\"{c}\"><figcaption>{c}</figcaption></figure>",
                     c = esc(caption)
-                );
-            }
-            Block::Pending(t) => {
-                let _ = writeln!(
-                    s,
-                    "<blockquote><strong>Pending.</strong> {}</blockquote>",
-                    inline(t)
                 );
             }
         }
