@@ -109,3 +109,13 @@ fn out_of_limit_values_are_computed_with_a_warning() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("warning") && err.contains("joint2"), "{err}");
 }
+
+#[test]
+fn ros_node_options_are_checked_before_it_starts() {
+    // No ROS master and no DDS needed: these are refused before the node starts.
+    assert!(fails(&["ros1", "--rate", "0"]).contains("--rate"));
+    let err = fails(&["ros1", "--backend", "fake", "--sim-watchdog-ms", "200"]);
+    assert!(err.contains("only applies to --backend sim"), "{err}");
+    assert!(fails(&["ros2", "--sim-watchdog-ms", "0"]).contains("--sim-watchdog-ms"));
+    assert!(fails(&["ros2", "--backend", "nowhere"]).contains("nowhere"));
+}

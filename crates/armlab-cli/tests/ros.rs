@@ -440,6 +440,26 @@ fn parse_tf_yaml(text: &str) -> Vec<Tf> {
     out
 }
 
+/// The JointStates in `rostopic echo` output: (header stamp in seconds, positions).
+fn stamped_positions(lines: &[String]) -> Vec<(f64, Vec<f64>)> {
+    let (mut secs, mut nsecs) = (None, None);
+    let mut out = Vec::new();
+    for l in lines {
+        let t = l.trim();
+        if let Some(v) = t.strip_prefix("secs:") {
+            secs = v.trim().parse::<f64>().ok();
+        } else if let Some(v) = t.strip_prefix("nsecs:") {
+            nsecs = v.trim().parse::<f64>().ok();
+        } else if let Some(q) = parse_positions(l) {
+            if let (Some(s), Some(n)) = (secs, nsecs) {
+                out.push((s + n * 1e-9, q));
+            }
+            (secs, nsecs) = (None, None);
+        }
+    }
+    out
+}
+
 /// `position: [a, b, ...]` of a `rostopic echo` YAML document.
 fn parse_positions(line: &str) -> Option<Vec<f64>> {
     let rest = line.trim().strip_prefix("position: [")?.strip_suffix(']')?;
@@ -491,10 +511,26 @@ fn ros1_node_against_roscore_and_rostopic() {
     assert!(up, "roscore did not come up");
 
     let mut node = ns.command(ARMLAB);
-    // The simulated Mover6 behind the CAN driver (armlab-robot), referenced at zero.
-    node.args(["ros1", "--backend", "sim", "--enable", "--duration", "120"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+    // The simulated Mover6 behind the CAN driver (armlab-robot), referenced at zero. Its
+    // watchdog is 1 s, not the modules' 50 ms: the node feeds it every 20 ms, but on a shared
+    // 2-core VM under this test's load (roscore, Python tools starting, a debug build) the node
+    // was measured not running for 50-70 ms about once a run in six, which trips a 50 ms
+    // watchdog exactly as it would trip the real arm. This test is about the ROS interface; the
+    // watchdog and the feed cadence are tested in armlab-robot and armlab-ros. A node that did
+    // not feed the watchdog while idle still fails here: the test idles for seconds between
+    // its steps.
+    node.args([
+        "ros1",
+        "--backend",
+        "sim",
+        "--sim-watchdog-ms",
+        "1000",
+        "--enable",
+        "--duration",
+        "120",
+    ])
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
     env(&mut node);
     let i = ns.spawn(node);
     let node_log = collect(ns.children[i].stderr.take().unwrap());
@@ -709,12 +745,28 @@ fn ros1_node_against_roscore_and_rostopic() {
     );
     let out = call("/stop", &[]);
     assert!(out.contains("success: True"), "{out}");
-    std::thread::sleep(Duration::from_millis(300));
-    drain(&echo_out, &mut echoed);
-    let q_stopped = latest(&echoed).unwrap();
-    std::thread::sleep(Duration::from_millis(700));
-    drain(&echo_out, &mut echoed);
-    let q_after = latest(&echoed).unwrap();
+    // Where the arm is 0.3 s and 1 s after the stop, by the JointStates' own stamps (the node
+    // stamps with the wall clock; `rostopic echo` can print well behind under load).
+    let t_stop = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
+    let at = |echoed: &mut Vec<String>, t: f64| -> Vec<f64> {
+        let end = Instant::now() + Duration::from_secs(10);
+        loop {
+            drain(&echo_out, echoed);
+            let found = stamped_positions(&echoed[mark..])
+                .into_iter()
+                .find(|(s, _)| *s >= t);
+            if let Some((_, q)) = found {
+                return q;
+            }
+            assert!(Instant::now() < end, "no JointState stamped after {t}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    let q_stopped = at(&mut echoed, t_stop + 0.3);
+    let q_after = at(&mut echoed, t_stop + 1.0);
     assert!(
         q_stopped[0] > 20f64.to_radians() && q_stopped[0] < target - 0.5,
         "stopped at {} rad (target {target})",

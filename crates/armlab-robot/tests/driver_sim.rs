@@ -604,3 +604,51 @@ fn a_jog_switched_to_another_blends_without_stopping() {
     let held = d.hold(10).unwrap().positions();
     assert!((held[0] - at.unwrap()[0]).abs() <= 2.0 * tick);
 }
+
+#[test]
+fn holds_keep_the_commanded_position_and_never_pull_a_joint_far() {
+    let clock = ManualClock::new();
+    let link = SimLink::new(SimArm::referenced_at([0.0; 6]), clock.clone());
+    let arm = link.arm();
+    let mut d = Driver::connect(link, clock, DriverConfig::mover6()).unwrap();
+    d.reset_and_enable().unwrap();
+    d.move_to(&deg([10.0, -5.0, 0.0, 0.0, 0.0, 0.0]), &mut |_| {})
+        .unwrap();
+    let joint2 = || arm.lock().unwrap().joint(2).clone();
+    let commanded = joint2().setpoint_rad;
+    let tick = MOVER6_SCALING[1].resolution_rad();
+    assert!((joint2().position_rad - commanded).abs() <= tick);
+
+    // Joint 2 yields 3 ticks (under load, say): idle holds bring it back to the commanded
+    // position instead of holding wherever it was measured (which would let it creep).
+    arm.lock().unwrap().displace(2, -3.0 * tick);
+    d.hold(3).unwrap();
+    assert_eq!(joint2().setpoint_rad, commanded);
+    assert!((joint2().position_rad - commanded).abs() < 1e-9);
+
+    // Pushed 0.1 rad, farther than one cycle of travel at the rated speed (30 deg/s x 20 ms =
+    // 0.0105 rad): held where it is, not pulled back in one cycle (no position-lag fault).
+    arm.lock().unwrap().displace(2, 0.1);
+    let s = d.hold(3).unwrap();
+    assert!(s.faults().is_empty(), "{:?}", s.faults());
+    let j = joint2();
+    assert!((j.setpoint_rad - (commanded + 0.1)).abs() <= tick, "{j:?}");
+
+    // A disable forgets the setpoint: moved by hand while disabled by less than a cycle's
+    // travel, the joint is held where it is found after the next enable.
+    d.hold(1).unwrap();
+    let before = joint2().setpoint_rad;
+    d.disable().unwrap();
+    arm.lock().unwrap().displace(2, 5.0 * tick);
+    d.reset_and_enable().unwrap();
+    d.hold(2).unwrap();
+    let j = joint2();
+    assert!(
+        (j.setpoint_rad - (before + 5.0 * tick)).abs() <= tick,
+        "{j:?}"
+    );
+    assert!(
+        (j.position_rad - (before + 5.0 * tick)).abs() <= tick,
+        "{j:?}"
+    );
+}

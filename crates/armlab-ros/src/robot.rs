@@ -73,10 +73,9 @@ fn backend_err(e: RobotError) -> BackendError {
 }
 
 impl Shared {
-    /// Records measured positions `q` now; velocities are the difference quotient since the
-    /// previous record (kept as they were when less than 0.1 ms has passed).
-    fn record_positions(&mut self, q: [f64; NUM_JOINTS]) {
-        let now = Instant::now();
+    /// Records positions `q` measured at `now`; velocities are the difference quotient since
+    /// the previous record (kept as they were when less than 0.1 ms has passed).
+    fn record_positions(&mut self, q: [f64; NUM_JOINTS], now: Instant) {
         if let Some(t) = self.last_t {
             let dt = (now - t).as_secs_f64();
             if dt > 1e-4 {
@@ -89,8 +88,9 @@ impl Shared {
         self.last_t = Some(now);
     }
 
+    /// Records a status just received (its replies are the last frames of the request).
     fn record_status(&mut self, s: &driver::ArmStatus) {
-        self.record_positions(s.positions());
+        self.record_positions(s.positions(), Instant::now());
         for (i, j) in s.joints.iter().enumerate().take(NUM_JOINTS) {
             self.errors[i] = j.errors.0;
             self.referenced[i] = j.referenced;
@@ -98,8 +98,12 @@ impl Shared {
         self.enabled = s.all_enabled();
     }
 
-    fn record_progress(&mut self, p: &Progress) {
-        self.record_positions(p.sample.measured);
+    /// Records a motion cycle of a motion started at `started`, at the time the cycle was
+    /// sent (the replies follow within the cycle), not when the callback runs: a worker kept
+    /// off the CPU between the two would otherwise skew the velocities.
+    fn record_progress(&mut self, p: &Progress, started: Instant) {
+        let at = started + Duration::from_secs_f64(p.sample.t_s);
+        self.record_positions(p.sample.measured, at);
     }
 }
 
@@ -262,8 +266,10 @@ impl DriverBackend {
         let config = d.config().clone();
         let cycle = config.cycle.as_secs_f64();
         let mut prev_cmd: Option<[f64; NUM_JOINTS]> = None;
+        // The driver's time origin for `Sample::t_s` (it reads its clock as the motion starts).
+        let started = Instant::now();
         let mut progress = |p: &Progress| -> ControlFlow<Interrupt> {
-            lock(sh).record_progress(p);
+            lock(sh).record_progress(p, started);
             let cmd = p.sample.commanded;
             // The commanded velocity of the cycle just sent: where a blended jog starts from.
             let v0: [f64; NUM_JOINTS] = match prev_cmd {
@@ -450,19 +456,42 @@ mod tests {
     use super::*;
     use armlab_robot::clock::RealClock;
     use armlab_robot::driver::DriverConfig;
-    use armlab_robot::sim::{SimArm, SimLink};
+    use armlab_robot::protocol::{CanFrame, Command};
+    use armlab_robot::sim::{SimArm, SimConfig, SimLink};
 
-    fn sim_backend() -> DriverBackend {
-        let mut link = Some(SimLink::new(
-            SimArm::referenced_at([0.0; 6]),
-            RealClock::new(),
-        ));
+    /// A backend over a fresh simulated arm whose joints' watchdog is `watchdog`, and the log
+    /// of every frame sent to the arm.
+    fn sim_backend_with(watchdog: Duration) -> (DriverBackend, Arc<Mutex<Vec<CanFrame>>>) {
+        let config = SimConfig {
+            watchdog,
+            ..SimConfig::mover6()
+        };
+        let link = SimLink::new(SimArm::referenced_with([0.0; 6], config), RealClock::new());
+        let sent = link.sent_log();
+        let mut link = Some(link);
         let opener: Opener = Box::new(move || {
             let t: Box<dyn Transport> = Box::new(link.take().expect("connected once"));
             let c: Arc<dyn Clock> = Arc::new(RealClock::new());
             Driver::connect(t, c, DriverConfig::mover6())
         });
-        DriverBackend::new("sim", opener, DriverConfig::mover6().cycle)
+        let b = DriverBackend::new("sim", opener, DriverConfig::mover6().cycle);
+        (b, sent)
+    }
+
+    /// The motion tests: a 500 ms watchdog, because on a loaded shared machine the worker can
+    /// be kept off the CPU for more than the 30 ms margin a 50 ms one leaves (the sim then
+    /// trips, as the real arm would). The feed itself is tested by
+    /// `idle_polls_feed_the_watchdog_every_cycle`.
+    fn sim_backend() -> DriverBackend {
+        sim_backend_with(Duration::from_millis(500)).0
+    }
+
+    /// Position commands to joint 1 among `frames`.
+    fn setpoints_to_joint1(frames: &[CanFrame]) -> usize {
+        frames
+            .iter()
+            .filter(|f| matches!(Command::from_frame(f), Ok((1, Command::SetPosition { .. }))))
+            .count()
     }
 
     fn wait_idle(b: &mut DriverBackend, secs: f64) {
@@ -471,6 +500,44 @@ mod tests {
             std::thread::sleep(Duration::from_millis(20));
         }
         std::thread::sleep(Duration::from_millis(100));
+    }
+
+    #[test]
+    fn idle_polls_feed_the_watchdog_every_cycle() {
+        let (mut b, sent) = sim_backend_with(Duration::from_secs(2));
+        b.command(DriverCommand::Connect).unwrap();
+        b.command(DriverCommand::Enable).unwrap();
+        let count = || setpoints_to_joint1(&sent.lock().unwrap());
+        // Enabled and idle: a hold setpoint every 20 ms cycle, so about 50 in a second. At
+        // least 25 (a mean gap of 40 ms, inside the modules' 50 ms watchdog even on a loaded
+        // machine) and at most 51 (the driver never sends a joint two setpoints less than a
+        // cycle apart).
+        let n0 = count();
+        let t0 = Instant::now();
+        std::thread::sleep(Duration::from_secs(1));
+        let (n1, dt) = (count(), t0.elapsed().as_secs_f64());
+        let per_s = (n1 - n0) as f64 / dt;
+        assert!((25.0..=51.0).contains(&per_s), "{per_s} setpoints/s");
+        let s = b.status().unwrap();
+        assert!(s.enabled && s.errors == [0; 6], "{s:?}");
+        // Disabled: pings only (no position command while the motors are off).
+        b.command(DriverCommand::Disable).unwrap();
+        let n2 = count();
+        std::thread::sleep(Duration::from_millis(300));
+        assert_eq!(count(), n2);
+        let pings = sent
+            .lock()
+            .unwrap()
+            .iter()
+            .rev()
+            .take(12)
+            .filter(|f| matches!(Command::from_frame(f), Ok((_, Command::Ping))))
+            .count();
+        assert_eq!(
+            pings, 12,
+            "the idle poll of a disabled arm pings every joint"
+        );
+        b.tick(Duration::ZERO).unwrap();
     }
 
     #[test]
@@ -563,7 +630,7 @@ mod tests {
         let v = 0.25;
         let jog = [v, 0.0, 0.0, 0.0, 0.0, 0.0];
         let t0 = Instant::now();
-        let mut speeds = Vec::new();
+        let mut samples = Vec::new();
         let mut sent = 0;
         while t0.elapsed() < Duration::from_millis(1600) {
             if t0.elapsed() >= Duration::from_millis(200 * sent) {
@@ -572,16 +639,37 @@ mod tests {
             }
             let t = t0.elapsed().as_secs_f64();
             if t > 0.5 {
-                speeds.push((t, b.joint_state().unwrap().velocities[0]));
+                let js = b.joint_state().unwrap();
+                samples.push((t, js.positions[0], js.velocities[0]));
             }
             std::thread::sleep(Duration::from_millis(20));
         }
-        // Between jogs the arm never slows down: every sample at the jog's speed (the
-        // measured-difference estimate, within 20 %). With a stop per message it would dip to 0.
-        assert!(speeds.len() > 20);
-        for (t, s) in &speeds {
-            assert!((s - v).abs() < 0.2 * v, "{s} rad/s at {t:.2} s: {speeds:?}");
+        // Between jogs the arm never slows down: over every window of at least 0.3 s joint1
+        // travels at the jog's speed, within 20 %. With a stop per message (every 0.2 s, with
+        // 0.25 s ramps) it would never reach that speed. Windows, not single samples: a cycle
+        // that a loaded machine sends late really does move the arm less in that cycle (it
+        // waits at its setpoint), and a read can be one cycle stale.
+        assert!(samples.len() > 20);
+        let mut windows = 0;
+        for (i, a) in samples.iter().enumerate() {
+            let Some(b) = samples[i..].iter().find(|b| b.0 - a.0 >= 0.3) else {
+                break;
+            };
+            let s = (b.1 - a.1) / (b.0 - a.0);
+            assert!(
+                (s - v).abs() < 0.2 * v,
+                "{s} rad/s from {:.2} s to {:.2} s: {samples:?}",
+                a.0,
+                b.0
+            );
+            windows += 1;
         }
+        assert!(windows > 10, "{windows}");
+        // The published velocities say the same: their median within 10 %.
+        let mut vs: Vec<f64> = samples.iter().map(|s| s.2).collect();
+        vs.sort_by(f64::total_cmp);
+        let median = vs[vs.len() / 2];
+        assert!((median - v).abs() < 0.1 * v, "median {median}: {vs:?}");
         // After the stream, the last jog ramps down and the arm rests.
         wait_idle(&mut b, 2.0);
         let q1 = b.joint_state().unwrap().positions[0];

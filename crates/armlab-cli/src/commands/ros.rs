@@ -21,6 +21,12 @@ pub struct Args {
     /// `socketcan:IFACE` (the real arm), or `fake` (armlab-ros's exact kinematic fake).
     #[arg(long, default_value = "sim")]
     pub backend: String,
+    /// With `--backend sim`: the simulated joints' communication watchdog, milliseconds (50, as
+    /// the real modules'). The node feeds it every 20 ms cycle, so a host that cannot run the
+    /// node for more than about 30 ms (a debugger, a loaded 2-core VM) trips it, as it would
+    /// trip the real arm; a longer watchdog keeps the simulation going there (1..=60000).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=60_000))]
+    pub sim_watchdog_ms: Option<u64>,
     /// The socketcand bus name (with `--backend socketcand:..`).
     #[arg(long, default_value = "can0")]
     pub channel: String,
@@ -61,11 +67,15 @@ pub enum Flavour {
     Ros1,
 }
 
-fn backend(name: &str, channel: &str) -> Result<Box<dyn ArmBackend>> {
+fn backend(a: &Args) -> Result<Box<dyn ArmBackend>> {
     use armlab_robot::clock::{Clock, RealClock};
     use armlab_robot::driver::{Driver, DriverConfig};
     use armlab_robot::transport::Transport;
     use armlab_ros::robot::{DriverBackend, Opener};
+    let (name, channel) = (a.backend.as_str(), a.channel.as_str());
+    if a.sim_watchdog_ms.is_some() && name != "sim" {
+        bail!("--sim-watchdog-ms only applies to --backend sim");
+    }
     let config = DriverConfig::mover6();
     let cycle = config.cycle;
     let opener: Opener = if name == "fake" {
@@ -73,8 +83,12 @@ fn backend(name: &str, channel: &str) -> Result<Box<dyn ArmBackend>> {
     } else if name == "sim" {
         // One simulated arm for the node's lifetime: a reconnect finds it where it was.
         let clock = RealClock::new();
+        let mut sim = armlab_robot::sim::SimConfig::mover6();
+        if let Some(ms) = a.sim_watchdog_ms {
+            sim.watchdog = std::time::Duration::from_millis(ms);
+        }
         let link = armlab_robot::sim::SimLink::new(
-            armlab_robot::sim::SimArm::referenced_at([0.0; 6]),
+            armlab_robot::sim::SimArm::referenced_with([0.0; 6], sim),
             clock,
         );
         let mut link = Some(link);
@@ -153,7 +167,7 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
             _ => 0,
         },
     };
-    let mut bridge = Bridge::new(backend(&a.backend, &a.channel)?);
+    let mut bridge = Bridge::new(backend(&a)?);
     bridge.set_pose_solver(
         armlab_ros::ik::mover6_pose_solver()
             .map_err(|e| anyhow::anyhow!("building the IK solver: {e}"))?,

@@ -297,14 +297,20 @@ def main():
                 time.sleep(0.1)
             clients[name] = (w, r)
         w, r = clients[name]
-        seq[0] += 1
-        w.write(req_type(guid=guid, seq=seq[0], **fields))
-        end = time.time() + 10
-        while time.time() < end:
-            for rep in r.take(N=10):
-                if rep.guid == guid and rep.seq == seq[0]:
-                    return rep
-            pump(0.05)
+        # Our reply reader being matched does not mean the node's reply writer has matched it
+        # yet (discovery runs both ways, at its own pace), and a reply written before that is
+        # lost: RustDDS's writers cannot wait for a match (no get_matched_subscriptions). So,
+        # like a careful ROS 2 client, ask again (a new sequence number) if no reply comes
+        # within 2 s; every command here is idempotent.
+        for _attempt in range(5):
+            seq[0] += 1
+            w.write(req_type(guid=guid, seq=seq[0], **fields))
+            end = time.time() + 2
+            while time.time() < end:
+                for rep in r.take(N=10):
+                    if rep.guid == guid and rep.seq == seq[0]:
+                        return rep
+                pump(0.05)
         return None
 
     def trigger(name):

@@ -19,7 +19,9 @@
 //! - **Feed the watchdog.** While moving, every joint gets a position command every
 //!   [`DriverConfig::cycle`] (20 ms by default: CPR's driver commands each joint every 50 ms,
 //!   right at the modules' ~50 ms watchdog; armlab keeps a margin for a late cycle).
-//! - **Stop means stopped.** [`Driver::stop`] commands every joint to hold where it is. A
+//! - **Stop means stopped.** [`Driver::stop`] commands every joint to hold (see
+//!   [`Driver::hold`]: the last setpoint when the joints are within a cycle of it, else where
+//!   they are; never a step back to where a joint was measured mid-step). A
 //!   driver that stops sending (it returned, it was killed) leaves the joints to their
 //!   watchdog: they stop at their last setpoint, at most one cycle ahead, and latch error 0x08
 //!   until the next [`Driver::reset_and_enable`].
@@ -235,6 +237,9 @@ pub struct Driver<T: Transport, C: Clock> {
     skipped: u64,
     last_skip: Option<String>,
     last_position_sent: [Option<Duration>; NUM_JOINTS],
+    /// The setpoint last sent to every joint, until a reset, disable or set-zero makes the
+    /// modules forget it (or gives the ticks another meaning).
+    last_setpoint: Option<[i32; NUM_JOINTS]>,
 }
 
 impl<T: Transport, C: Clock> Driver<T, C> {
@@ -261,6 +266,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             skipped: 0,
             last_skip: None,
             last_position_sent: [None; NUM_JOINTS],
+            last_setpoint: None,
         };
         d.status()?;
         Ok(d)
@@ -356,6 +362,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
 
     /// Clears the error bits of every joint (the motors are then not enabled).
     pub fn reset(&mut self) -> Result<ArmStatus> {
+        self.last_setpoint = None;
         self.broadcast(Command::ResetError)
     }
 
@@ -384,6 +391,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
 
     /// Disables every motor.
     pub fn disable(&mut self) -> Result<ArmStatus> {
+        self.last_setpoint = None;
         self.broadcast(Command::Disable)
     }
 
@@ -416,6 +424,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
 
     /// Sets the current position of every joint as its zero (sent twice).
     pub fn set_zero(&mut self) -> Result<ArmStatus> {
+        self.last_setpoint = None;
         self.broadcast(Command::SetZero)?;
         self.broadcast(Command::SetZero)
     }
@@ -463,16 +472,26 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         Ok(s)
     }
 
-    /// Commands every joint to hold where it is now (one cycle). The joints then stay there:
-    /// if nothing follows, their watchdog keeps them stopped.
+    /// Commands every joint to hold (one cycle of [`hold`](Self::hold)). The joints then stay
+    /// there: if nothing follows, their watchdog keeps them stopped.
     pub fn stop(&mut self) -> Result<ArmStatus> {
         self.hold(1)
     }
 
-    /// Holds the current position for `cycles` control cycles, feeding the watchdog.
+    /// Holds for `cycles` control cycles, feeding the watchdog. The hold position is the
+    /// setpoint last sent when every joint is within one cycle of rated travel (plus two
+    /// ticks) of it, else where the joints are now (measured by a ping first):
+    ///
+    /// - right after a motion (finished, interrupted, or stopped on a fault) the joints are at
+    ///   most one step short of its last setpoint; holding the measured position instead would
+    ///   send a joint that is still finishing that step back to where it was pinged;
+    /// - an idle arm held every cycle stays at its commanded position instead of following its
+    ///   own measurement (which would let a joint that yields a tick under load creep);
+    /// - a joint that is farther off (pushed, or after a reset, disable or set-zero, which
+    ///   forget the setpoint) is held where it is, never pulled back in one cycle.
     pub fn hold(&mut self, cycles: usize) -> Result<ArmStatus> {
         let here = self.status()?;
-        let ticks: [i32; NUM_JOINTS] = std::array::from_fn(|i| here.joints[i].raw_ticks);
+        let ticks = self.hold_ticks(&here);
         let mut last = here;
         for k in 0..cycles.max(1) {
             if k > 0 {
@@ -481,6 +500,22 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             last = self.send_setpoints(&ticks)?;
         }
         Ok(last)
+    }
+
+    /// Where [`hold`](Self::hold) holds, given the arm's status `here`.
+    fn hold_ticks(&self, here: &ArmStatus) -> [i32; NUM_JOINTS] {
+        let measured: [i32; NUM_JOINTS] = std::array::from_fn(|i| here.joints[i].raw_ticks);
+        match self.last_setpoint {
+            Some(sp)
+                if (0..NUM_JOINTS).all(|i| {
+                    let off = (i64::from(sp[i]) - i64::from(measured[i])).abs();
+                    off <= i64::from(Plan::max_step(&self.config, i)) + 2
+                }) =>
+            {
+                sp
+            }
+            _ => measured,
+        }
     }
 
     fn send_setpoints(&mut self, ticks: &[i32; NUM_JOINTS]) -> Result<ArmStatus> {
@@ -501,6 +536,7 @@ impl<T: Transport, C: Clock> Driver<T, C> {
             let r = self.exchange(j, cmd)?;
             joints.push(self.joint_status(j, &r));
         }
+        self.last_setpoint = Some(*ticks);
         Ok(ArmStatus { joints })
     }
 

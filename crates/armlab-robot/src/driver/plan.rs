@@ -131,7 +131,8 @@ fn trapezoid(t: f64, t_total: f64, ta: f64) -> f64 {
 }
 
 impl Plan {
-    fn max_step(c: &DriverConfig, i: usize) -> i32 {
+    /// The most ticks joint `i` may move in one cycle at its rated speed.
+    pub(super) fn max_step(c: &DriverConfig, i: usize) -> i32 {
         let ticks_per_cycle =
             c.max_velocity_rad_s[i] * c.cycle.as_secs_f64() * c.scaling[i].ticks_per_rad().abs();
         (ticks_per_cycle + 1e-9).floor() as i32

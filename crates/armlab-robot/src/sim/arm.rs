@@ -236,6 +236,13 @@ impl SimArm {
         self.joints[joint - 1].din = bits & 0x7F;
     }
 
+    /// An external disturbance: joint `joint` (1..6) is moved by `delta_rad` at once (pushed,
+    /// or yielding under load). Its module then drives back towards its setpoint, if it has
+    /// one, at the speed of its last command.
+    pub fn displace(&mut self, joint: usize, delta_rad: f64) {
+        self.joints[joint - 1].position_rad += delta_rad;
+    }
+
     /// True joint angles, rad.
     pub fn positions(&self) -> [f64; NUM_JOINTS] {
         std::array::from_fn(|i| self.joints[i].position_rad)
