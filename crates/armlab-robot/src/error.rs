@@ -71,6 +71,10 @@ pub enum RobotError {
     /// The arm is not in a state that allows the command.
     #[error("arm not ready: {0}")]
     NotReady(String),
+    /// The caller's callback ended an operation early (e.g. referencing; the message says what
+    /// the driver did about it).
+    #[error("interrupted: {0}")]
+    Interrupted(String),
     /// A joint reported an error during a motion; the driver stopped the arm.
     #[error("joint {joint} reported error bits 0x{bits:02X} ({names}); motion stopped")]
     JointFault {

@@ -652,3 +652,55 @@ fn holds_keep_the_commanded_position_and_never_pull_a_joint_far() {
         "{j:?}"
     );
 }
+
+#[test]
+fn referencing_can_be_aborted_and_disables_every_joint() {
+    let clock = ManualClock::new();
+    let start = deg([20.0, -10.0, 15.0, 5.0, -5.0, 10.0]);
+    let link = SimLink::new(
+        SimArm::powered_on_at(start, SimConfig::mover6()),
+        clock.clone(),
+    );
+    let arm = link.arm();
+    let mut d = Driver::connect(link, clock.clone(), DriverConfig::mover6()).unwrap();
+    let mut calls = 0;
+    let mut first_referencing = None;
+    let err = d
+        .reference_interruptible(&mut |_| {
+            calls += 1;
+            if calls == 1 {
+                // The first call comes once referencing has started.
+                first_referencing = Some((1..=6).all(|j| arm.lock().unwrap().joint(j).referencing));
+            }
+            if calls == 10 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap_err();
+    assert_eq!(first_referencing, Some(true));
+    assert!(matches!(err, RobotError::Interrupted(_)), "{err}");
+    let moved = arm.lock().unwrap().positions();
+    // Part way: every joint moved towards its mark (zero) and none got there.
+    for i in 0..6 {
+        assert!(
+            moved[i].abs() < start[i].abs() && moved[i] != 0.0,
+            "{moved:?}"
+        );
+    }
+    // Aborted means disabled: not referencing, not referenced, and still a second later.
+    let s = d.status().unwrap();
+    assert!(!s.all_enabled() && !s.joints.iter().any(|j| j.referenced));
+    clock.advance(Duration::from_secs(1));
+    let a = arm.lock().unwrap();
+    for j in 1..=6 {
+        assert!(!a.joint(j).referencing && !a.joint(j).enabled);
+    }
+    drop(a);
+    d.status().unwrap();
+    assert_eq!(arm.lock().unwrap().positions(), moved);
+    // And it can be referenced afterwards, to the end.
+    let s = d.reference(&mut |_| {}).unwrap();
+    assert!(s.all_referenced());
+}

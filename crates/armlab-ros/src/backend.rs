@@ -154,7 +154,9 @@ pub trait ArmBackend: Send {
     fn move_to(&mut self, positions: [f64; NUM_JOINTS]) -> Result<(), BackendError>;
     /// Follow a timed trajectory starting from the current position.
     fn follow(&mut self, points: &[TrajectoryPoint]) -> Result<(), BackendError>;
-    /// Execute a driver command.
+    /// Execute a driver command. It returns when the command is done, except `Reference`,
+    /// which may return once referencing is under way (the referenced flags of
+    /// [`status`](Self::status) then show the progress).
     fn command(&mut self, cmd: DriverCommand) -> Result<(), BackendError>;
     /// Advance by `dt` (the node's cycle): drive the motion, feed watchdogs, read replies.
     fn tick(&mut self, dt: Duration) -> Result<(), BackendError>;

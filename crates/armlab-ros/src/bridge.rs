@@ -465,7 +465,9 @@ impl<B: ArmBackend> Bridge<B> {
         }
     }
 
-    /// One driver command (the services of [`TRIGGER_SERVICES`]).
+    /// One driver command (the services of [`TRIGGER_SERVICES`]). `reference` answers once
+    /// the joints are referencing, not when they are done (that can take a minute on the real
+    /// arm): `/robot_state`'s referenced bits show the progress.
     pub fn on_driver_command(&mut self, cmd: DriverCommand) -> Result<String, InputError> {
         self.backend
             .command(cmd)
@@ -473,7 +475,13 @@ impl<B: ArmBackend> Bridge<B> {
                 msg: "command",
                 source,
             })?;
-        Ok(format!("command {cmd:?} done"))
+        Ok(match cmd {
+            DriverCommand::Reference => {
+                "command Reference started (the referenced bits of /robot_state show progress)"
+                    .to_string()
+            }
+            _ => format!("command {cmd:?} done"),
+        })
     }
 
     /// A text command (the `/robot_command` topic): `connect`, `disconnect`, `enable`, `disable`,

@@ -5,7 +5,10 @@
 //! the driver lives on a worker thread: motion requests are handed over and return at once;
 //! while idle the worker polls the arm every cycle (a hold setpoint when enabled, which keeps
 //! the watchdog fed; a ping otherwise) and publishes the latest positions, velocities and
-//! status for the node. Driver commands wait for the worker's answer.
+//! status for the node. Driver commands wait for the worker's answer; `reference` is answered
+//! once the joints are referencing, and the worker then polls until they are done (the node
+//! keeps publishing the progress; `stop`, `disable` or `disconnect` abort it by disabling every
+//! joint; other commands and motions are refused meanwhile).
 //!
 //! Motions run through the driver's [`execute_interruptible`](Driver::execute_interruptible):
 //! after every cycle the worker looks for a new request. A driver command (`stop`, `disable`,
@@ -177,6 +180,12 @@ impl DriverBackend {
                         }
                         break;
                     }
+                    Req::Cmd(DriverCommand::Reference, reply) => match drv.as_mut() {
+                        None => {
+                            let _ = reply.send(Err(BackendError::NotConnected));
+                        }
+                        Some(d) => Self::reference_on(d, reply, &rx, &sh, &mut next),
+                    },
                     Req::Cmd(c, reply) => {
                         let r = Self::command_on(&mut drv, &mut opener, c, &sh);
                         let _ = reply.send(r);
@@ -316,6 +325,85 @@ impl DriverBackend {
         Ok(report.interrupted)
     }
 
+    /// Runs referencing without blocking the caller: `reply` is answered as soon as the joints
+    /// are referencing (or with the error that prevented it); then the worker polls until
+    /// every joint is referenced, recording each cycle's status (so `/joint_states` and
+    /// `/robot_state` show the progress). Meanwhile `override` is applied; `stop`, `disable`,
+    /// `disconnect` (or the backend being dropped) abort it, which disables every joint, and
+    /// then run; other commands are refused and motions fail, both with the reason.
+    fn reference_on(
+        d: &mut DynDriver,
+        reply: mpsc::Sender<Result<(), BackendError>>,
+        rx: &mpsc::Receiver<Req>,
+        sh: &Arc<Mutex<Shared>>,
+        next: &mut Option<Req>,
+    ) {
+        const BUSY: &str = "referencing in progress (stop or disable aborts it)";
+        let mut reply = Some(reply);
+        let result = d.reference_interruptible(&mut |s| {
+            lock(sh).record_status(s);
+            if let Some(r) = reply.take() {
+                let _ = r.send(Ok(()));
+            }
+            while let Ok(req) = rx.try_recv() {
+                match req {
+                    Req::Cmd(DriverCommand::Override(f), r) => {
+                        let ok = (0.0..=1.0).contains(&f);
+                        if ok {
+                            lock(sh).override_factor = f;
+                        }
+                        let _ = r.send(if ok {
+                            Ok(())
+                        } else {
+                            Err(BackendError::Refused(format!(
+                                "override {f} outside [0, 1]"
+                            )))
+                        });
+                    }
+                    req @ (Req::Cmd(
+                        DriverCommand::Stop | DriverCommand::Disable | DriverCommand::Disconnect,
+                        _,
+                    )
+                    | Req::Quit) => {
+                        *next = Some(req);
+                        return ControlFlow::Break(());
+                    }
+                    Req::Cmd(_, r) => {
+                        let _ = r.send(Err(BackendError::Refused(BUSY.into())));
+                    }
+                    Req::Jog(..) | Req::Move(_) | Req::Follow(_) => {
+                        let mut g = lock(sh);
+                        g.motions = g.motions.saturating_sub(1);
+                        g.failures.push(format!("motion refused: {BUSY}"));
+                    }
+                }
+            }
+            ControlFlow::Continue(())
+        });
+        // A stop that aborted referencing is done: the joints are disabled, nothing to hold.
+        if let Some(Req::Cmd(DriverCommand::Stop, r)) =
+            next.take_if(|n| matches!(n, Req::Cmd(DriverCommand::Stop, _)))
+        {
+            let _ = r.send(Ok(()));
+        }
+        let mut g = lock(sh);
+        match result {
+            Ok(s) => g.record_status(&s),
+            Err(e) => {
+                if let Some(r) = reply.take() {
+                    drop(g);
+                    let _ = r.send(Err(backend_err(e)));
+                    return;
+                }
+                // Failed or aborted after the caller was answered: say so in the log.
+                g.failures.push(format!("referencing: {e}"));
+                if let Ok(s) = d.status() {
+                    g.record_status(&s);
+                }
+            }
+        }
+    }
+
     fn command_on(
         drv: &mut Option<DynDriver>,
         opener: &mut Opener,
@@ -355,14 +443,15 @@ impl DriverBackend {
             }
             DriverCommand::Enable => d.reset_and_enable(),
             DriverCommand::Disable => d.disable(),
-            DriverCommand::Reference => d.reference(&mut |s| lock().record_status(s)),
             DriverCommand::Zero => d.set_zero(),
             DriverCommand::Stop => d.stop(),
             DriverCommand::DigitalOutput { channel, on } => {
                 d.set_output(1, channel, on).map_err(backend_err)?;
                 d.status()
             }
-            DriverCommand::Connect | DriverCommand::Override(_) => unreachable!("handled above"),
+            DriverCommand::Connect | DriverCommand::Override(_) | DriverCommand::Reference => {
+                unreachable!("handled above or by reference_on")
+            }
         }
         .map_err(backend_err)?;
         lock().record_status(&status);
@@ -466,7 +555,12 @@ mod tests {
             watchdog,
             ..SimConfig::mover6()
         };
-        let link = SimLink::new(SimArm::referenced_with([0.0; 6], config), RealClock::new());
+        backend_over(SimArm::referenced_with([0.0; 6], config))
+    }
+
+    /// A backend over `arm`, and the log of every frame sent to it.
+    fn backend_over(arm: SimArm) -> (DriverBackend, Arc<Mutex<Vec<CanFrame>>>) {
+        let link = SimLink::new(arm, RealClock::new());
         let sent = link.sent_log();
         let mut link = Some(link);
         let opener: Opener = Box::new(move || {
@@ -538,6 +632,62 @@ mod tests {
             "the idle poll of a disabled arm pings every joint"
         );
         b.tick(Duration::ZERO).unwrap();
+    }
+
+    #[test]
+    fn referencing_runs_without_blocking_and_can_be_aborted() {
+        let config = SimConfig {
+            watchdog: Duration::from_millis(500),
+            ..SimConfig::mover6()
+        };
+        // Joint 1 at 30 deg, the others at their marks: the sim references at half the rated
+        // 30 deg/s, so about 2 s.
+        let start = [30f64.to_radians(), 0.0, 0.0, 0.0, 0.0, 0.0];
+        let (mut b, _) = backend_over(SimArm::powered_on_at(start, config.clone()));
+        b.command(DriverCommand::Connect).unwrap();
+        assert!(!b.status().unwrap().referenced[0]);
+        b.command(DriverCommand::Reference).unwrap();
+        // The command returned with referencing under way; the node sees the progress.
+        let s = b.status().unwrap();
+        assert!(s.enabled && !s.referenced[0], "{s:?}");
+        let q_a = b.joint_state().unwrap().positions[0];
+        std::thread::sleep(Duration::from_millis(300));
+        let q_b = b.joint_state().unwrap().positions[0];
+        assert!(q_b < q_a - 0.01, "{q_a} -> {q_b}");
+        // Meanwhile other commands and motions are refused with the reason; override works.
+        let e = b.command(DriverCommand::Zero).unwrap_err();
+        assert!(e.to_string().contains("referencing in progress"), "{e}");
+        b.command(DriverCommand::Override(0.4)).unwrap();
+        assert_eq!(b.status().unwrap().override_factor, 0.4);
+        b.move_to([0.0; 6]).unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        let e = b.tick(Duration::ZERO).unwrap_err();
+        assert!(e.to_string().contains("referencing in progress"), "{e}");
+        // It finishes: every joint referenced, joint 1 at its mark.
+        let end = Instant::now() + Duration::from_secs(10);
+        while Instant::now() < end && !b.status().unwrap().referenced.iter().all(|r| *r) {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert!(b.status().unwrap().referenced.iter().all(|r| *r));
+        std::thread::sleep(Duration::from_millis(100));
+        assert!(b.joint_state().unwrap().positions[0].abs() < 1e-4);
+        b.tick(Duration::ZERO).unwrap();
+
+        // Aborted by stop: every joint disabled where it was, not referenced.
+        let (mut b, _) = backend_over(SimArm::powered_on_at(start, config));
+        b.command(DriverCommand::Connect).unwrap();
+        b.command(DriverCommand::Reference).unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        b.command(DriverCommand::Stop).unwrap();
+        let s = b.status().unwrap();
+        assert!(!s.enabled && !s.referenced[0], "{s:?}");
+        // Part way (an unreferenced joint reports from where it powered on: 0 down to -30 deg).
+        let q_a = b.joint_state().unwrap().positions[0];
+        assert!(q_a < -0.05 && q_a > -(start[0] - 0.01), "{q_a}");
+        std::thread::sleep(Duration::from_millis(300));
+        assert_eq!(b.joint_state().unwrap().positions[0], q_a);
+        let e = b.tick(Duration::ZERO).unwrap_err();
+        assert!(e.to_string().contains("referencing aborted"), "{e}");
     }
 
     #[test]

@@ -398,6 +398,21 @@ impl<T: Transport, C: Clock> Driver<T, C> {
     /// References every joint: enables, sends `start referencing` twice and waits (polling each
     /// cycle) until every joint reports referenced or [`DriverConfig::reference_timeout`].
     pub fn reference(&mut self, progress: &mut dyn FnMut(&ArmStatus)) -> Result<ArmStatus> {
+        self.reference_interruptible(&mut |s| {
+            progress(s);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// [`reference`](Self::reference), calling `progress` with every cycle's status; when it
+    /// returns [`ControlFlow::Break`] the driver disables every joint (how to abort referencing
+    /// on the modules is not public; a disabled motor stops) and returns
+    /// [`RobotError::Interrupted`]. The first call comes right after the start commands, so a
+    /// caller that must not block can answer its own client there.
+    pub fn reference_interruptible(
+        &mut self,
+        progress: &mut dyn FnMut(&ArmStatus) -> ControlFlow<()>,
+    ) -> Result<ArmStatus> {
         self.reset_and_enable()?;
         self.broadcast(Command::StartReferencing)?;
         self.pause(Duration::from_millis(20));
@@ -405,7 +420,12 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         let t0 = self.clock.now();
         loop {
             let s = self.status()?;
-            progress(&s);
+            if progress(&s).is_break() {
+                self.disable()?;
+                return Err(RobotError::Interrupted(
+                    "referencing aborted: every joint disabled".into(),
+                ));
+            }
             if let Some((j, bits)) = s.faults().first() {
                 return Err(fault(*j, *bits));
             }
