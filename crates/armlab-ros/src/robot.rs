@@ -65,6 +65,17 @@ fn lock(sh: &Mutex<Shared>) -> std::sync::MutexGuard<'_, Shared> {
     sh.lock().unwrap_or_else(|p| p.into_inner())
 }
 
+/// Sets the speed override (checked to be in `[0, 1]`); it applies from the next jog.
+fn set_override(sh: &Mutex<Shared>, f: f64) -> Result<(), BackendError> {
+    if !(0.0..=1.0).contains(&f) {
+        return Err(BackendError::Refused(format!(
+            "override {f} outside [0, 1]"
+        )));
+    }
+    lock(sh).override_factor = f;
+    Ok(())
+}
+
 fn backend_err(e: RobotError) -> BackendError {
     match e {
         RobotError::Closed(m) => BackendError::Transport(format!("closed: {m}")),
@@ -289,17 +300,7 @@ impl DriverBackend {
             while let Ok(r) = rx.try_recv() {
                 match r {
                     Req::Cmd(DriverCommand::Override(f), reply) => {
-                        let ok = (0.0..=1.0).contains(&f);
-                        if ok {
-                            lock(sh).override_factor = f;
-                        }
-                        let _ = reply.send(if ok {
-                            Ok(())
-                        } else {
-                            Err(BackendError::Refused(format!(
-                                "override {f} outside [0, 1]"
-                            )))
-                        });
+                        let _ = reply.send(set_override(sh, f));
                     }
                     Req::Jog(v, hold) => {
                         // A new jog takes over from the running motion at its current
@@ -348,17 +349,7 @@ impl DriverBackend {
             while let Ok(req) = rx.try_recv() {
                 match req {
                     Req::Cmd(DriverCommand::Override(f), r) => {
-                        let ok = (0.0..=1.0).contains(&f);
-                        if ok {
-                            lock(sh).override_factor = f;
-                        }
-                        let _ = r.send(if ok {
-                            Ok(())
-                        } else {
-                            Err(BackendError::Refused(format!(
-                                "override {f} outside [0, 1]"
-                            )))
-                        });
+                        let _ = r.send(set_override(sh, f));
                     }
                     req @ (Req::Cmd(
                         DriverCommand::Stop | DriverCommand::Disable | DriverCommand::Disconnect,
@@ -412,13 +403,7 @@ impl DriverBackend {
     ) -> Result<(), BackendError> {
         let lock = || sh.lock().unwrap_or_else(|p| p.into_inner());
         if let DriverCommand::Override(f) = c {
-            if !(0.0..=1.0).contains(&f) {
-                return Err(BackendError::Refused(format!(
-                    "override {f} outside [0, 1]"
-                )));
-            }
-            lock().override_factor = f;
-            return Ok(());
+            return set_override(sh, f);
         }
         if c == DriverCommand::Connect {
             if drv.is_none() {
