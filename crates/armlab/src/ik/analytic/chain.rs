@@ -599,15 +599,23 @@ mod tests {
         }
     }
 
-    /// The check's column-by-column comparison equals the comparison with the full product,
-    /// through the wrist centre or not.
-    #[test]
-    fn wrist_comparison_equals_the_full_product() {
+    /// The Mover6's chain to `link6` with its wrist centre set (the midpoint of the closest
+    /// points of axes 4 and 5), and that centre.
+    fn mover6_chain_with_wrist_point() -> (Chain, Vector3<f64>) {
         let model = crate::robots::mover6().unwrap().compile().unwrap();
         let body = model.frame("link6").unwrap();
         let mut chain = Chain::extract(&model, body).unwrap();
         let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
-        chain.set_wrist_point((p4 + p5) * 0.5, 1e-12);
+        let centre = (p4 + p5) * 0.5;
+        chain.set_wrist_point(centre, 1e-12);
+        (chain, centre)
+    }
+
+    /// The check's column-by-column comparison equals the comparison with the full product,
+    /// through the wrist centre or not.
+    #[test]
+    fn wrist_comparison_equals_the_full_product() {
+        let (chain, _) = mover6_chain_with_wrist_point();
         let general = Chain {
             wrist_point: None,
             ..chain.clone()
@@ -632,11 +640,7 @@ mod tests {
     /// arm frame (errors of order 1); a wrist whose axis 5 is not perpendicular gets none.
     #[test]
     fn wrist_basis_errors_equal_the_general_product() {
-        let model = crate::robots::mover6().unwrap().compile().unwrap();
-        let body = model.frame("link6").unwrap();
-        let mut chain = Chain::extract(&model, body).unwrap();
-        let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
-        chain.set_wrist_point((p4 + p5) * 0.5, 1e-12);
+        let (chain, _) = mover6_chain_with_wrist_point();
         assert!(chain.wrist_basis.is_some());
         let general = Chain {
             wrist_point: None,
@@ -675,11 +679,7 @@ mod tests {
     /// joint's own origin.
     #[test]
     fn wrist_point_shortcut_equals_the_general_product() {
-        let model = crate::robots::mover6().unwrap().compile().unwrap();
-        let body = model.frame("link6").unwrap();
-        let mut chain = Chain::extract(&model, body).unwrap();
-        let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
-        chain.set_wrist_point((p4 + p5) * 0.5, 1e-12);
+        let (mut chain, centre) = mover6_chain_with_wrist_point();
         assert!(chain.wrist_point.is_some());
         let general = Chain {
             wrist_point: None,
@@ -693,7 +693,7 @@ mod tests {
             assert!((r1 - r2).norm() < 1e-15 && (x1 - x2).norm() < 1e-15, "{t}");
         }
         // A point off the axes is not taken.
-        chain.set_wrist_point((p4 + p5) * 0.5 + Vector3::new(0.0, 0.0, 1e-6), 1e-12);
+        chain.set_wrist_point(centre + Vector3::new(0.0, 0.0, 1e-6), 1e-12);
         assert!(chain.wrist_point.is_none());
     }
 }
