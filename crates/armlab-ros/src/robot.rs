@@ -127,20 +127,72 @@ pub struct DriverBackend {
     shared: Arc<Mutex<Shared>>,
     worker: Option<JoinHandle<()>>,
     name: String,
+    scheduling: Scheduling,
 }
 
-impl std::fmt::Debug for DriverBackend {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("DriverBackend")
-            .field("name", &self.name)
-            .finish()
+/// How the driver thread is scheduled ([`DriverBackend::new`]'s `rt_priority`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Scheduling {
+    /// `SCHED_FIFO` at this priority (1..=99): the thread preempts every normal one, so a busy
+    /// machine no longer delays the 20 ms cycle that feeds the joints' ~50 ms watchdog (a
+    /// virtual machine's host can still).
+    RealTime(u8),
+    /// The normal time-sharing policy, and why (not requested, or refused: on Linux an
+    /// unprivileged user needs `CAP_SYS_NICE` or an `rtprio` limit, e.g. in
+    /// `/etc/security/limits.conf`).
+    Normal(String),
+}
+
+/// The priority `armlab ros1/ros2` ask for by default (as ros2_control's controller manager).
+pub const DEFAULT_RT_PRIORITY: u8 = 50;
+
+/// Puts the calling thread under `SCHED_FIFO` at `priority` (1..=99), if asked and allowed.
+fn raise_priority(priority: Option<u8>) -> Scheduling {
+    match priority {
+        None => Scheduling::Normal("real-time scheduling not requested".into()),
+        Some(p) if !(1..=99).contains(&p) => {
+            Scheduling::Normal(format!("real-time priority {p} is not in 1..=99"))
+        }
+        Some(p) => set_fifo(p),
     }
+}
+
+#[cfg(unix)]
+fn set_fifo(p: u8) -> Scheduling {
+    use thread_priority::unix::{set_thread_priority_and_policy, thread_native_id};
+    use thread_priority::{
+        RealtimeThreadSchedulePolicy, ThreadPriority, ThreadPriorityValue, ThreadSchedulePolicy,
+    };
+    let value = match ThreadPriorityValue::try_from(p) {
+        Ok(v) => v,
+        Err(e) => return Scheduling::Normal(format!("priority {p}: {e:?}")),
+    };
+    match set_thread_priority_and_policy(
+        thread_native_id(),
+        ThreadPriority::Crossplatform(value),
+        ThreadSchedulePolicy::Realtime(RealtimeThreadSchedulePolicy::Fifo),
+    ) {
+        Ok(()) => Scheduling::RealTime(p),
+        Err(e) => Scheduling::Normal(format!("SCHED_FIFO {p} refused: {e:?}")),
+    }
+}
+
+#[cfg(not(unix))]
+fn set_fifo(_: u8) -> Scheduling {
+    Scheduling::Normal("real-time scheduling is only tried on Unix".into())
 }
 
 impl DriverBackend {
     /// A backend that opens the arm with `opener` on `connect`, polling every `cycle` while
-    /// idle (at most 50 ms, the joints' watchdog). `name` is shown in logs.
-    pub fn new(name: impl Into<String>, mut opener: Opener, cycle: Duration) -> Self {
+    /// idle (at most 50 ms, the joints' watchdog). `name` is shown in logs. The driver thread
+    /// asks for `SCHED_FIFO` at `rt_priority` (1..=99; `None`: normal scheduling); whether it
+    /// got it is [`scheduling`](Self::scheduling).
+    pub fn new(
+        name: impl Into<String>,
+        mut opener: Opener,
+        cycle: Duration,
+        rt_priority: Option<u8>,
+    ) -> Self {
         let shared = Arc::new(Mutex::new(Shared {
             sample: JointSample {
                 positions: [0.0; NUM_JOINTS],
@@ -159,73 +211,90 @@ impl DriverBackend {
         let (tx, rx) = mpsc::channel::<Req>();
         let sh = shared.clone();
         let cycle = cycle.min(Duration::from_millis(50));
-        let worker = std::thread::spawn(move || {
-            let mut drv: Option<DynDriver> = None;
-            // A request that interrupted a motion, to run next.
-            let mut next: Option<Req> = None;
-            // The idle poll runs on a deadline, one cycle after the previous one started, so
-            // that the time a poll takes and a stream of requests never stretch the gap
-            // between two watchdog feeds beyond a cycle plus one poll.
-            let mut due = Instant::now() + cycle;
-            let poll = |drv: &mut Option<DynDriver>, due: &mut Instant| {
-                let start = Instant::now();
-                Self::poll(drv, &sh);
-                *due = start + cycle;
-            };
-            loop {
-                let req = match next.take() {
-                    Some(r) => r,
-                    None => match rx.recv_timeout(due.saturating_duration_since(Instant::now())) {
-                        Ok(r) => r,
-                        Err(mpsc::RecvTimeoutError::Timeout) => {
-                            poll(&mut drv, &mut due);
-                            continue;
-                        }
-                        Err(mpsc::RecvTimeoutError::Disconnected) => Req::Quit,
-                    },
+        let (sched_tx, sched_rx) = mpsc::channel();
+        let worker = std::thread::Builder::new()
+            .name("armlab-driver".into())
+            .spawn(move || {
+                let _ = sched_tx.send(raise_priority(rt_priority));
+                let mut drv: Option<DynDriver> = None;
+                // A request that interrupted a motion, to run next.
+                let mut next: Option<Req> = None;
+                // The idle poll runs on a deadline, one cycle after the previous one started, so
+                // that the time a poll takes and a stream of requests never stretch the gap
+                // between two watchdog feeds beyond a cycle plus one poll.
+                let mut due = Instant::now() + cycle;
+                let poll = |drv: &mut Option<DynDriver>, due: &mut Instant| {
+                    let start = Instant::now();
+                    Self::poll(drv, &sh);
+                    *due = start + cycle;
                 };
-                match req {
-                    Req::Quit => {
-                        if let Some(d) = drv.as_mut() {
-                            let _ = d.stop();
-                        }
-                        break;
-                    }
-                    Req::Cmd(DriverCommand::Reference, reply) => match drv.as_mut() {
+                loop {
+                    let req = match next.take() {
+                        Some(r) => r,
                         None => {
-                            let _ = reply.send(Err(BackendError::NotConnected));
+                            match rx.recv_timeout(due.saturating_duration_since(Instant::now())) {
+                                Ok(r) => r,
+                                Err(mpsc::RecvTimeoutError::Timeout) => {
+                                    poll(&mut drv, &mut due);
+                                    continue;
+                                }
+                                Err(mpsc::RecvTimeoutError::Disconnected) => Req::Quit,
+                            }
                         }
-                        Some(d) => Self::reference_on(d, reply, &rx, &sh, &mut next),
-                    },
-                    Req::Cmd(c, reply) => {
-                        let r = Self::command_on(&mut drv, &mut opener, c, &sh);
-                        let _ = reply.send(r);
+                    };
+                    match req {
+                        Req::Quit => {
+                            if let Some(d) = drv.as_mut() {
+                                let _ = d.stop();
+                            }
+                            break;
+                        }
+                        Req::Cmd(DriverCommand::Reference, reply) => match drv.as_mut() {
+                            None => {
+                                let _ = reply.send(Err(BackendError::NotConnected));
+                            }
+                            Some(d) => Self::reference_on(d, reply, &rx, &sh, &mut next),
+                        },
+                        Req::Cmd(c, reply) => {
+                            let r = Self::command_on(&mut drv, &mut opener, c, &sh);
+                            let _ = reply.send(r);
+                        }
+                        motion => {
+                            let result = match drv.as_mut() {
+                                None => Err(BackendError::NotConnected),
+                                Some(d) => Self::run_motion(d, motion, &rx, &sh, &mut next),
+                            };
+                            let mut s = lock(&sh);
+                            s.motions = s.motions.saturating_sub(1);
+                            // An interrupted motion is no failure: what interrupted it is logged.
+                            if let Err(e) = result {
+                                s.failures.push(format!("motion failed: {e}"));
+                            }
+                        }
                     }
-                    motion => {
-                        let result = match drv.as_mut() {
-                            None => Err(BackendError::NotConnected),
-                            Some(d) => Self::run_motion(d, motion, &rx, &sh, &mut next),
-                        };
-                        let mut s = lock(&sh);
-                        s.motions = s.motions.saturating_sub(1);
-                        // An interrupted motion is no failure: what interrupted it is logged.
-                        if let Err(e) = result {
-                            s.failures.push(format!("motion failed: {e}"));
-                        }
+                    // A request took the poll's turn: feed the watchdog now if it is due.
+                    if next.is_none() && Instant::now() >= due {
+                        poll(&mut drv, &mut due);
                     }
                 }
-                // A request took the poll's turn: feed the watchdog now if it is due.
-                if next.is_none() && Instant::now() >= due {
-                    poll(&mut drv, &mut due);
-                }
-            }
-        });
+            })
+            // As std::thread::spawn: only an OS out of threads fails here.
+            .expect("the OS could not create the driver thread");
+        let scheduling = sched_rx
+            .recv()
+            .unwrap_or_else(|_| Scheduling::Normal("the driver thread ended at once".into()));
         Self {
             tx,
             shared,
             worker: Some(worker),
             name: name.into(),
+            scheduling,
         }
+    }
+
+    /// How the driver thread is scheduled: real-time if the OS granted it.
+    pub fn scheduling(&self) -> &Scheduling {
+        &self.scheduling
     }
 
     /// While idle: a hold setpoint when enabled (feeds the watchdog), a ping otherwise.
@@ -553,7 +622,12 @@ mod tests {
             let c: Arc<dyn Clock> = Arc::new(RealClock::new());
             Driver::connect(t, c, DriverConfig::mover6())
         });
-        let b = DriverBackend::new("sim", opener, DriverConfig::mover6().cycle);
+        let b = DriverBackend::new(
+            "sim",
+            opener,
+            DriverConfig::mover6().cycle,
+            Some(DEFAULT_RT_PRIORITY),
+        );
         (b, sent)
     }
 
@@ -579,6 +653,68 @@ mod tests {
             std::thread::sleep(Duration::from_millis(20));
         }
         std::thread::sleep(Duration::from_millis(100));
+    }
+
+    /// This thread's scheduling policy and real-time priority as the kernel reports them
+    /// (fields 41 and 40 of /proc/thread-self/stat).
+    #[cfg(target_os = "linux")]
+    fn kernel_policy() -> (u32, u32) {
+        let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
+        // Fields from 3 on follow the ")" that ends field 2 (the thread's name).
+        let f: Vec<&str> = stat[stat.rfind(')').unwrap() + 2..]
+            .split_whitespace()
+            .collect();
+        (f[41 - 3].parse().unwrap(), f[40 - 3].parse().unwrap())
+    }
+
+    /// Whether this process may use real-time scheduling (CAP_SYS_NICE, bit 23 of CapEff).
+    #[cfg(target_os = "linux")]
+    fn may_use_real_time() -> bool {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap();
+        let cap = status
+            .lines()
+            .find_map(|l| l.strip_prefix("CapEff:"))
+            .map(|v| u64::from_str_radix(v.trim(), 16).unwrap())
+            .unwrap();
+        cap & (1 << 23) != 0
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_driver_thread_asks_for_real_time_and_says_what_it_got() {
+        // What raise_priority says agrees with the kernel (SCHED_FIFO = 1, SCHED_OTHER = 0).
+        let (said, kernel) = std::thread::spawn(|| (raise_priority(Some(42)), kernel_policy()))
+            .join()
+            .unwrap();
+        match &said {
+            Scheduling::RealTime(p) => assert_eq!((*p, kernel), (42, (1, 42))),
+            Scheduling::Normal(why) => {
+                assert_eq!(kernel.0, 0, "{why}");
+                assert!(why.contains("refused"), "{why}");
+            }
+        }
+        if may_use_real_time() {
+            assert_eq!(said, Scheduling::RealTime(42));
+        }
+        for (p, why) in [
+            (None, "not requested"),
+            (Some(0), "not in 1..=99"),
+            (Some(100), "not in 1..=99"),
+        ] {
+            let (said, kernel) = std::thread::spawn(move || (raise_priority(p), kernel_policy()))
+                .join()
+                .unwrap();
+            assert!(
+                matches!(&said, Scheduling::Normal(w) if w.contains(why)),
+                "{said:?}"
+            );
+            assert_eq!(kernel.0, 0);
+        }
+        // The backend reports its driver thread's outcome.
+        let (b, _) = sim_backend_with(Duration::from_millis(500));
+        if may_use_real_time() {
+            assert_eq!(b.scheduling(), &Scheduling::RealTime(DEFAULT_RT_PRIORITY));
+        }
     }
 
     #[test]

@@ -27,6 +27,13 @@ pub struct Args {
     /// trip the real arm; a longer watchdog keeps the simulation going there (1..=60000).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=60_000))]
     pub sim_watchdog_ms: Option<u64>,
+    /// The driver thread's real-time priority (`SCHED_FIFO`, 1..=99; 0: normal scheduling).
+    /// Without it a busy machine can delay the 20 ms cycle past the joints' ~50 ms watchdog.
+    /// Unprivileged users need `CAP_SYS_NICE` or an `rtprio` limit; if refused, the node says so
+    /// and runs at normal priority. Not used with `--backend fake`.
+    #[arg(long, default_value_t = armlab_ros::robot::DEFAULT_RT_PRIORITY,
+          value_parser = clap::value_parser!(u8).range(0..=99))]
+    pub rt_priority: u8,
     /// The socketcand bus name (with `--backend socketcand:..`).
     #[arg(long, default_value = "can0")]
     pub channel: String,
@@ -67,11 +74,15 @@ pub enum Flavour {
     Ros1,
 }
 
-fn backend(a: &Args) -> Result<Box<dyn ArmBackend>> {
+/// A line for the node's log.
+type LogLine = (LogLevel, String);
+
+/// The arm behind the node, and a line on how its driver thread is scheduled (none for `fake`).
+fn backend(a: &Args) -> Result<(Box<dyn ArmBackend>, Option<LogLine>)> {
     use armlab_robot::clock::{Clock, RealClock};
     use armlab_robot::driver::{Driver, DriverConfig};
     use armlab_robot::transport::Transport;
-    use armlab_ros::robot::{DriverBackend, Opener};
+    use armlab_ros::robot::{DriverBackend, Opener, Scheduling};
     let (name, channel) = (a.backend.as_str(), a.channel.as_str());
     if a.sim_watchdog_ms.is_some() && name != "sim" {
         bail!("--sim-watchdog-ms only applies to --backend sim");
@@ -79,7 +90,7 @@ fn backend(a: &Args) -> Result<Box<dyn ArmBackend>> {
     let config = DriverConfig::mover6();
     let cycle = config.cycle;
     let opener: Opener = if name == "fake" {
-        return Ok(Box::new(FakeArm::new()));
+        return Ok((Box::new(FakeArm::new()), None));
     } else if name == "sim" {
         // One simulated arm for the node's lifetime: a reconnect finds it where it was.
         let clock = RealClock::new();
@@ -120,7 +131,26 @@ fn backend(a: &Args) -> Result<Box<dyn ArmBackend>> {
     } else {
         bail!("--backend {name:?}: expected sim, socketcand:HOST:PORT, socketcan:IFACE or fake");
     };
-    Ok(Box::new(DriverBackend::new(name, opener, cycle)))
+    let priority = (a.rt_priority > 0).then_some(a.rt_priority);
+    let b = DriverBackend::new(name, opener, cycle, priority);
+    let line = match b.scheduling() {
+        Scheduling::RealTime(p) => (
+            LogLevel::Info,
+            format!("driver thread: real-time (SCHED_FIFO {p})"),
+        ),
+        Scheduling::Normal(why) => (
+            if priority.is_some() {
+                LogLevel::Warn
+            } else {
+                LogLevel::Info
+            },
+            format!(
+                "driver thread: normal scheduling ({why}); a busy machine can trip the joints' \
+                 50 ms watchdog"
+            ),
+        ),
+    };
+    Ok((Box::new(b), Some(line)))
 }
 
 #[cfg(target_os = "linux")]
@@ -167,7 +197,8 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
             _ => 0,
         },
     };
-    let mut bridge = Bridge::new(backend(&a)?);
+    let (arm, scheduling) = backend(&a)?;
+    let mut bridge = Bridge::new(arm);
     bridge.set_pose_solver(
         armlab_ros::ik::mover6_pose_solver()
             .map_err(|e| anyhow::anyhow!("building the IK solver: {e}"))?,
@@ -184,6 +215,9 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
             armlab_ros::stderr_logger(level, line);
         }
     };
+    if let Some((level, line)) = scheduling {
+        log(level, &line);
+    }
     if a.enable {
         for c in [DriverCommand::Connect, DriverCommand::Enable] {
             bridge
