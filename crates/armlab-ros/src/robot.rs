@@ -446,18 +446,18 @@ impl DriverBackend {
         {
             let _ = r.send(Ok(()));
         }
-        let mut g = lock(sh);
-        match result {
-            Ok(s) => g.record_status(&s),
-            Err(e) => {
-                if let Some(r) = reply.take() {
-                    drop(g);
-                    let _ = r.send(Err(backend_err(e)));
-                    return;
-                }
-                // Failed or aborted after the caller was answered: say so in the log.
+        match (result, reply.take()) {
+            (Ok(s), _) => lock(sh).record_status(&s),
+            (Err(e), Some(r)) => {
+                let _ = r.send(Err(backend_err(e)));
+            }
+            (Err(e), None) => {
+                // Failed or aborted after the caller was answered: say so in the log. The
+                // status is read before taking the lock (the node thread reads it too).
+                let status = d.status();
+                let mut g = lock(sh);
                 g.failures.push(format!("referencing: {e}"));
-                if let Ok(s) = d.status() {
+                if let Ok(s) = status {
                     g.record_status(&s);
                 }
             }
