@@ -15,9 +15,23 @@ fn deg(d: [f64; 6]) -> [f64; 6] {
 }
 
 fn lockstep(q: [f64; 6]) -> Driver<SimLink<ManualClock>, ManualClock> {
+    on_sim(SimArm::referenced_at(q)).0
+}
+
+/// A driver connected to `arm` in lock-step on a virtual clock, the arm (to inspect or
+/// disturb it) and the clock (to let time pass).
+fn on_sim(
+    arm: SimArm,
+) -> (
+    Driver<SimLink<ManualClock>, ManualClock>,
+    Arc<Mutex<SimArm>>,
+    ManualClock,
+) {
     let clock = ManualClock::new();
-    let link = SimLink::new(SimArm::referenced_at(q), clock.clone());
-    Driver::connect(link, clock, DriverConfig::mover6()).unwrap()
+    let link = SimLink::new(arm, clock.clone());
+    let arm = link.arm();
+    let d = Driver::connect(link, clock.clone(), DriverConfig::mover6()).unwrap();
+    (d, arm, clock)
 }
 
 fn position_commands(log: &Arc<Mutex<Vec<CanFrame>>>) -> usize {
@@ -129,14 +143,8 @@ fn move_to_a_configuration_ends_within_tolerance_and_never_too_fast() {
 
 #[test]
 fn full_sequence_from_power_on_reset_enable_reference_move() {
-    let clock = ManualClock::new();
     let start = deg([10.0, -5.0, 3.0, 0.0, -8.0, 20.0]);
-    let link = SimLink::new(
-        SimArm::powered_on_at(start, SimConfig::mover6()),
-        clock.clone(),
-    );
-    let arm = link.arm();
-    let mut d = Driver::connect(link, clock.clone(), DriverConfig::mover6()).unwrap();
+    let (mut d, arm, clock) = on_sim(SimArm::powered_on_at(start, SimConfig::mover6()));
     let s = d.status().unwrap();
     assert!(!s.all_referenced());
     assert!(s.joints.iter().all(|j| j.errors == ErrorBits(0x04)));
@@ -607,10 +615,7 @@ fn a_jog_switched_to_another_blends_without_stopping() {
 
 #[test]
 fn holds_keep_the_commanded_position_and_never_pull_a_joint_far() {
-    let clock = ManualClock::new();
-    let link = SimLink::new(SimArm::referenced_at([0.0; 6]), clock.clone());
-    let arm = link.arm();
-    let mut d = Driver::connect(link, clock, DriverConfig::mover6()).unwrap();
+    let (mut d, arm, _) = on_sim(SimArm::referenced_at([0.0; 6]));
     d.reset_and_enable().unwrap();
     d.move_to(&deg([10.0, -5.0, 0.0, 0.0, 0.0, 0.0]), &mut |_| {})
         .unwrap();
@@ -655,14 +660,8 @@ fn holds_keep_the_commanded_position_and_never_pull_a_joint_far() {
 
 #[test]
 fn referencing_can_be_aborted_and_disables_every_joint() {
-    let clock = ManualClock::new();
     let start = deg([20.0, -10.0, 15.0, 5.0, -5.0, 10.0]);
-    let link = SimLink::new(
-        SimArm::powered_on_at(start, SimConfig::mover6()),
-        clock.clone(),
-    );
-    let arm = link.arm();
-    let mut d = Driver::connect(link, clock.clone(), DriverConfig::mover6()).unwrap();
+    let (mut d, arm, clock) = on_sim(SimArm::powered_on_at(start, SimConfig::mover6()));
     let mut calls = 0;
     let mut first_referencing = None;
     let err = d
