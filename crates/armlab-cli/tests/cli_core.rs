@@ -117,5 +117,6 @@ fn ros_node_options_are_checked_before_it_starts() {
     let err = fails(&["ros1", "--backend", "fake", "--sim-watchdog-ms", "200"]);
     assert!(err.contains("only applies to --backend sim"), "{err}");
     assert!(fails(&["ros2", "--sim-watchdog-ms", "0"]).contains("--sim-watchdog-ms"));
+    assert!(fails(&["ros1", "--rt-priority", "100"]).contains("--rt-priority"));
     assert!(fails(&["ros2", "--backend", "nowhere"]).contains("nowhere"));
 }
