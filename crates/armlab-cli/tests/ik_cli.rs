@@ -225,3 +225,117 @@ fn bench_says_why_the_closed_form_does_not_apply() {
         "{v}"
     );
 }
+
+/// A poses file in the peer-bench kit's format, written to a fresh temporary folder.
+fn poses_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("armlab-bench-poses-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("poses.json");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+// The Mover6's flange at q = 0, from its geometry (README, docs/lab.md): R = [0 0 1; 0 1 0;
+// -1 0 0], t = (0.345, 0, 0.4425); joint 1 turns about -z through the base origin (docs/lab.md's
+// table: axis 0 0 -1), so at +90 deg the same pose turned by Rz(-90): R = [0 1 0; 0 0 -1;
+// -1 0 0], t = (0, -0.345, 0.4425).
+const KIT_POSES: &str = r#"{"q": [[0, 0, 0, 0, 0, 0], [1.5707963267948966, 0, 0, 0, 0, 0]],
+ "T": [[[0, 0, 1, 0.345], [0, 1, 0, 0], [-1, 0, 0, 0.4425], [0, 0, 0, 1]],
+       [[0, 1, 0, 0], [0, 0, -1, -0.345], [-1, 0, 0, 0.4425], [0, 0, 0, 1]]]}"#;
+
+#[test]
+fn bench_runs_the_peer_kits_poses_from_zero() {
+    let p = poses_file("kit", KIT_POSES);
+    let out = armlab()
+        .args(["bench", "mover6", "--poses"])
+        .arg(&p)
+        .args(["--initial-guess", "zero", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The hand-made targets are FK of their q: no warning.
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("misses"));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["samples"], 2);
+    assert_eq!(v["initial_guess"], "zero");
+    assert_eq!(v["poses"], p.display().to_string());
+    let solvers = v["solvers"].as_array().unwrap();
+    // Both poses lie within the limits: the closed form finds them.
+    assert_eq!(solvers[2]["solver"], "analytic");
+    assert_eq!(solvers[2]["successes"], 2);
+    for s in solvers {
+        let (ok, rate, verified) = (
+            s["successes"].as_u64().unwrap(),
+            s["success_rate"].as_f64().unwrap(),
+            s["verified_rate"].as_f64().unwrap(),
+        );
+        let false_ok = s["false_successes"].as_u64().unwrap();
+        assert_eq!(rate, ok as f64 / 2.0);
+        assert_eq!(verified, (ok - false_ok) as f64 / 2.0, "{s}");
+        assert_eq!(false_ok, 0, "{s}");
+    }
+    // --samples takes the first N of the file.
+    let out = armlab()
+        .args(["bench", "mover6", "--samples", "1", "--json", "--poses"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["samples"], 1);
+    assert_eq!(v["initial_guess"], "home");
+}
+
+#[test]
+fn bench_warns_when_the_poses_are_not_this_robots() {
+    // The second target's position moved by 1 cm: FK of its q misses it.
+    let p = poses_file("moved", &KIT_POSES.replace("-0.345]", "-0.355]"));
+    let out = armlab()
+        .args(["bench", "mover6", "--json", "--poses"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("misses its T by up to 1.000e-2"), "{err}");
+}
+
+#[test]
+fn bench_refuses_a_bad_poses_file_in_one_line() {
+    let cases = [
+        (
+            "count",
+            KIT_POSES.replace(
+                "[1.5707963267948966, 0, 0, 0, 0, 0]",
+                "[0,0,0,0,0,0], [0,0,0,0,0,0]",
+            ),
+            "3 configurations but 2 targets",
+        ),
+        (
+            "length",
+            KIT_POSES.replace("[0, 0, 0, 0, 0, 0]", "[0, 0, 0]"),
+            "q[0] has 3 values, the robot has 6 joints",
+        ),
+        (
+            "shear",
+            KIT_POSES.replace("[0, 1, 0, 0]", "[0, 2, 0, 0]"),
+            "T[0]",
+        ),
+        (
+            "shape",
+            KIT_POSES.replace(", [0, 0, 0, 1]]]}", "]]}"),
+            "T[1] is not 4 rows of 4 numbers",
+        ),
+        ("json", "{\"q\": [[0]]}".to_string(), "not a poses file"),
+        ("empty", "{\"q\": [], \"T\": []}".to_string(), "no poses"),
+    ];
+    for (name, text, want) in cases {
+        let p = poses_file(name, &text);
+        let err = fails(&["bench", "mover6", "--poses", p.to_str().unwrap()]);
+        assert!(err.contains(want), "{name}: {err}");
+    }
+}

@@ -305,7 +305,9 @@ fn mover6_home_is_elbow_up_front_and_a_wrist_continuum() {
 }
 
 /// Wrist aligned: q5 = 0 on the Mover6 puts axes 4 and 6 on one line. The solution of that
-/// branch is flagged, keeps q4 of the reference, and only q4 + q6 matches the original.
+/// branch is flagged, only q4 + q6 matches the original, and of that continuum it is the member
+/// within the limits nearest the reference `(q4_ref, q6_ref)` (issue #14): checked against a
+/// brute-force scan of the continuum.
 #[test]
 fn wrist_aligned_continuum() {
     let model = mover6();
@@ -329,8 +331,30 @@ fn wrist_aligned_continuum() {
                 .find(|s| same_config(&solver, s, q, 1e-9))
                 .unwrap_or_else(|| panic!("case {k}: {:#?}", sols.as_slice()));
             assert!(s.singular.wrist_aligned, "{s:?}");
-            assert!(angdiff(s.q[3], q4_ref).abs() < 1e-12);
             assert!(angdiff(s.q[3] + s.q[5], q[3] + q[5]).abs() < 1e-9);
+            let (lo, hi) = (model.lower_limits(), model.upper_limits());
+            assert!((3..6)
+                .step_by(2)
+                .all(|k| s.q[k] >= lo[k] && s.q[k] <= hi[k]));
+            // Every member q4 on a 1e-4 rad grid, q6 = sum - q4 + 2 pi k within the limits.
+            let dist = |a: f64, b: f64| (a - q4_ref).powi(2) + (b - q0[5]).powi(2);
+            let sum = q[3] + q[5];
+            let mut scan = f64::INFINITY;
+            let steps = ((hi[3] - lo[3]) / 1e-4) as usize;
+            for i in 0..=steps {
+                let a = lo[3] + i as f64 * 1e-4;
+                for k in -2..=2 {
+                    let b = sum - a + std::f64::consts::TAU * f64::from(k);
+                    if b >= lo[5] && b <= hi[5] {
+                        scan = scan.min(dist(a, b));
+                    }
+                }
+            }
+            let got = dist(s.q[3], s.q[5]);
+            assert!(
+                got <= scan + 1e-6,
+                "case {k}, q4_ref {q4_ref}: {got} > {scan}"
+            );
             for s in &sols {
                 let p = pose_of(&model, &mut ws, &solver.config(s, &q0), "link6");
                 assert!(pose_diff(&p, &target) < 1e-9);
@@ -673,5 +697,61 @@ fn checking_kinematics_equal_the_models() {
             worst = worst.max(pose_diff(&solver.chain_pose(&qc), &by_model));
         }
         assert!(worst < 1e-12, "{body}: {worst:e}");
+    }
+}
+
+/// At the wrist singularity (q5 = 0 on the Mover6, axes 4 and 6 aligned) only q4 + q6 is
+/// fixed. A target made from joints within the limits must come back with a member of that
+/// continuum within the limits, the one nearest the initial guess: before, a target from
+/// (q4, q6) = (85, 92) degrees came back as (0, 177) and was refused.
+#[test]
+fn wrist_continuum_yields_a_member_within_the_limits_nearest_the_guess() {
+    use rand::Rng;
+    let model = mover6();
+    let solver = AnalyticSolver::new(model.clone(), "link6").unwrap();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    let (lo, hi) = (model.lower_limits().to_vec(), model.upper_limits().to_vec());
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let deg = f64::to_radians;
+    let mut cases = vec![[0.2, 0.1, -0.3, deg(85.0), 0.0, deg(92.0)]];
+    for _ in 0..100 {
+        let mut q: [f64; 6] = std::array::from_fn(|k| rng.random_range(lo[k]..hi[k]));
+        q[4] = 0.0;
+        cases.push(q);
+    }
+    for q in cases {
+        let target = pose_of(&model, &mut ws, &q, "link6");
+        let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
+        // The branch of the generating arm (q1..q3 and q5 as made): the aligned one.
+        let s = sols
+            .as_slice()
+            .iter()
+            .find(|s| same_config(&solver, s, &q, 1e-9))
+            .unwrap_or_else(|| panic!("{q:?}: the generating branch is missing"));
+        assert!(s.singular.wrist_aligned, "{s:?}");
+        assert!(s.within_limits, "{q:?}: {s:?}");
+        let c = solver.config(s, &home);
+        assert!((0..6).all(|k| c[k] >= lo[k] && c[k] <= hi[k]), "{c:?}");
+        let reached = pose_of(&model, &mut ws, &c, "link6");
+        let d = pose_diff(&reached, &target);
+        assert!(d < 1e-9, "{d}");
+        // Of the continuum q4 + q6 = sum within the limits, the member nearest the guess
+        // (home: q4 = q6 = 0), by a brute-force scan on a 1e-4 rad grid.
+        let sum = q[3] + q[5];
+        let dist = |a: f64, b: f64| (a - home[3]).powi(2) + (b - home[5]).powi(2);
+        let mut scan = f64::INFINITY;
+        let steps = ((hi[3] - lo[3]) / 1e-4) as usize;
+        for i in 0..=steps {
+            let a = lo[3] + i as f64 * 1e-4;
+            for k in -2..=2 {
+                let b = sum - a + std::f64::consts::TAU * f64::from(k);
+                if b >= lo[5] && b <= hi[5] {
+                    scan = scan.min(dist(a, b));
+                }
+            }
+        }
+        let got = dist(c[3], c[5]);
+        assert!(got <= scan + 1e-6, "{q:?}: {got} > {scan}");
     }
 }

@@ -1,9 +1,12 @@
-//! `armlab bench ROBOT [--body B] [--samples N] [--seed S] [--json]`: a reliability and speed
-//! report of the numeric IK solvers on any robot.
+//! `armlab bench ROBOT [--body B] [--samples N] [--seed S] [--poses FILE]
+//! [--initial-guess zero|home|random] [--json]`: a reliability and speed report of the IK
+//! solvers on any robot.
 //!
-//! Draws N random configurations within the limits (ChaCha8 seeded by S), takes the body's pose
-//! at each as a target, solves each from the home configuration with each solver (the toolbox's
-//! default parameters, restart seed 0), and reports per solver the success rate, the median,
+//! Draws N random configurations within the limits (ChaCha8 seeded by S), or reads them with
+//! their targets from FILE (the peer-bench kit's `poses.json`: `{"q": [[..]], "T": [[[4x4]]]}`),
+//! takes the body's pose at each as a target, solves each from the initial guess (default the
+//! home configuration; the kit's protocol uses `zero`) with each solver (the toolbox's default
+//! parameters, restart seed 0), and reports per solver the success rate, the median,
 //! mean, 95th and 99th percentile wall time per solve, the worst pose error among the
 //! successes and the false successes (a reported success whose configuration, by the model's
 //! own FK, misses the target by more than [`FALSE_SUCCESS_TOLERANCE`] or leaves the limits);
@@ -11,7 +14,7 @@
 //! IK interface ([`armlab::ik::IkSolver`]) in one loop; the closed form where the chain has one.
 
 use crate::common;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use armlab::ik::{
     new_solver, pose_error_norm, pose_miss, Algorithm, IkParams, IkSolution, IkSolver, IkStatus,
     Weights,
@@ -36,18 +39,117 @@ pub struct Args {
     /// The end-effector body (default: the last body).
     #[arg(long)]
     pub body: Option<String>,
-    /// Number of random reachable targets.
-    #[arg(long, default_value_t = 1000)]
-    pub samples: usize,
-    /// Seed of the random configurations.
+    /// Number of random reachable targets (default 1000); with `--poses`, the first N of the
+    /// file (default: all of it).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Seed of the random configurations (and of `--initial-guess random`).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Print JSON: `{"robot", "body", "samples", "seed", "fk_ns", "jacobian_ns", "solvers":
-    /// [{"solver": "bfgs"|"lm"|"analytic", "successes", "success_rate", "median_us", "mean_us",
-    /// "p95_us", "p99_us", "worst_success_error", "false_successes", "median_iterations",
-    /// "random_restarts"}], "analytic_refused"}`.
+    /// Read the configurations and targets from FILE instead of drawing them: the peer-bench
+    /// kit's format `{"q": [[q1,..,qn], ..], "T": [[[4 rows of 4]], ..]}` (radians, metres, the
+    /// body's pose in the base frame), at most 1,000,000 poses and 256 MiB.
+    #[arg(long, value_name = "FILE")]
+    pub poses: Option<std::path::PathBuf>,
+    /// Where every solve starts: the home configuration, all zeros, or a random configuration
+    /// within the limits per target (seeded by `--seed`).
+    #[arg(long, value_enum, default_value_t = InitialGuess::Home)]
+    pub initial_guess: InitialGuess,
+    /// Print JSON: `{"robot", "body", "samples", "seed", "poses", "initial_guess", "fk_ns",
+    /// "jacobian_ns", "solvers": [{"solver": "bfgs"|"lm"|"analytic", "successes",
+    /// "success_rate", "verified_rate", "median_us", "mean_us", "p95_us", "p99_us",
+    /// "worst_success_error", "false_successes", "median_iterations", "random_restarts"}],
+    /// "analytic_refused"}`.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Where every solve of `armlab bench` starts (`--initial-guess`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InitialGuess {
+    /// The home configuration (`homeConfiguration`).
+    Home,
+    /// Every joint at 0 (the peer-bench kit's protocol; a wrist singularity on the Mover6).
+    Zero,
+    /// A random configuration within the limits, a different one per target.
+    Random,
+}
+
+impl InitialGuess {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Home => "home",
+            Self::Zero => "zero",
+            Self::Random => "random",
+        }
+    }
+}
+
+/// The most poses `--poses` reads.
+pub const MAX_POSES: usize = 1_000_000;
+/// The largest `--poses` file, bytes.
+pub const MAX_POSES_BYTES: u64 = 256 << 20;
+
+/// The peer-bench kit's pose file.
+#[derive(serde::Deserialize)]
+struct PosesFile {
+    q: Vec<Vec<f64>>,
+    #[serde(rename = "T")]
+    t: Vec<Vec<Vec<f64>>>,
+}
+
+/// Reads a `--poses` file: its configurations and its targets (checked rigid), the first
+/// `limit` of them.
+fn read_poses(
+    path: &std::path::Path,
+    model: &Model,
+    limit: Option<usize>,
+) -> Result<(Vec<Vec<f64>>, Vec<Pose>)> {
+    let shown = path.display();
+    let bytes = armlab_io::read_bounded(path, MAX_POSES_BYTES)?;
+    let file: PosesFile = serde_json::from_slice(&bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{shown}: not a poses file ({e}); expected {{\"q\": [[..]], \"T\": [[[4x4]]]}}"
+        )
+    })?;
+    if file.q.len() != file.t.len() {
+        bail!(
+            "{shown}: {} configurations but {} targets",
+            file.q.len(),
+            file.t.len()
+        );
+    }
+    if file.q.is_empty() {
+        bail!("{shown}: no poses");
+    }
+    if file.q.len() > MAX_POSES {
+        bail!("{shown}: {} poses, at most {MAX_POSES}", file.q.len());
+    }
+    let n = limit.unwrap_or(file.q.len()).min(file.q.len());
+    let nq = model.nq();
+    let mut targets = Vec::with_capacity(n);
+    for (k, (q, t)) in file.q.iter().zip(&file.t).take(n).enumerate() {
+        if q.len() != nq {
+            bail!(
+                "{shown}: q[{k}] has {} values, the robot has {nq} joints",
+                q.len()
+            );
+        }
+        if let Some(v) = q.iter().find(|v| !v.is_finite()) {
+            bail!("{shown}: q[{k}] has the value {v}");
+        }
+        if t.len() != 4 || t.iter().any(|row| row.len() != 4) {
+            bail!("{shown}: T[{k}] is not 4 rows of 4 numbers");
+        }
+        let m = nalgebra::Matrix4::from_fn(|r, c| t[r][c]);
+        targets.push(armlab::spatial::tform_to_pose(
+            &m,
+            &format!("{shown}: T[{k}]"),
+        )?);
+    }
+    let mut configs = file.q;
+    configs.truncate(n);
+    Ok((configs, targets))
 }
 
 /// One solver's figures.
@@ -59,6 +161,9 @@ pub struct SolverReport {
     pub successes: usize,
     /// `successes / samples`.
     pub success_rate: f64,
+    /// `(successes - false_successes) / samples`: the peer-bench kit's rate (the solver says
+    /// success and FK of its answer is within [`FALSE_SUCCESS_TOLERANCE`], inside the limits).
+    pub verified_rate: f64,
     /// Median wall time per solve, microseconds.
     pub median_us: f64,
     /// Mean wall time per solve, microseconds.
@@ -78,7 +183,7 @@ pub struct SolverReport {
     pub random_restarts: usize,
 }
 
-/// Solves every target from `q0` with `ik` and measures it: the one bench loop of every
+/// Solves every target `i` from `q0s[i % q0s.len()]` with `ik` and measures it: the one bench loop of every
 /// solver. One untimed pass over the first 1000 targets first (warm caches and branch
 /// predictors); then each solve timed with its own `Instant`. Success is the solver's own
 /// status; each success is checked by the model's FK ([`pose_miss`]) and the limits.
@@ -87,20 +192,21 @@ fn bench_solver(
     model: &Model,
     frame: FrameId,
     targets: &[Pose],
-    q0: &[f64],
+    q0s: &[Vec<f64>],
     mut progress: impl FnMut(usize),
 ) -> Result<SolverReport> {
     let w = Weights::ONES;
     let mut ws = model.workspace();
     let mut sol = IkSolution::new(model.nq());
-    for t in targets.iter().take(1000) {
-        ik.solve_into(frame, t, &w, q0, &mut sol)?;
+    for (i, t) in targets.iter().enumerate().take(1000) {
+        ik.solve_into(frame, t, &w, &q0s[i % q0s.len()], &mut sol)?;
     }
     let mut times = Vec::with_capacity(targets.len());
     let mut iters = Vec::with_capacity(targets.len());
     let (mut ok, mut worst, mut restarts, mut false_ok) = (0, 0.0f64, 0, 0);
     let (lo, hi) = (model.lower_limits(), model.upper_limits());
     for (i, t) in targets.iter().enumerate() {
+        let q0 = &q0s[i % q0s.len()];
         let t0 = Instant::now();
         ik.solve_into(frame, t, &w, q0, &mut sol)?;
         times.push(t0.elapsed().as_secs_f64() * 1e6);
@@ -127,6 +233,7 @@ fn bench_solver(
         solver: ik.algorithm().name(),
         successes: ok,
         success_rate: ok as f64 / n as f64,
+        verified_rate: (ok - false_ok) as f64 / n as f64,
         median_us: percentile(&times, 0.5),
         mean_us: mean,
         p95_us: percentile(&times, 0.95),
@@ -151,18 +258,42 @@ pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot, &a.desc)?;
     let body = common::body_or_last(&model, a.body.as_deref())?;
     let frame = model.body_frame(&body, "it cannot be the end effector of inverse kinematics")?;
-    if a.samples == 0 {
+    if a.samples == Some(0) {
         anyhow::bail!("--samples must be at least 1");
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
     let mut ws = model.workspace();
-    let configs: Vec<Vec<f64>> = (0..a.samples)
-        .map(|_| model.random_configuration(&mut rng))
-        .collect();
-    let targets: Vec<_> = configs
-        .iter()
-        .map(|q| model.forward_kinematics(&mut ws, q).map(|k| *k.pose(frame)))
-        .collect::<armlab::Result<_>>()?;
+    let (configs, targets) = match &a.poses {
+        Some(path) => {
+            let (configs, targets) = read_poses(path, &model, a.samples)?;
+            // A file made for another robot or body: say so (the figures stay valid for
+            // its targets, but the FK timing's configurations are not theirs).
+            let mut worst = 0.0f64;
+            for (q, t) in configs.iter().zip(&targets) {
+                let got = *model.forward_kinematics(&mut ws, q)?.pose(frame);
+                worst = worst.max(pose_error_norm(t, &got, &Weights::ONES));
+            }
+            if worst > 1e-6 {
+                eprintln!(
+                    "warning: {}: FK of its q misses its T by up to {worst:.3e} on '{body}' of {}",
+                    path.display(),
+                    a.robot
+                );
+            }
+            (configs, targets)
+        }
+        None => {
+            let configs: Vec<Vec<f64>> = (0..a.samples.unwrap_or(1000))
+                .map(|_| model.random_configuration(&mut rng))
+                .collect();
+            let targets: Vec<_> = configs
+                .iter()
+                .map(|q| model.forward_kinematics(&mut ws, q).map(|k| *k.pose(frame)))
+                .collect::<armlab::Result<_>>()?;
+            (configs, targets)
+        }
+    };
+    let samples = targets.len();
 
     // FK and Jacobian time per call: the median over batches of 1000 calls (robust to the
     // process being descheduled on a shared machine).
@@ -193,7 +324,13 @@ pub fn run(a: Args) -> Result<()> {
     };
     let jacobian_ns = (fk_jac_ns - fk_ns).max(0.0);
 
-    let home = model.home_configuration();
+    let q0s: Vec<Vec<f64>> = match a.initial_guess {
+        InitialGuess::Home => vec![model.home_configuration()],
+        InitialGuess::Zero => vec![vec![0.0; model.nq()]],
+        InitialGuess::Random => (0..samples)
+            .map(|_| model.random_configuration(&mut rng))
+            .collect(),
+    };
     let model = Arc::new(model);
     let mut reports = Vec::new();
     let algorithms = [
@@ -211,7 +348,7 @@ pub fn run(a: Args) -> Result<()> {
             Err(e) => return Err(e.into()),
         }
     }
-    let bar = indicatif::ProgressBar::new((a.samples * solvers.len()) as u64);
+    let bar = indicatif::ProgressBar::new((samples * solvers.len()) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{msg:>8} [{bar:40}] {pos}/{len} solves ({eta} left)",
@@ -221,9 +358,9 @@ pub fn run(a: Args) -> Result<()> {
     );
     for (k, ik) in solvers.iter_mut().enumerate() {
         bar.set_message(ik.algorithm().name());
-        let r = bench_solver(ik.as_mut(), &model, frame, &targets, &home, |i| {
+        let r = bench_solver(ik.as_mut(), &model, frame, &targets, &q0s, |i| {
             if i % 64 == 0 {
-                bar.set_position((k * a.samples + i) as u64);
+                bar.set_position((k * samples + i) as u64);
             }
         })?;
         reports.push(r);
@@ -234,23 +371,36 @@ pub fn run(a: Args) -> Result<()> {
         common::print_json(&serde_json::json!({
             "robot": a.robot,
             "body": body,
-            "samples": a.samples,
+            "samples": samples,
             "seed": a.seed,
+            "poses": a.poses.as_ref().map(|p| p.display().to_string()),
+            "initial_guess": a.initial_guess.name(),
             "fk_ns": fk_ns,
             "jacobian_ns": jacobian_ns,
             "solvers": reports,
             "analytic_refused": analytic_refused,
         }))
     } else {
+        match &a.poses {
+            Some(p) => println!(
+                "{samples} poses of '{body}' on {} from {}, solved from {}:",
+                a.robot,
+                p.display(),
+                a.initial_guess.name()
+            ),
+            None => println!(
+                "{samples} random reachable poses of '{body}' on {} (seed {}), solved from {}:",
+                a.robot,
+                a.seed,
+                a.initial_guess.name()
+            ),
+        }
         println!(
-            "{} random reachable poses of '{body}' on {} (seed {}), solved from home:",
-            a.samples, a.robot, a.seed
-        );
-        println!(
-            "{:<8} {:>9} {:>11} {:>10} {:>10} {:>10} {:>10} {:>12} {:>6} {:>6} {:>9}",
+            "{:<8} {:>9} {:>11} {:>11} {:>10} {:>10} {:>10} {:>10} {:>12} {:>6} {:>6} {:>9}",
             "solver",
             "success",
             "rate",
+            "verified",
             "median",
             "mean",
             "p95",
@@ -262,10 +412,11 @@ pub fn run(a: Args) -> Result<()> {
         );
         for r in &reports {
             println!(
-                "{:<8} {:>9} {:>10.3}% {:>8.2}us {:>8.2}us {:>8.2}us {:>8.2}us {:>12.3e} {:>6} {:>6} {:>9}",
+                "{:<8} {:>9} {:>10.3}% {:>10.3}% {:>8.2}us {:>8.2}us {:>8.2}us {:>8.2}us {:>12.3e} {:>6} {:>6} {:>9}",
                 r.solver,
                 r.successes,
                 100.0 * r.success_rate,
+                100.0 * r.verified_rate,
                 r.median_us,
                 r.mean_us,
                 r.p95_us,

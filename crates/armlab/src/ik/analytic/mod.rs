@@ -26,9 +26,9 @@
 //! [`AnalyticSolver::chain_pose`]; construction makes sure it agrees with the model's),
 //! moved by `2 pi` into the joint limits where it can be, marked within or
 //! outside the limits, and sorted by distance from a reference configuration. At a
-//! singularity the solution says so ([`Singularities`]); for a continuum (wrist aligned,
-//! wrist centre on axis 1) it is one representative that keeps the free joint at its
-//! reference value.
+//! singularity the solution says so ([`Singularities`]); for a continuum it is one
+//! representative: wrist aligned, the member of `q4 +- q6 = const` within the limits nearest the
+//! reference's `(q4, q6)`; wrist centre on axis 1, the one that keeps `q1` of the reference.
 //!
 //! Through the one IK interface ([`IkSolver`](crate::ik::IkSolver)) the solver answers with
 //! the nearest solution within the limits as an ordinary

@@ -69,8 +69,10 @@ impl std::fmt::Display for Branch {
 }
 
 /// The singularities a solution sits on. A continuum (`wrist_aligned`, `shoulder_on_axis`)
-/// means infinitely many configurations reach the pose; the solution is one representative,
-/// the one that keeps the free joint at its value in the reference configuration.
+/// means infinitely many configurations reach the pose; the solution is one representative:
+/// for `wrist_aligned` the member within the joint limits nearest the reference's `(q4, q6)`
+/// (the one keeping the reference's `q4` when none is within the limits), for
+/// `shoulder_on_axis` the one that keeps `q1` of the reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Singularities {
     /// Axes 4 and 6 are aligned (`sin(theta5 + beta) = 0`): only `q4 + q6` (or `q4 - q6`, when

@@ -140,7 +140,8 @@ impl AnalyticSolver {
 
     /// Every configuration of the chain that puts the body at `target` (base frame), each
     /// checked by forward kinematics. `q0` (a full configuration) is the reference: solutions
-    /// are sorted by distance from it and a continuum's free joint keeps its value. `ws` must
+    /// are sorted by distance from it and a continuum's representative is the member nearest it
+    /// (see [`Singularities`](super::Singularities)). `ws` must
     /// be a workspace of the solver's model (checked; the solve itself writes nothing to it).
     ///
     /// # The check

@@ -80,6 +80,11 @@ impl AnalyticSolver {
             }
         };
         sing2.wrist_aligned = aligned;
+        let (a4, a6) = if aligned {
+            self.continuum_member(ctx, a4, a6, gamma.c > 0.0)
+        } else {
+            (a4, a6)
+        };
         let a5 = gamma.minus(self.beta);
         let mut branch = Branch {
             shoulder,
@@ -92,6 +97,50 @@ impl AnalyticSolver {
             branch.wrist = Wrist::Flipped;
             let wf = [a4.plus_pi(), gamma.neg().minus(self.beta), a6.plus_pi()];
             self.emit(ctx, out, arm, f, wf, branch, sing2);
+        }
+    }
+
+    /// At an aligned wrist only `q4 + q6` (`sum`, axes 4 and 6 turning the same way) or
+    /// `q4 - q6` (turning opposite ways) is fixed: `(a4, a6)` is one member of that continuum.
+    /// This returns the member nearest the reference `(r4, r6)` with both joints within their
+    /// limits when one exists, else `(a4, a6)`.
+    ///
+    /// With `q6 = s (c - q4)` (`s = +1` for the sum, `-1` for the difference, `c` the invariant
+    /// up to `2 pi k`), `(q4 - r4)^2 + (q6 - r6)^2` is least at `q4* = (r4 + c - s r6) / 2`, and
+    /// the limits of both joints leave an interval of `q4` for each `k`: `q4*` clamped into it
+    /// is the nearest member for that `k`, and the nearest over `k` (the representatives of `c`
+    /// within two turns of `r4 + s r6`) is the answer.
+    fn continuum_member(&self, ctx: &Ctx, a4: Angle, a6: Angle, sum: bool) -> (Angle, Angle) {
+        let s = if sum { 1.0 } else { -1.0 };
+        let (r4, r6) = (ctx.qfit[3], ctx.qfit[5]);
+        let (lo4, hi4, lo6, hi6) = (self.lower[3], self.upper[3], self.lower[5], self.upper[5]);
+        let c = a4.q + s * a6.q;
+        let centre = r4 + s * r6;
+        let c0 =
+            c - std::f64::consts::TAU * round_small((c - centre) * (1.0 / std::f64::consts::TAU));
+        let mut best: Option<(f64, f64, f64)> = None;
+        for k in -2..=2 {
+            let ck = c0 + std::f64::consts::TAU * f64::from(k);
+            // q6 = s (ck - q4) within [lo6, hi6] bounds q4.
+            let (a, b) = if sum {
+                (ck - hi6, ck - lo6)
+            } else {
+                (ck + lo6, ck + hi6)
+            };
+            let (lo, hi) = (lo4.max(a), hi4.min(b));
+            if lo > hi {
+                continue;
+            }
+            let q4 = (0.5 * (r4 + ck - s * r6)).clamp(lo, hi);
+            let q6 = s * (ck - q4);
+            let d = (q4 - r4).powi(2) + (q6 - r6).powi(2);
+            if best.is_none_or(|(bd, _, _)| d < bd) {
+                best = Some((d, q4, q6));
+            }
+        }
+        match best {
+            Some((_, q4, q6)) => (Angle::of_singular(q4), Angle::of_singular(q6)),
+            None => (a4, a6),
         }
     }
 
