@@ -1,7 +1,9 @@
 //! FK and Jacobian of the Mover6: armlab against the `k` crate, same model, same configurations.
 //!
 //! Groups `fk` and `jacobian`, functions `armlab` and `k`. armlab's FK computes every frame; k's
-//! computes the end link only (`end_transform`), which favours k.
+//! computes the end link only (`end_transform`), which favours k. Each call takes the next of
+//! 10,000 random configurations within the limits, as the peer-bench kit's protocol does (a
+//! short cycle lets the branch predictor learn the angles' quadrants and flatters the time).
 
 // criterion's macros generate undocumented items.
 #![allow(missing_docs)]
@@ -22,11 +24,11 @@ fn bench(c: &mut Criterion) {
     let model = armlab::robots::mover6().unwrap().compile().unwrap();
     let mut ws = model.workspace();
     let link6 = model.frame("link6").unwrap();
-    let qs = configs(64);
+    let qs = configs(10_000);
     let chain = k_mover6::k_mover6();
 
     // Same answer first: the two models agree.
-    for q in &qs {
+    for q in qs.iter().step_by(10) {
         let kin = model.forward_kinematics(&mut ws, q).unwrap();
         let a = kin.pose(link6).to_homogeneous();
         chain.set_joint_positions_unchecked(q);

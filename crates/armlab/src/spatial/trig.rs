@@ -51,12 +51,18 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let k = (x * TWO_OVER_PI + SHIFTER) - SHIFTER;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let (s, c) = kernel(r);
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // The quadrant `k mod 4` picks (s, c), (c, -s), (-s, -c) or (-c, s). On random joint
+    // angles a `match` on it is a branch mispredicted about 3 times in 4, so the choice is
+    // made with bit masks: swap when k is odd, negate sin when bit 1 of k is set and cos when
+    // bit 1 of k + 1 is.
+    let q = k as i64 as u64;
+    let swap = (q & 1).wrapping_neg();
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin = (sb & !swap) | (cb & swap);
+    let cos = (cb & !swap) | (sb & swap);
+    let sin_sign = (q & 2) << 62;
+    let cos_sign = (q.wrapping_add(1) & 2) << 62;
+    (f64::from_bits(sin ^ sin_sign), f64::from_bits(cos ^ cos_sign))
 }
 
 #[cfg(test)]
@@ -91,6 +97,13 @@ mod tests {
             check(x);
         }
         assert!(worst < 4e-16, "worst |error| {worst:e}");
+        // Every quadrant, both signs, exactly as the identities say.
+        for k in -8..=8 {
+            let x = f64::from(k) * std::f64::consts::FRAC_PI_2 + 0.3;
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!((s - s0).abs() < 4e-16 && (c - c0).abs() < 4e-16, "{k}: {s} {c}");
+        }
         assert!(sin_cos(f64::NAN).0.is_nan());
     }
 }
