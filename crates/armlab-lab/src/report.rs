@@ -43,7 +43,8 @@ impl Report {
              armlab library on its built-in robots. Every number below is the library's answer, \
              printed with {} decimals (radians and metres unless marked deg); the same seed gives \
              the same report, byte for byte. Figures: triads are the body frames (x red, y green, \
-             z blue), circles the revolute joints, lines the links from frame to frame.",
+             z blue), circles the revolute joints, lines the links from frame to frame; the Mover6 \
+             is drawn with CPR's own visual meshes (grey and orange), lit and depth-sorted.",
             doc::DECIMALS
         ));
         r.block(Block::List(vec![

@@ -560,3 +560,39 @@ fn closed_form_branches_include_the_target_and_its_wrist_flip() {
     assert!(md.contains("**Wrist or flipped wrist.**"));
     std::fs::remove_dir_all(&out.dir).unwrap();
 }
+
+#[test]
+fn the_mover6_figures_draw_cprs_meshes() {
+    let (out, md) = run("meshes", 1);
+    assert!(md.contains("drawn with CPR's own visual meshes"));
+    let svg =
+        |stem: &str| std::fs::read_to_string(out.dir.join(format!("figures/{stem}.svg"))).unwrap();
+    // Every Mover6 figure has a filled mesh surface on every link of every configuration
+    // drawn; the planar arm's figures (no visuals in its description) have none.
+    for stem in [
+        "mover6-home",
+        "task4-compare",
+        "task4b-distinct",
+        "task4-branch-1",
+    ] {
+        let s = svg(stem);
+        for link in [
+            "base_link",
+            "link1",
+            "link2",
+            "link3",
+            "link4",
+            "link5",
+            "link6",
+        ] {
+            let tag = format!(r#"class="visual mesh" data-config="0" data-body="{link}""#);
+            assert!(s.contains(&tag), "{stem}: no mesh on {link}");
+        }
+    }
+    let compare = svg("task4-compare");
+    assert!(compare.contains(r#"class="visual mesh" data-config="1" data-body="link6""#));
+    for stem in ["step2-tree", "task1-3d", "task1-xy"] {
+        assert!(!svg(stem).contains("visual mesh"), "{stem}");
+    }
+    std::fs::remove_dir_all(&out.dir).unwrap();
+}
