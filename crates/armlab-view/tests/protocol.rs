@@ -15,6 +15,8 @@ use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
 
+mod common;
+
 type Ws = WebSocketStream<MaybeTlsStream<TcpStream>>;
 
 fn mover6() -> Model {
@@ -519,4 +521,152 @@ async fn with_the_sim_backend_nothing_moves_without_allow_motion() {
     );
     let st = request(&mut ws, json!({"type": "backend_adopt"})).await;
     assert_eq!(nums(&st["q"]), vec![0.0; 6]);
+}
+
+/// The next `backend` status for which `f` holds (other messages are skipped), within 10 s.
+async fn backend_until(ws: &mut Ws, f: impl Fn(&Value) -> bool) -> Value {
+    let t0 = std::time::Instant::now();
+    loop {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "no such backend status"
+        );
+        if let Message::Text(t) = next(ws).await {
+            let v: Value = serde_json::from_str(t.as_str()).unwrap();
+            if v["type"] == "backend" && f(&v) {
+                return v;
+            }
+        }
+    }
+}
+
+fn close_to(v: &Value, q: &[f64], tol: f64) -> bool {
+    v.as_array().is_some_and(|a| {
+        a.len() == q.len()
+            && a.iter()
+                .zip(q)
+                .all(|(x, y)| x.as_f64().is_some_and(|x| (x - y).abs() <= tol))
+    })
+}
+
+/// How close measured joints come to the true ones: the encoders' tick (joints 5 and 6 are the
+/// coarsest, about 2.5 mrad).
+const TICK: f64 = 5e-3;
+
+/// Where a test arm starts: away from zero, so "did not move" is not "reads zero".
+const Q0: [f64; 6] = [0.1, -0.2, 0.3, 0.05, 0.2, -0.1];
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn without_allow_motion_the_arms_true_joints_do_not_change() {
+    let sim = common::SimServer::start(common::patient_arm(Q0));
+    let addr = start(ViewOptions {
+        backend: Some(sim.spec.clone()),
+        allow_motion: false,
+        ..Default::default()
+    })
+    .await;
+    let (mut ws, welcome, _, _) = open(addr).await;
+    assert_eq!(welcome["backend"]["motion_allowed"], false);
+    backend_until(&mut ws, |v| close_to(&v["measured_q"], &Q0, TICK)).await;
+    for req in [
+        json!({"type": "backend_move", "q": [0.4, 0.1, 0.1, 0.0, 0.0, 0.0]}),
+        json!({"type": "backend_jog", "velocity": [0.3, 0.3, 0, 0, 0, 0], "duration_s": 2.0}),
+    ] {
+        let e = request(&mut ws, req).await;
+        assert_eq!(e["code"], "motion_refused", "{e}");
+    }
+    tokio::time::sleep(Duration::from_millis(600)).await;
+    // The simulated arm's own joints, read from the arm, not from the viewer: unchanged.
+    assert_eq!(sim.positions(), Q0);
+    still_serving(&mut ws).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_allow_motion_moves_reach_the_arm_and_refusals_are_shown() {
+    // A referenced arm: "Move arm here" moves it to the viewer's configuration.
+    let sim = common::SimServer::start(common::patient_arm(Q0));
+    let addr = start(ViewOptions {
+        backend: Some(sim.spec.clone()),
+        allow_motion: true,
+        ..Default::default()
+    })
+    .await;
+    let (mut ws, welcome, _, _) = open(addr).await;
+    assert_eq!(welcome["backend"]["motion_allowed"], true);
+    backend_until(&mut ws, |v| v["connected"] == true).await;
+    let target = [0.15, -0.15, 0.35, 0.05, 0.25, -0.05];
+    let a = request(&mut ws, json!({"type": "backend_move", "q": target})).await;
+    assert_eq!(a["what"], "backend_move", "{a}");
+    backend_until(&mut ws, |v| {
+        v["moving"] == false && close_to(&v["measured_q"], &target, TICK)
+    })
+    .await;
+    let at = sim.positions();
+    assert!(
+        at.iter().zip(&target).all(|(a, b)| (a - b).abs() < TICK),
+        "{at:?}"
+    );
+
+    // A driver that refuses: an arm that was never referenced. The refusal is the backend's
+    // `last_error`, one line, and the arm does not move.
+    let q1 = [0.0; 6];
+    let sim2 = common::SimServer::start(armlab_robot::sim::SimArm::powered_on_at(
+        q1,
+        armlab_robot::sim::SimConfig::mover6(),
+    ));
+    let addr2 = start(ViewOptions {
+        backend: Some(sim2.spec.clone()),
+        allow_motion: true,
+        ..Default::default()
+    })
+    .await;
+    let (mut ws2, _, _, _) = open(addr2).await;
+    backend_until(&mut ws2, |v| v["connected"] == true).await;
+    let a = request(&mut ws2, json!({"type": "backend_move", "q": target})).await;
+    assert_eq!(a["type"], "accepted", "{a}");
+    let st = backend_until(&mut ws2, |v| v["last_error"].is_string()).await;
+    let e = st["last_error"].as_str().unwrap();
+    assert!(e.contains("refused by the driver"), "{e}");
+    assert!(!e.contains('\n'));
+    assert_eq!(sim2.positions(), q1);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_backend_dying_mid_session_is_reported_and_the_server_keeps_serving() {
+    let mut sim = common::SimServer::start(common::patient_arm(Q0));
+    let addr = start(ViewOptions {
+        backend: Some(sim.spec.clone()),
+        allow_motion: true,
+        ..Default::default()
+    })
+    .await;
+    let (mut ws, _, _, _) = open(addr).await;
+    backend_until(&mut ws, |v| {
+        v["connected"] == true && close_to(&v["measured_q"], &Q0, TICK)
+    })
+    .await;
+    sim.kill();
+    // The page is told, in one line that names the backend.
+    let lost = backend_until(&mut ws, |v| v["connected"] == false).await;
+    assert!(lost["measured_q"].is_null());
+    let e = lost["last_error"].as_str().unwrap();
+    assert!(e.starts_with("lost socketcand at 127.0.0.1:"), "{e}");
+    assert!(!e.contains('\n'));
+    // The viewer keeps serving: poses, configurations, and motion requests refused clearly.
+    still_serving(&mut ws).await;
+    let q = [0.2, 0.1, 0.3, 0.0, 0.4, 0.0];
+    let st = request(&mut ws, json!({"type": "set_config", "q": q})).await;
+    assert_eq!(nums(&st["q"]), q);
+    let e = request(&mut ws, json!({"type": "backend_adopt"})).await;
+    assert_eq!(e["code"], "backend", "{e}");
+    assert!(e["message"].as_str().unwrap().contains("not connected"));
+    // Its reconnects are refused (nothing listens any more) and said so.
+    let again = backend_until(&mut ws, |v| {
+        v["last_error"]
+            .as_str()
+            .is_some_and(|e| e.starts_with("cannot connect to socketcand"))
+    })
+    .await;
+    assert_eq!(again["connected"], false);
+    still_serving(&mut ws).await;
 }

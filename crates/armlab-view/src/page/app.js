@@ -213,8 +213,10 @@ precision highp float; in vec3 vC; out vec4 o; void main() { o = vec4(vC, 1.0); 
       const lim = document.createElement('span'); lim.className = 'lim'; lim.id = 'ql' + k;
       sl.addEventListener('input', () => setJoint(k, fromUi(j, +sl.value)));
       nb.addEventListener('change', () => {
-        const v = fromUi(j, +nb.value), [lo, hi] = range(j);
-        if (!Number.isFinite(v) || v < lo - 1e-12 || v > hi + 1e-12) { log(`${j.name}: ${nb.value} is outside the limits`, 'err'); syncJoints(); return; }
+        // An empty box is what a number input holds for text that is not a number.
+        const v = nb.value.trim() === '' ? NaN : fromUi(j, +nb.value), [lo, hi] = range(j);
+        if (!Number.isFinite(v)) { log(`${j.name}: not a number`, 'err'); syncJoints(); return; }
+        if (v < lo - 1e-12 || v > hi + 1e-12) { log(`${j.name}: ${nb.value} is outside the limits`, 'err'); syncJoints(); return; }
         setJoint(k, v);
       });
       row.append(name, sl, nb, lim); box.append(row);
@@ -477,6 +479,10 @@ precision highp float; in vec3 vC; out vec4 o; void main() { o = vec4(vC, 1.0); 
           log(`exported ${m.trajectory.length} configurations` + (m.playable ? ' (armlab robot follow --file ...)' : ''), 'ok'); break;
         case 'accepted': log(m.what.replace('_', ' ') + ' sent to the arm', 'ok'); break;
         case 'backend': {
+          // Losing the arm (or getting it back) is said once in the messages too.
+          const was = A.backend;
+          if (was && was.connected && !m.connected) log('arm lost: ' + (m.last_error || m.description), 'err');
+          if (was && !was.connected && m.connected) log('arm connected: ' + m.description, 'ok');
           A.backend = m;
           $('backend-q').textContent = m.connected && m.measured_q ? 'measured: ' + m.measured_q.map((v, k) => toUi(W.joints[k], v).toFixed(2)).join(' ') + (m.moving ? ' (moving)' : '') : 'not connected';
           $('backend-error').textContent = m.last_error || ''; break;
@@ -500,6 +506,8 @@ precision highp float; in vec3 vC; out vec4 o; void main() { o = vec4(vC, 1.0); 
     const b = col(M, (k + 1) % 3); return project(add(p, scl(b, 0.8 * s)));
   };
   A.pickAt = pick;
+  A.handleScale = handleScale; // metres from the marker's origin to a handle, over 0.6
+  A.log = () => Array.from($('log').children, (e) => e.textContent);
   connect();
   requestAnimationFrame(frame);
 })();
