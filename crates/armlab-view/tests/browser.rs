@@ -213,6 +213,15 @@ fn page_in_headless_chromium() {
     }
     assert!((nums(&r["boxExact"])[2] - 10f64.to_radians()).abs() < 1e-9);
 
+    // Radians: each slider spans its joint's limits in radians, and says so.
+    for (k, r) in r["radians"].as_array().unwrap().iter().enumerate() {
+        let lo = model.lower_limits()[k];
+        let hi = model.upper_limits()[k];
+        assert!((r[0].as_f64().unwrap() - lo).abs() < 1e-9, "{r}");
+        assert!((r[1].as_f64().unwrap() - hi).abs() < 1e-9, "{r}");
+        assert!(r[2].as_str().unwrap().ends_with(" rad"), "{r}");
+    }
+
     // Unreachable: the best available pose, within limits, and the page says so.
     let u = &r["unreachable"];
     assert_eq!(u["ik"]["reached"], false, "{}", u["ik"]);
@@ -267,6 +276,7 @@ fn page_in_headless_chromium() {
         .expect("no body to right-click");
     assert_ne!(body, "link6");
     assert_eq!(rc["marker"]["body"], body);
+    assert_eq!(rc["tip"], body, "hover names the body");
     let p = fk(&model, &nums(&rc["q"]), body);
     let mp = nums(&rc["marker"]["position"]);
     assert!((p.translation.vector - nalgebra::Vector3::new(mp[0], mp[1], mp[2])).norm() < 1e-12);

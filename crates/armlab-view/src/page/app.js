@@ -470,7 +470,7 @@ precision highp float; in vec3 vC; out vec4 o; void main() { o = vec4(vC, 1.0); 
       switch (m.type) {
         case 'welcome': W = A.welcome = m; buildUi(); break;
         case 'state': {
-          const first = !S; S = A.state = m; if (first) fitCamera();
+          const first = !S; S = A.state = m; A.stateCount = (A.stateCount || 0) + 1; if (first) fitCamera();
           if (m.id !== undefined && m.id !== null) replied();
           showState(); break;
         }
@@ -506,6 +506,7 @@ precision highp float; in vec3 vC; out vec4 o; void main() { o = vec4(vC, 1.0); 
     const b = col(M, (k + 1) % 3); return project(add(p, scl(b, 0.8 * s)));
   };
   A.pickAt = pick;
+  A.project = project; // a base-frame point to CSS px
   A.handleScale = handleScale; // metres from the marker's origin to a handle, over 0.6
   A.log = () => Array.from($('log').children, (e) => e.textContent);
   connect();

@@ -35,13 +35,16 @@ const open = async (url) => {
   await page.waitForFunction(() => window.armlab && window.armlab.firstFrameMs !== null, null, { timeout: 15000 });
   return page;
 };
+// Moves slider k to `deg` and waits for the server's state with it (the page updates its own
+// q at once; the frames come with the server's reply: window.armlab.stateCount counts those).
 const setSlider = async (page, k, deg) => {
-  await page.evaluate(([k, v]) => {
+  const n = await page.evaluate(([k, v]) => {
     const s = document.getElementById('q' + k);
     s.value = v;
     s.dispatchEvent(new Event('input', { bubbles: true }));
+    return window.armlab.stateCount;
   }, [k, deg]);
-  await page.waitForFunction(([k, v]) => Math.abs(window.armlab.state.q[k] - (v * Math.PI) / 180) < 1e-9, [k, deg], { timeout: 5000 });
+  await page.waitForFunction(([k, v, n]) => window.armlab.stateCount > n && Math.abs(window.armlab.state.q[k] - (v * Math.PI) / 180) < 1e-9, [k, deg, n], { timeout: 5000 });
 };
 const click = async (page, id, waitFor) => {
   const before = await page.evaluate(() => window.armlab.state);
@@ -104,7 +107,9 @@ try {
     return { points: pts.map(at), corner: at([5, 5]), size: [img.width, img.height] };
   }, [png.toString('base64'), out.projected]);
   await page.evaluate(() => {
-    const e = document.getElementById('show-marker'); e.checked = true; e.dispatchEvent(new Event('change'));
+    for (const id of ['show-marker', 'show-ghosts']) {
+      const e = document.getElementById(id); e.checked = true; e.dispatchEvent(new Event('change'));
+    }
   });
 
   // 4. The number boxes refuse what is not a joint value: out of limits, not a number (an
@@ -118,11 +123,19 @@ try {
     await page.waitForTimeout(200);
     out.boxes.push(await page.evaluate(([t, b]) => ({ text: t, before: b, after: window.armlab.state.q, log: window.armlab.log()[0] }), [text, before]));
   }
-  await page.evaluate(() => {
+  const n0 = await page.evaluate(() => {
     const b = document.getElementById('qn2'); b.value = '10'; b.dispatchEvent(new Event('change', { bubbles: true }));
+    return window.armlab.stateCount;
   });
-  await page.waitForFunction(() => Math.abs(window.armlab.state.q[2] - Math.PI / 18) < 1e-9, null, { timeout: 5000 });
+  await page.waitForFunction((n) => window.armlab.stateCount > n && Math.abs(window.armlab.state.q[2] - Math.PI / 18) < 1e-9, n0, { timeout: 5000 });
   out.boxExact = await page.evaluate(() => window.armlab.state.q);
+
+  // 4b. Radians: the sliders' ranges become the joints' limits in radians.
+  await page.click('#degrees');
+  out.radians = await page.evaluate(() => window.armlab.welcome.joints.map((_, k) => {
+    const s = document.getElementById('q' + k); return [+s.min, +s.max, document.getElementById('ql' + k).textContent];
+  }));
+  await page.click('#degrees');
 
   // 5. An unreachable marker: from home, pull the x arrow ~0.7 m (in pixels at the marker's
   // depth) along its screen direction; the page shows the best available pose and says so.
@@ -162,6 +175,10 @@ try {
     });
     out.rightClick = { candidate: cand };
     if (cand) {
+      // Hovering names the body.
+      await page.mouse.move(box.x + cand.x, box.y + cand.y);
+      await page.waitForFunction(() => !document.getElementById('tip').hidden, null, { timeout: 5000 });
+      out.rightClick.tip = await page.evaluate(() => document.getElementById('tip').textContent);
       await page.mouse.click(box.x + cand.x, box.y + cand.y, { button: 'right' });
       await page.waitForFunction((b) => window.armlab.state.marker.body === b, cand.body, { timeout: 5000 });
       out.rightClick.marker = await page.evaluate(() => window.armlab.state.marker);
