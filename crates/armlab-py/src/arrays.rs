@@ -82,10 +82,17 @@ pub fn with_f64<'py, R>(
             "{what}: expected a float64 numpy array or a list of numbers, got {tn}"
         )));
     };
+    // The name in the conversion hints: the argument itself, or `x` for a field of a
+    // constraint ("constraints[0] (aiming), target_point").
+    let var = if what.chars().all(|c| c.is_alphanumeric() || c == '_') {
+        what
+    } else {
+        "x"
+    };
     let dtype = arr.dtype();
     if !dtype.is_equiv_to(&numpy::dtype::<f64>(py)) {
         return Err(errors::input(format!(
-            "{what}: expected dtype float64, got {} (convert explicitly, e.g. {what}.astype(numpy.float64))",
+            "{what}: expected dtype float64, got {} (convert explicitly, e.g. {var}.astype(numpy.float64))",
             dtype.str()?
         )));
     }
@@ -107,7 +114,7 @@ pub fn with_f64<'py, R>(
     };
     if !arr.is_c_contiguous() {
         return Err(errors::input(format!(
-            "{what}: the array is not C-contiguous (pass numpy.ascontiguousarray({what}))"
+            "{what}: the array is not C-contiguous (pass numpy.ascontiguousarray({var}))"
         )));
     }
     let typed = arr
@@ -150,13 +157,4 @@ pub fn out_jacobian<'py>(py: Python<'py>, j: &Matrix6xX<f64>) -> Bound<'py, PyAr
         py,
         Array2::from_shape_fn((6, j.ncols()), |(r, c)| j[(r, c)]),
     )
-}
-
-/// Writes a matrix row-major into 16 values.
-pub fn write_rows(m: &Matrix4<f64>, out: &mut [f64]) {
-    for r in 0..4 {
-        for c in 0..4 {
-            out[r * 4 + c] = m[(r, c)];
-        }
-    }
 }

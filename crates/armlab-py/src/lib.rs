@@ -7,6 +7,9 @@
 //!
 //! - `robot.rs`: `armlab.Robot` (a compiled `armlab::Model`, its workspace and IK solvers).
 //! - `tree.rs`: `Joint`, `RigidBody`, `RigidBodyTree`.
+//! - `batch.rs`: the batches on rayon (`fk_many`, `ik_many`), free of Python.
+//! - `gik.rs`: the generalized IK's constraint objects and dicts.
+//! - `traj.rs`: the trajectory generators (`trapveltraj`, ..., `transformtraj`).
 //! - `arrays.rs`: the numpy boundary (float64 only, shapes checked and named).
 //! - `errors.rs`: the exception classes and how the library's errors map onto them.
 //!
@@ -15,8 +18,11 @@
 #![allow(unsafe_code)]
 
 mod arrays;
+mod batch;
 mod errors;
+mod gik;
 mod robot;
+mod traj;
 mod tree;
 
 use armlab::spatial::{self, EulerSequence};
@@ -182,6 +188,8 @@ fn armlab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("BUILTIN_ROBOTS", armlab::robots::BUILTIN_NAMES.to_vec())?;
     errors::register(m)?;
+    gik::register(m)?;
+    traj::register(m)?;
     m.add_class::<PyRobot>()?;
     m.add_class::<PyJoint>()?;
     m.add_class::<PyBody>()?;

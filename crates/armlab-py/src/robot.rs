@@ -1,9 +1,13 @@
 //! `armlab.Robot`: a compiled model with its kinematics, inverse kinematics and batches.
 
 use crate::arrays::{self, Dim};
+use crate::batch;
 use crate::errors;
 use crate::tree::PyTree;
-use armlab::ik::{new_solver, Algorithm, AnalyticSolver, IkParams, IkSolution, IkSolver, Weights};
+use armlab::ik::gik::GikSolver;
+use armlab::ik::{
+    new_solver, Algorithm, AnalyticSolver, IkParams, IkSolution, IkSolver, IkStatus, Weights,
+};
 use armlab::spatial::{tform_to_pose, Pose};
 use armlab::{FrameId, Model, Workspace};
 use nalgebra::Matrix4;
@@ -11,7 +15,6 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// A compiled robot: the toolbox's `rigidBodyTree` once it is complete, with forward
@@ -53,7 +56,9 @@ pub fn parse_algorithm(s: &str) -> PyResult<Algorithm> {
     }
 }
 
-/// The optional IK parameters of the Python calls, over the algorithm's defaults.
+/// The keyword-only solver options (`**options`) of `inverse_kinematics`, `ik_many` and
+/// `generalized_inverse_kinematics`, over the algorithm's defaults: the toolbox's
+/// `SolverParameters` in snake case. Unknown names are refused.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ParamArgs {
     max_iterations: Option<usize>,
@@ -64,8 +69,53 @@ pub struct ParamArgs {
     seed: Option<u64>,
 }
 
+/// The names `**options` accepts.
+const OPTION_NAMES: &str =
+    "max_iterations, max_time, solution_tolerance, enforce_joint_limits, allow_random_restart, seed";
+
 impl ParamArgs {
-    fn params(&self, alg: Algorithm) -> PyResult<IkParams> {
+    /// Reads `**options`: each value is checked for its type here and for its range by
+    /// [`IkParams::check`] (in [`ParamArgs::params`]).
+    pub fn from_kwargs(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut a = ParamArgs::default();
+        let Some(options) = options else {
+            return Ok(a);
+        };
+        for (k, v) in options.iter() {
+            let name: String = k.extract()?;
+            let bad = |what: &str| {
+                errors::input(format!(
+                    "{name}: expected {what}, got {}",
+                    v.repr().map(|r| r.to_string()).unwrap_or_default()
+                ))
+            };
+            match name.as_str() {
+                "max_iterations" => {
+                    a.max_iterations = Some(v.extract().map_err(|_| bad("an int >= 1"))?)
+                }
+                "max_time" => a.max_time = Some(v.extract().map_err(|_| bad("seconds > 0"))?),
+                "solution_tolerance" => {
+                    a.solution_tolerance = Some(v.extract().map_err(|_| bad("a number > 0"))?)
+                }
+                "enforce_joint_limits" => {
+                    a.enforce_joint_limits = Some(v.extract().map_err(|_| bad("a bool"))?)
+                }
+                "allow_random_restart" => {
+                    a.allow_random_restart = Some(v.extract().map_err(|_| bad("a bool"))?)
+                }
+                "seed" => a.seed = Some(v.extract().map_err(|_| bad("an int >= 0"))?),
+                _ => {
+                    return Err(errors::input(format!(
+                        "unknown option '{name}' (options: {OPTION_NAMES})"
+                    )))
+                }
+            }
+        }
+        Ok(a)
+    }
+
+    /// The parameters for `alg`: its defaults with these options over them, checked.
+    pub fn params(&self, alg: Algorithm) -> PyResult<IkParams> {
         let mut p = IkParams::for_algorithm(alg);
         if let Some(v) = self.max_iterations {
             p.max_iterations = v;
@@ -95,6 +145,15 @@ impl ParamArgs {
     }
 }
 
+/// What `inverse_kinematics` and `ik_many` share: the algorithm, its parameters, the end
+/// effector and the weights, read and checked once.
+struct IkCall {
+    alg: Algorithm,
+    params: IkParams,
+    frame: FrameId,
+    weights: Weights,
+}
+
 fn weights_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Weights> {
     match obj {
         None => Ok(Weights::ONES),
@@ -117,13 +176,6 @@ fn info_dict<'py>(py: Python<'py>, sol: &IkSolution) -> PyResult<Bound<'py, PyDi
     d.set_item("warnings", w)?;
     d.set_item("branch", sol.branch.map(|b| b.branch.to_string()))?;
     Ok(d)
-}
-
-/// How many pieces a batch of `n` items is cut into: four per thread, so a slow piece does
-/// not leave a core idle; each piece makes its own workspace or solver once.
-fn chunk_len(n: usize) -> usize {
-    let pieces = rayon::current_num_threads().max(1) * 4;
-    n.div_ceil(pieces).max(1)
 }
 
 impl PyRobot {
@@ -152,6 +204,23 @@ impl PyRobot {
 
     fn body(&self, name: &str, why: &'static str) -> PyResult<FrameId> {
         self.model.body_frame(name, why).map_err(errors::core)
+    }
+
+    /// Reads the arguments every IK call shares (`body`, `weights`, `solver`, `**options`).
+    fn ik_call(
+        &self,
+        body: &str,
+        weights: Option<&Bound<'_, PyAny>>,
+        solver: &str,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<IkCall> {
+        let alg = parse_algorithm(solver)?;
+        Ok(IkCall {
+            alg,
+            params: ParamArgs::from_kwargs(options)?.params(alg)?,
+            frame: self.body(body, "it cannot be the end effector of inverse kinematics")?,
+            weights: weights_of(weights)?,
+        })
     }
 
     fn analytic_for(&self, body: FrameId) -> PyResult<Arc<AnalyticSolver>> {
@@ -319,13 +388,14 @@ impl PyRobot {
     /// - `solver`: "bfgs" (default, BFGS gradient projection), "lm" (Levenberg-Marquardt) or
     ///   "analytic" (closed form for 6R arms with a spherical wrist: the solution within the
     ///   limits nearest the guess).
-    /// - `max_iterations`, `max_time` (s), `solution_tolerance`, `enforce_joint_limits`,
-    ///   `allow_random_restart`, `seed`: the toolbox's solver parameters (default: the
-    ///   algorithm's defaults).
+    /// - `**options` (keyword only): the toolbox's solver parameters, default the algorithm's:
+    ///   `max_iterations` (int >= 1), `max_time` (seconds > 0), `solution_tolerance` (> 0),
+    ///   `enforce_joint_limits` (bool), `allow_random_restart` (bool), `seed` (int >= 0, the
+    ///   random restarts' stream). Any other name raises `InputError`.
     ///
     /// An unreachable target is not an error: its status is "best available". Releases the
     /// GIL while it solves.
-    #[pyo3(signature = (body, T, weights=None, initial_guess=None, solver="bfgs", *, max_iterations=None, max_time=None, solution_tolerance=None, enforce_joint_limits=None, allow_random_restart=None, seed=None))]
+    #[pyo3(signature = (body, T, weights=None, initial_guess=None, solver="bfgs", **options))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
         &self,
@@ -335,29 +405,17 @@ impl PyRobot {
         weights: Option<&Bound<'py, PyAny>>,
         initial_guess: Option<&Bound<'py, PyAny>>,
         solver: &str,
-        max_iterations: Option<usize>,
-        max_time: Option<f64>,
-        solution_tolerance: Option<f64>,
-        enforce_joint_limits: Option<bool>,
-        allow_random_restart: Option<bool>,
-        seed: Option<u64>,
+        options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
-        let alg = parse_algorithm(solver)?;
-        let params = ParamArgs {
-            max_iterations,
-            max_time,
-            solution_tolerance,
-            enforce_joint_limits,
-            allow_random_restart,
-            seed,
-        }
-        .params(alg)?;
-        let f = self.body(body, "it cannot be the end effector of inverse kinematics")?;
+        let c = self.ik_call(body, weights, solver, options)?;
         let target = tform_to_pose(&arrays::mat4(T, "T")?, "IK target").map_err(errors::core)?;
-        let w = weights_of(weights)?;
         let q0 = self.guess(initial_guess)?;
-        let sol =
-            py.detach(|| self.with_solver(alg, f, &params, |s| s.solve(f, &target, &w, &q0)))?;
+        let f = c.frame;
+        let sol = py.detach(|| {
+            self.with_solver(c.alg, f, &c.params, |s| {
+                s.solve(f, &target, &c.weights, &q0)
+            })
+        })?;
         Ok((arrays::out_vec(py, &sol.config), info_dict(py, &sol)?))
     }
 
@@ -402,10 +460,11 @@ impl PyRobot {
 
     /// Forward kinematics of many configurations: `Q` of shape (N, n) gives the poses of
     /// `body` in `target` (default the base), shape (N, 4, 4); row `i` equals
-    /// `get_transform(Q[i], body, target)`. Runs on every core (rayon; `RAYON_NUM_THREADS`
-    /// sets how many) with the GIL released; `Q` is copied once first, so another thread
-    /// cannot change it during the call.
-    #[pyo3(signature = (Q, body, target=None))]
+    /// `get_transform(Q[i], body, target)`. Runs on every core with the GIL released:
+    /// `threads` (keyword, >= 1) sets how many threads, default rayon's global pool
+    /// (`RAYON_NUM_THREADS`, else one per core). `Q` is copied once first, so another Python
+    /// thread cannot change it during the call; nothing is allocated per row.
+    #[pyo3(signature = (Q, body, target=None, *, threads=None))]
     #[allow(non_snake_case)]
     fn fk_many<'py>(
         &self,
@@ -413,6 +472,7 @@ impl PyRobot {
         Q: &Bound<'py, PyAny>,
         body: &str,
         target: Option<&str>,
+        threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let n = self.model.nq();
         let (qs, rows) =
@@ -424,40 +484,16 @@ impl PyRobot {
             Some(t) => self.model.frame(t).map_err(errors::core)?,
             None => FrameId::BASE,
         };
-
+        let pool = batch::pool(threads)?;
         let model = &self.model;
-        let out = py.detach(|| -> PyResult<Vec<f64>> {
-            let mut out = vec![0.0; rows * 16];
-            if rows == 0 {
-                return Ok(out);
-            }
-            if n == 0 {
-                // No moving joint: every row is the same pose.
-                let mut ws = model.workspace();
-                let m = model
-                    .forward_kinematics(&mut ws, &[])
-                    .map_err(errors::core)?
-                    .transform(s, t)
-                    .to_homogeneous();
-                out.chunks_exact_mut(16)
-                    .for_each(|o| arrays::write_rows(&m, o));
-                return Ok(out);
-            }
-            let c = chunk_len(rows);
-            out.par_chunks_mut(c * 16)
-                .zip(qs.par_chunks(c * n))
-                .enumerate()
-                .try_for_each(|(k, (o, q))| {
-                    let mut ws = model.workspace();
-                    for (i, (oi, qi)) in o.chunks_exact_mut(16).zip(q.chunks_exact(n)).enumerate() {
-                        let kin = model
-                            .forward_kinematics(&mut ws, qi)
-                            .map_err(|e| errors::input(format!("Q[{}]: {e}", k * c + i)))?;
-                        arrays::write_rows(&kin.transform(s, t).to_homogeneous(), oi);
-                    }
-                    Ok::<(), PyErr>(())
-                })?;
-            Ok(out)
+        let out = py.detach(|| {
+            batch::install(pool.as_deref(), || {
+                let mut out = vec![0.0; rows * 16];
+                batch::fk_rows(model, &qs, s, t, &mut out).map_err(
+                    |batch::RowError { row, error }| errors::input(format!("Q[{row}]: {error}")),
+                )?;
+                Ok::<_, PyErr>(out)
+            })
         })?;
         let arr = Array3::from_shape_vec((rows, 4, 4), out)
             .map_err(|e| errors::input(format!("Q: {e}")))?;
@@ -465,13 +501,20 @@ impl PyRobot {
     }
 
     /// Inverse kinematics of many targets: `Ts` of shape (N, 4, 4), `initial_guess` of shape
-    /// (n,) (shared, default home) or (N, n) (one per target). Returns `(Qs, infos)`: `Qs` of
-    /// shape (N, n) and `infos` a dict of arrays of length N with the keys of
-    /// `inverse_kinematics`' info: `status` (list of str), `pose_error_norm` (float64),
-    /// `iterations`, `num_random_restarts`, `exit_flag` (int64) and `success` (bool). Row `i`
-    /// is what `inverse_kinematics(body, Ts[i], ...)` answers with the same arguments. Runs on
-    /// every core with one solver per piece of work, the GIL released.
-    #[pyo3(signature = (body, Ts, weights=None, initial_guess=None, solver="bfgs", *, max_iterations=None, max_time=None, solution_tolerance=None, enforce_joint_limits=None, allow_random_restart=None, seed=None))]
+    /// (n,) (shared, default home) or (N, n) (one per target); `weights`, `solver` and
+    /// `**options` as `inverse_kinematics`, `threads` as `fk_many`.
+    ///
+    /// Returns `(Qs, infos)`: `Qs` of shape (N, n), row `i` what
+    /// `inverse_kinematics(body, Ts[i], ...)` answers with the same arguments, and `infos` a
+    /// dict of columns of length N, one entry per target: `status` (list of str),
+    /// `pose_error_norm` (float64 array), `iterations`, `num_random_restarts`, `exit_flag`
+    /// (int64 arrays), `success` (bool array, `status == "success"`) and `branch` (list of
+    /// str or None: the closed form's branch). So `Qs[infos["success"]]` are the solved
+    /// rows and `{k: v[i] for k, v in infos.items()}` is row `i`'s info.
+    ///
+    /// Runs on every core with the GIL released, one solver per piece of work (four pieces
+    /// per thread); nothing is allocated per target.
+    #[pyo3(signature = (body, Ts, weights=None, initial_guess=None, solver="bfgs", *, threads=None, **options))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn ik_many<'py>(
         &self,
@@ -481,142 +524,143 @@ impl PyRobot {
         weights: Option<&Bound<'py, PyAny>>,
         initial_guess: Option<&Bound<'py, PyAny>>,
         solver: &str,
-        max_iterations: Option<usize>,
-        max_time: Option<f64>,
-        solution_tolerance: Option<f64>,
-        enforce_joint_limits: Option<bool>,
-        allow_random_restart: Option<bool>,
-        seed: Option<u64>,
+        threads: Option<usize>,
+        options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>)> {
-        let alg = parse_algorithm(solver)?;
-        let params = ParamArgs {
-            max_iterations,
-            max_time,
-            solution_tolerance,
-            enforce_joint_limits,
-            allow_random_restart,
-            seed,
-        }
-        .params(alg)?;
+        let c = self.ik_call(body, weights, solver, options)?;
         let n = self.model.nq();
-        let f = self.body(body, "it cannot be the end effector of inverse kinematics")?;
-        let ts = arrays::with_f64(
+        let targets = arrays::with_f64(
             Ts,
             "Ts",
             &[&[Dim::Any("N"), Dim::Is(4), Dim::Is(4)]],
-            |d, _, _| Ok(d.to_vec()),
+            |d, _, _| {
+                d.chunks_exact(16)
+                    .enumerate()
+                    .map(|(row, m)| {
+                        let m = Matrix4::from_row_slice(m);
+                        // The row's name is formatted only for an error.
+                        tform_to_pose(&m, "Ts")
+                            .or_else(|_| tform_to_pose(&m, &format!("Ts[{row}]")))
+                            .map_err(errors::core)
+                    })
+                    .collect::<PyResult<Vec<Pose>>>()
+            },
         )?;
-        let rows = ts.len() / 16;
-        let (q0s, per_row) = match initial_guess {
-            None => (self.model.home_configuration(), false),
+        let rows = targets.len();
+        let guesses = match initial_guess {
+            None => self.model.home_configuration(),
             Some(g) => arrays::with_f64(
                 g,
                 "initial_guess",
                 &[&[Dim::Is(n)], &[Dim::Is(rows), Dim::Is(n)]],
-                |d, _, k| Ok((d.to_vec(), k == 1)),
+                |d, _, _| Ok(d.to_vec()),
             )?,
         };
-        let w = weights_of(weights)?;
-        // Build one solver now: a chain without a closed form or bad parameters fail here,
-        // once, rather than in every piece; so does a body that nothing moves.
-        new_solver(self.model.clone(), alg, params.clone(), f).map_err(errors::core)?;
-        let m = &self.model;
-        if !m
-            .path_to_base(f)
-            .any(|g| m.q_index(g).is_some() || m.mimic_of(g).is_some())
-        {
-            return Err(errors::core(armlab::Error::NoMovingJointToBody {
-                body: body.to_string(),
-                base: m.base_name().to_string(),
-            }));
-        }
+        let pool = batch::pool(threads)?;
         let model = &self.model;
-        struct Row {
-            status: &'static str,
-            err: f64,
-            iters: i64,
-            restarts: i64,
-            flag: i64,
-        }
-        let (qs, reports) = py.detach(|| -> PyResult<(Vec<f64>, Vec<Row>)> {
-            let mut qs = vec![0.0; rows * n];
-            let mut reports: Vec<Row> = (0..rows)
-                .map(|_| Row {
-                    status: "",
-                    err: 0.0,
-                    iters: 0,
-                    restarts: 0,
-                    flag: 0,
-                })
-                .collect();
-            if rows == 0 {
-                return Ok((qs, reports));
-            }
-            let c = chunk_len(rows);
-            qs.par_chunks_mut((c * n).max(1))
-                .zip(reports.par_chunks_mut(c))
-                .enumerate()
-                .try_for_each(|(k, (qo, ro))| -> PyResult<()> {
-                    let mut solver =
-                        new_solver(model.clone(), alg, params.clone(), f).map_err(errors::core)?;
-                    let mut sol = IkSolution::new(n);
-                    for (i, r) in ro.iter_mut().enumerate() {
-                        let row = k * c + i;
-                        let m = Matrix4::from_row_slice(&ts[row * 16..row * 16 + 16]);
-                        let target: Pose =
-                            tform_to_pose(&m, &format!("Ts[{row}]")).map_err(errors::core)?;
-                        let q0 = if per_row {
-                            &q0s[row * n..row * n + n]
-                        } else {
-                            &q0s[..]
-                        };
-                        solver
-                            .solve_into(f, &target, &w, q0, &mut sol)
-                            .map_err(|e| errors::input(format!("Ts[{row}]: {e}")))?;
-                        qo[i * n..i * n + n].copy_from_slice(&sol.config);
-                        let rep = &sol.report;
-                        *r = Row {
-                            status: rep.status.as_str(),
-                            err: rep.pose_error_norm,
-                            iters: rep.iterations as i64,
-                            restarts: rep.num_random_restarts as i64,
-                            flag: rep.exit_flag.code() as i64,
-                        };
+        let (qs, reports) = py.detach(|| {
+            batch::install(pool.as_deref(), || {
+                let mut qs = vec![0.0; rows * n];
+                let mut reports = vec![batch::RowReport::default(); rows];
+                let job = batch::IkJob {
+                    algorithm: c.alg,
+                    params: &c.params,
+                    body: c.frame,
+                    weights: &c.weights,
+                    targets: &targets,
+                    guesses: &guesses,
+                };
+                batch::ik_rows(model, &job, &mut qs, &mut reports).map_err(|e| match e {
+                    batch::IkBatchError::Setup(e) => errors::core(e),
+                    batch::IkBatchError::Row(batch::RowError { row, error }) => {
+                        errors::input(format!("Ts[{row}]: {error}"))
                     }
-                    Ok(())
                 })?;
-            Ok((qs, reports))
+                Ok::<_, PyErr>((qs, reports))
+            })
         })?;
         let infos = PyDict::new(py);
-        let statuses: Vec<&str> = reports.iter().map(|r| r.status).collect();
+        let statuses: Vec<&str> = reports.iter().map(|r| r.status.as_str()).collect();
         infos.set_item("status", statuses)?;
-        let col_f = |g: fn(&Row) -> f64| Array1::from_iter(reports.iter().map(g));
-        let col_i = |g: fn(&Row) -> i64| Array1::from_iter(reports.iter().map(g));
-        infos.set_item(
-            "pose_error_norm",
-            PyArray1::from_owned_array(py, col_f(|r| r.err)),
-        )?;
-        infos.set_item(
-            "iterations",
-            PyArray1::from_owned_array(py, col_i(|r| r.iters)),
-        )?;
+        let col_f = |g: fn(&batch::RowReport) -> f64| {
+            PyArray1::from_owned_array(py, Array1::from_iter(reports.iter().map(g)))
+        };
+        let col_i = |g: fn(&batch::RowReport) -> i64| {
+            PyArray1::from_owned_array(py, Array1::from_iter(reports.iter().map(g)))
+        };
+        infos.set_item("pose_error_norm", col_f(|r| r.pose_error_norm))?;
+        infos.set_item("iterations", col_i(|r| r.iterations as i64))?;
         infos.set_item(
             "num_random_restarts",
-            PyArray1::from_owned_array(py, col_i(|r| r.restarts)),
+            col_i(|r| r.num_random_restarts as i64),
         )?;
-        infos.set_item(
-            "exit_flag",
-            PyArray1::from_owned_array(py, col_i(|r| r.flag)),
-        )?;
+        infos.set_item("exit_flag", col_i(|r| i64::from(r.exit_flag)))?;
         infos.set_item(
             "success",
             PyArray1::from_owned_array(
                 py,
-                Array1::from_iter(reports.iter().map(|r| r.status == "success")),
+                Array1::from_iter(reports.iter().map(|r| r.status == IkStatus::Success)),
             ),
         )?;
+        let branches: Vec<Option<String>> = reports
+            .iter()
+            .map(|r| r.branch.map(|b| b.to_string()))
+            .collect();
+        infos.set_item("branch", branches)?;
         let qs = Array2::from_shape_vec((rows, n), qs).map_err(|e| errors::input(e.to_string()))?;
         Ok((PyArray2::from_owned_array(py, qs), infos))
+    }
+
+    /// The toolbox's `generalizedInverseKinematics`: a configuration that meets every
+    /// constraint at once. Returns `(q, info)`.
+    ///
+    /// - `constraints`: a list of constraint objects (`armlab.ConstraintPoseTarget`,
+    ///   `ConstraintPositionTarget`, `ConstraintOrientationTarget`, `ConstraintAiming`,
+    ///   `ConstraintJointBounds`, `ConstraintCartesianBounds`, `ConstraintDistanceBounds`) or
+    ///   dicts as in `armlab gik`'s JSON file (`{"type": "aiming", "end_effector": "link6",
+    ///   "target_point": [0.5, 0.2, 0.05]}`), 1 to 256 of them. Fields, defaults and ranges:
+    ///   docs/gik.md; lengths in metres, angles in radians, poses in the reference body's frame.
+    /// - `initial_guess`: (n,), default the home configuration.
+    /// - `solver`: "bfgs" (default) or "lm".
+    /// - `**options`: as `inverse_kinematics` (`max_iterations`, `max_time`, `seed`, ...).
+    ///
+    /// `info` has `status` ("success" when the total weighted violation norm is below
+    /// `solution_tolerance`, else "best available"), `pose_error_norm` (that norm),
+    /// `iterations`, `num_random_restarts`, `exit_flag`, `warnings` and
+    /// `constraint_violations`: one `{"type": str, "violation": float}` per constraint, in
+    /// order (the norm of its unweighted dead-zone residual; 0 when it holds). Releases the GIL
+    /// while it solves.
+    #[pyo3(signature = (constraints, initial_guess=None, solver="bfgs", **options))]
+    fn generalized_inverse_kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        constraints: &Bound<'py, PyAny>,
+        initial_guess: Option<&Bound<'py, PyAny>>,
+        solver: &str,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
+        let alg = parse_algorithm(solver)?;
+        let params = ParamArgs::from_kwargs(options)?.params(alg)?;
+        let cs = crate::gik::parse_constraints(&self.model, constraints)?;
+        let q0 = self.guess(initial_guess)?;
+        let model = self.model.clone();
+        let (sol, violations) = py
+            .detach(|| {
+                let mut gik = GikSolver::new(model, alg, params)?;
+                gik.solve_constraints(&cs, &q0)
+            })
+            .map_err(errors::core)?;
+        let info = info_dict(py, &sol)?;
+        info.del_item("branch")?;
+        let list = PyList::empty(py);
+        for v in violations.as_slice() {
+            let d = PyDict::new(py);
+            d.set_item("type", v.kind.as_str())?;
+            d.set_item("violation", v.violation)?;
+            list.append(d)?;
+        }
+        info.set_item("constraint_violations", list)?;
+        Ok((arrays::out_vec(py, &sol.config), info))
     }
 
     /// The toolbox's `show`: draws the robot at one or more configurations into an image
