@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # armlab-py (the `armlab` Python module): a venv at crates/armlab-py/.venv (gitignored) with
-# pytest, numpy, maturin, Pinocchio (PyPI `pin`) and example-robot-data for the pytest suite in
+# pytest, numpy, maturin, Pinocchio (PyPI `pin`), example-robot-data and SciPy (the trajectory
+# tests' peer: CubicSpline, BSpline, Slerp, ...) for the pytest suite in
 # crates/armlab-py/tests/, and the module itself built from this checkout with
 # `pip install ./crates/armlab-py` (maturin, release profile, into the workspace's target/).
 # Idempotent: the packages are installed only when missing (pip's cache serves the wheels that
@@ -19,9 +20,9 @@ if ! [ -x "$VENV/bin/python" ]; then
   fi
 fi
 PIP=("$VENV/bin/python" -m pip --disable-pip-version-check -q)
-if ! "$VENV/bin/python" -c "import pytest, numpy, pinocchio, maturin" >/dev/null 2>&1 ||
+if ! "$VENV/bin/python" -c "import pytest, numpy, pinocchio, maturin, scipy.interpolate" >/dev/null 2>&1 ||
   ! ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data >/dev/null 2>&1; then
-  "${PIP[@]}" install "maturin>=1.9,<2" pytest numpy pin example-robot-data
+  "${PIP[@]}" install "maturin>=1.9,<2" pytest numpy scipy pin example-robot-data
 fi
 # --no-build-isolation: use the venv's maturin (on PATH for the build backend) rather than
 # download one per build.
