@@ -9,6 +9,8 @@ dtype or layout raises ``InputError`` instead of being converted.
 from os import PathLike
 from typing import Literal, Optional, Sequence, Tuple, TypedDict, Union, List, Dict, Any
 
+from typing_extensions import Unpack
+
 import numpy as np
 import numpy.typing as npt
 
@@ -19,6 +21,19 @@ F64 = npt.NDArray[np.float64]
 ArrayLike = Union[F64, Sequence[float], Sequence[Sequence[float]], Sequence[Sequence[Sequence[float]]]]
 StrPath = Union[str, "PathLike[str]"]
 Solver = Literal["bfgs", "lm", "analytic"]
+NumericSolver = Literal["bfgs", "lm"]
+
+class IkOptions(TypedDict, total=False):
+    """The keyword-only ``**options`` of ``inverse_kinematics``, ``ik_many`` and
+    ``generalized_inverse_kinematics``: the toolbox's solver parameters, default the
+    algorithm's. Any other name raises ``InputError``."""
+
+    max_iterations: int  # >= 1
+    max_time: float  # seconds, > 0
+    solution_tolerance: float  # > 0
+    enforce_joint_limits: bool
+    allow_random_restart: bool
+    seed: int  # >= 0, the random restarts' stream
 
 class Error(Exception):
     """The base of every exception armlab raises."""
@@ -46,12 +61,30 @@ class IkInfo(TypedDict):
     branch: Optional[str]
 
 class IkInfos(TypedDict):
+    """``ik_many``'s infos: one column of length N per key, entry ``i`` for target ``i``."""
+
     status: List[str]
     pose_error_norm: F64
     iterations: npt.NDArray[np.int64]
     num_random_restarts: npt.NDArray[np.int64]
     exit_flag: npt.NDArray[np.int64]
     success: npt.NDArray[np.bool_]
+    branch: List[Optional[str]]
+
+class ConstraintViolation(TypedDict):
+    type: str
+    violation: float
+
+class GikInfo(TypedDict):
+    status: Literal["success", "best available"]
+    pose_error_norm: float
+    iterations: int
+    num_random_restarts: int
+    exit_flag: int
+    warnings: List[str]
+    constraint_violations: List[ConstraintViolation]
+
+ConstraintDict = Dict[str, Any]
 
 class Robot:
     """A compiled robot: FK, Jacobians, IK (BFGS, LM, closed form) and batches on every core."""
@@ -83,13 +116,7 @@ class Robot:
         weights: Optional[ArrayLike] = None,
         initial_guess: Optional[ArrayLike] = None,
         solver: Solver = "bfgs",
-        *,
-        max_iterations: Optional[int] = None,
-        max_time: Optional[float] = None,
-        solution_tolerance: Optional[float] = None,
-        enforce_joint_limits: Optional[bool] = None,
-        allow_random_restart: Optional[bool] = None,
-        seed: Optional[int] = None,
+        **options: Unpack[IkOptions],
     ) -> Tuple[F64, IkInfo]: ...
     def inverse_kinematics_all(
         self,
@@ -98,7 +125,9 @@ class Robot:
         initial_guess: Optional[ArrayLike] = None,
         include_outside_limits: bool = False,
     ) -> List[Tuple[F64, str]]: ...
-    def fk_many(self, Q: ArrayLike, body: str, target: Optional[str] = None) -> F64: ...
+    def fk_many(
+        self, Q: ArrayLike, body: str, target: Optional[str] = None, *, threads: Optional[int] = None
+    ) -> F64: ...
     def ik_many(
         self,
         body: str,
@@ -107,13 +136,16 @@ class Robot:
         initial_guess: Optional[ArrayLike] = None,
         solver: Solver = "bfgs",
         *,
-        max_iterations: Optional[int] = None,
-        max_time: Optional[float] = None,
-        solution_tolerance: Optional[float] = None,
-        enforce_joint_limits: Optional[bool] = None,
-        allow_random_restart: Optional[bool] = None,
-        seed: Optional[int] = None,
+        threads: Optional[int] = None,
+        **options: Unpack[IkOptions],
     ) -> Tuple[F64, IkInfos]: ...
+    def generalized_inverse_kinematics(
+        self,
+        constraints: Sequence[Union[Constraint, ConstraintDict]],
+        initial_guess: Optional[ArrayLike] = None,
+        solver: NumericSolver = "bfgs",
+        **options: Unpack[IkOptions],
+    ) -> Tuple[F64, GikInfo]: ...
     def show(
         self,
         path: StrPath,
@@ -130,6 +162,84 @@ class Robot:
     ) -> str: ...
     def details(self) -> str: ...
     def to_urdf(self, robot_name: Optional[str] = None) -> str: ...
+
+class Constraint:
+    """A generalized-IK constraint: its ``type`` and fields (attributes; None = the default)."""
+
+    @property
+    def type(self) -> str: ...
+    def to_dict(self) -> ConstraintDict: ...
+    def __getattr__(self, name: str) -> Any: ...
+    def __setattr__(self, name: str, value: Any) -> None: ...
+
+class ConstraintPoseTarget(Constraint):
+    def __init__(
+        self,
+        end_effector: Optional[str] = None,
+        *,
+        reference_body: Optional[str] = None,
+        target_transform: Optional[ArrayLike] = None,
+        orientation_tolerance: Optional[float] = None,
+        position_tolerance: Optional[float] = None,
+        weights: Optional[ArrayLike] = None,
+    ) -> None: ...
+
+class ConstraintPositionTarget(Constraint):
+    def __init__(
+        self,
+        end_effector: Optional[str] = None,
+        *,
+        reference_body: Optional[str] = None,
+        target_position: Optional[ArrayLike] = None,
+        position_tolerance: Optional[float] = None,
+        weights: Optional[float] = None,
+    ) -> None: ...
+
+class ConstraintOrientationTarget(Constraint):
+    def __init__(
+        self,
+        end_effector: Optional[str] = None,
+        *,
+        reference_body: Optional[str] = None,
+        target_orientation: Optional[ArrayLike] = None,
+        orientation_tolerance: Optional[float] = None,
+        weights: Optional[float] = None,
+    ) -> None: ...
+
+class ConstraintAiming(Constraint):
+    def __init__(
+        self,
+        end_effector: Optional[str] = None,
+        *,
+        reference_body: Optional[str] = None,
+        target_point: Optional[ArrayLike] = None,
+        angular_tolerance: Optional[float] = None,
+        weights: Optional[float] = None,
+    ) -> None: ...
+
+class ConstraintJointBounds(Constraint):
+    def __init__(self, bounds: Optional[ArrayLike] = None, *, weights: Optional[ArrayLike] = None) -> None: ...
+
+class ConstraintCartesianBounds(Constraint):
+    def __init__(
+        self,
+        end_effector: Optional[str] = None,
+        *,
+        reference_body: Optional[str] = None,
+        target_transform: Optional[ArrayLike] = None,
+        bounds: Optional[ArrayLike] = None,
+        weights: Optional[ArrayLike] = None,
+    ) -> None: ...
+
+class ConstraintDistanceBounds(Constraint):
+    def __init__(
+        self,
+        end_effector: Optional[str] = None,
+        *,
+        reference_body: Optional[str] = None,
+        bounds: Optional[ArrayLike] = None,
+        weights: Optional[float] = None,
+    ) -> None: ...
 
 class Joint:
     """A joint (the toolbox's rigidBodyJoint): "fixed", "revolute" or "prismatic"."""
@@ -213,3 +323,40 @@ def export_urdf(robot: Union[Robot, RigidBodyTree], path: StrPath, robot_name: O
 def trvec2tform(t: ArrayLike) -> F64: ...
 def axang2tform(axang: ArrayLike) -> F64: ...
 def eul2tform(angles: ArrayLike, sequence: str = "ZYX") -> F64: ...
+
+# Trajectories: waypoints (n, p), one row per joint; q, qd, qdd (n, m), one column per sample.
+TrapParamLike = Union[float, ArrayLike]  # a number, (n,) per row, or (n, p-1) per row and segment
+
+def trapveltraj(
+    waypoints: ArrayLike,
+    num_samples: int,
+    *,
+    peak_velocity: Optional[TrapParamLike] = None,
+    acceleration: Optional[TrapParamLike] = None,
+    end_time: Optional[TrapParamLike] = None,
+    accel_time: Optional[TrapParamLike] = None,
+) -> Tuple[F64, F64, F64, F64]: ...
+def cubicpolytraj(
+    waypoints: ArrayLike, time_points: ArrayLike, t_samples: ArrayLike, *,
+    velocity_boundary_condition: Optional[ArrayLike] = None,
+) -> Tuple[F64, F64, F64]: ...
+def cubic_spline_traj(
+    waypoints: ArrayLike, time_points: ArrayLike, t_samples: ArrayLike,
+    v_start: Optional[ArrayLike] = None, v_end: Optional[ArrayLike] = None,
+) -> Tuple[F64, F64, F64]: ...
+def quinticpolytraj(
+    waypoints: ArrayLike, time_points: ArrayLike, t_samples: ArrayLike, *,
+    velocity_boundary_condition: Optional[ArrayLike] = None,
+    acceleration_boundary_condition: Optional[ArrayLike] = None,
+) -> Tuple[F64, F64, F64]: ...
+def bsplinepolytraj(control_points: ArrayLike, t_interval: ArrayLike, t_samples: ArrayLike) -> Tuple[F64, F64, F64]: ...
+def rottraj(
+    R0: ArrayLike, RF: ArrayLike, t_interval: ArrayLike, t_samples: ArrayLike, *,
+    time_scaling: Optional[ArrayLike] = None,
+) -> Tuple[F64, F64, F64]:
+    """(R (m, 3, 3), omega (3, m), alpha (3, m)); time_scaling (3, m) = [s; sd; sdd]."""
+def transformtraj(
+    T0: ArrayLike, TF: ArrayLike, t_interval: ArrayLike, t_samples: ArrayLike, *,
+    time_scaling: Optional[ArrayLike] = None,
+) -> Tuple[F64, F64, F64]:
+    """(tforms (m, 4, 4), vel (6, m), acc (6, m)), [omega; v] rows, base frame."""

@@ -107,3 +107,21 @@ def test_output_error(tmp_path, mover6):
         mover6.show(tmp_path / "x.jpg")
     with pytest.raises(armlab.InputError, match="unknown view 'top'"):
         mover6.show(tmp_path / "x.svg", view="top")
+
+
+def test_the_stubs_name_every_public_function_class_and_method():
+    # armlab.pyi is written by hand: every public name of the module (and every Robot method)
+    # must appear in it, and it must name nothing the module lacks.
+    import ast
+    import os
+    stub = os.path.join(os.path.dirname(__file__), "..", "armlab.pyi")
+    tree = ast.parse(open(stub).read())
+    def typed_dict(n):
+        return isinstance(n, ast.ClassDef) and any(getattr(b, "id", "") == "TypedDict" for b in n.bases)
+    top = {n.name for n in tree.body
+           if isinstance(n, (ast.FunctionDef, ast.ClassDef)) and not typed_dict(n)}
+    public = {k for k in dir(armlab) if not k.startswith("_") and callable(getattr(armlab, k))}
+    assert public == top
+    robot_stub = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Robot")
+    methods = {n.name for n in robot_stub.body if isinstance(n, ast.FunctionDef)}
+    assert {k for k in dir(armlab.Robot) if not k.startswith("_")} == methods
