@@ -17,7 +17,9 @@ for every library by armlab's FK: position error < 1e-5 m and rotation error < 1
 
 Per call: the median over repeated calls of one function call from Python. Batch: one
 `fk_many` / `ik_many` call over N (armlab) against a Python loop of N calls (the peers have no
-batch call). Threads: `fk_many` / `ik_many` in a child process with RAYON_NUM_THREADS=1 and 2.
+batch call). Threads: `fk_many` / `ik_many` with `threads=1` and `threads=2` in the same process,
+interleaved, best of `--repeats` rounds, with the CPU time of each best run and the load
+average (`--threads-only` runs just this).
 """
 
 import argparse
@@ -25,8 +27,6 @@ import datetime
 import json
 import os
 import platform
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -64,15 +64,25 @@ def reached(robot, q, T):
     return dp < 1e-5 and np.arccos(np.clip(c, -1, 1)) < 1e-4
 
 
-def child_threads(n):
-    """Child mode: batch times with the thread count RAYON_NUM_THREADS gave this process."""
-    robot = armlab.load("mover6")
-    Q = np.array([robot.random_configuration(seed=s) for s in range(n)])
-    robot.fk_many(Q[:100], "link6")
-    t_fk = min(once(lambda: robot.fk_many(Q, "link6"))[0] for _ in range(5))
-    Ts = robot.fk_many(Q, "link6")
-    t_ik = min(once(lambda: robot.ik_many("link6", Ts))[0] for _ in range(2))
-    print(json.dumps({"fk_many": t_fk, "ik_many": t_ik}))
+def thread_scaling(robot, Q, Ts, repeats):
+    """fk_many / ik_many over all of Q / Ts with threads=1 and threads=2, interleaved (so a
+    change in the machine's load hits both alike), `repeats` rounds; the best wall time of
+    each, the CPU time of that best run, and the load average before and after."""
+    load_before = os.getloadavg()
+    best = {}
+    for _ in range(repeats):
+        for k in (1, 2):
+            for what, f in (("fk_many", lambda: robot.fk_many(Q, "link6", threads=k)),
+                            ("ik_many", lambda: robot.ik_many("link6", Ts, threads=k))):
+                c0 = time.process_time()
+                t, _ = once(f)
+                cpu = time.process_time() - c0
+                if t < best.get((what, k), (float("inf"), 0))[0]:
+                    best[(what, k)] = (t, cpu)
+    out = {str(k): {w: {"wall": best[(w, k)][0], "cpu": best[(w, k)][1]} for w in ("fk_many", "ik_many")}
+           for k in (1, 2)}
+    out["load_before"], out["load_after"], out["repeats"] = load_before, os.getloadavg(), repeats
+    return out
 
 
 def pin_setup():
@@ -130,20 +140,35 @@ def rtb_setup():
     return rtb.__version__, fk, ik
 
 
+def print_threads(thr, n):
+    one, two = thr["1"], thr["2"]
+    for w in ("fk_many", "ik_many"):
+        print(f"{w} over {n}, threads 1 -> 2: {one[w]['wall'] / two[w]['wall']:.2f}x "
+              f"(1: {one[w]['wall'] * 1e3:.1f} ms wall, {one[w]['cpu'] * 1e3:.1f} ms CPU; "
+              f"2: {two[w]['wall'] * 1e3:.1f} ms wall, {two[w]['cpu'] * 1e3:.1f} ms CPU)")
+    print(f"best of {thr['repeats']} interleaved rounds; load average before "
+          f"{'/'.join(f'{x:.2f}' for x in thr['load_before'])}, after {'/'.join(f'{x:.2f}' for x in thr['load_after'])}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=10000)
     ap.add_argument("--json")
-    ap.add_argument("--child-threads", type=int)
+    ap.add_argument("--threads-only", action="store_true", help="only the 1 vs 2 thread scaling")
+    ap.add_argument("--repeats", type=int, default=5, help="rounds of the thread scaling")
     a = ap.parse_args()
-    if a.child_threads:
-        child_threads(a.child_threads)
-        return
     n = a.n
     robot = armlab.load("mover6")
     home = robot.home_configuration()
     Q = np.array([robot.random_configuration(seed=s) for s in range(n)])
     Ts = robot.fk_many(Q, "link6")
+    if a.threads_only:
+        thr = thread_scaling(robot, Q, Ts, a.repeats)
+        print_threads(thr, n)
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump({"date": datetime.date.today().isoformat(), "n": n, "threads": thr}, f, indent=1)
+        return
     few = list(range(min(n, 1000)))
     res = {"date": datetime.date.today().isoformat(), "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.platform()}",
            "python": platform.python_version(), "n": n, "rows": {}}
@@ -198,14 +223,7 @@ def main():
         rows["rtb"] = {"error": f"{type(e).__name__}: {e}"}
 
     # Threads.
-    thr = {}
-    for k in (1, 2):
-        env = dict(os.environ, RAYON_NUM_THREADS=str(k))
-        out = subprocess.run([sys.executable, __file__, "--child-threads", str(n)], env=env,
-                             capture_output=True, text=True, check=True)
-        thr[k] = json.loads(out.stdout)
-    res["threads"] = thr
-    res["scaling"] = {w: thr[1][w] / thr[2][w] for w in ("fk_many", "ik_many")}
+    res["threads"] = thread_scaling(robot, Q, Ts, a.repeats)
 
     a_ = rows["armlab"]
     print(f"{res['date']}  {res['machine']}  Python {res['python']}  N = {n}")
@@ -225,8 +243,7 @@ def main():
     for lib in ("pinocchio", "rtb"):
         if "error" in rows[lib]:
             print(f"{lib}: not measured: {rows[lib]['error']}")
-    print(f"threads 1 -> 2: fk_many {res['scaling']['fk_many']:.2f}x, ik_many {res['scaling']['ik_many']:.2f}x "
-          f"(1: {thr[1]['fk_many'] * 1e3:.1f} / {thr[1]['ik_many'] * 1e3:.0f} ms, 2: {thr[2]['fk_many'] * 1e3:.1f} / {thr[2]['ik_many'] * 1e3:.0f} ms)")
+    print_threads(res["threads"], n)
     if a.json:
         with open(a.json, "w") as f:
             json.dump(res, f, indent=1)
