@@ -241,7 +241,7 @@ body_constraint!(
     PyAiming,
     "ConstraintAiming",
     "aiming",
-    "`constraintAiming`: the z axis of `end_effector` points at `target_point` (3,, in `reference_body`), within `angular_tolerance` (rad)."
+    "`constraintAiming`: the z axis of `end_effector` points at `target_point` (3,) in `reference_body`, within `angular_tolerance` (rad)."
 );
 body_constraint!(
     PyCartesianBounds,

@@ -146,3 +146,41 @@ def test_batch_on_example_robot_data_arms(arm_urdf):
     assert Qs.shape == (20, n)
     ok = infos["success"]
     np.testing.assert_allclose(robot.fk_many(Qs, body)[ok], Ts[ok], atol=1e-5)
+
+
+def test_batches_give_the_same_rows_on_any_number_of_threads(mover6):
+    Q = np.array([mover6.random_configuration(seed=s) for s in range(101)])
+    one = mover6.fk_many(Q, "link6", threads=1)
+    assert np.array_equal(one, mover6.fk_many(Q, "link6", threads=2))
+    assert np.array_equal(one, mover6.fk_many(Q, "link6", threads=3))
+    Q1, i1 = mover6.ik_many("link6", one[:30], threads=1, seed=4)
+    Q2, i2 = mover6.ik_many("link6", one[:30], threads=2, seed=4)
+    assert np.array_equal(Q1, Q2) and np.array_equal(i1["iterations"], i2["iterations"])
+    assert i1["branch"] == [None] * 30
+    for bad in (0, 10**6):
+        with pytest.raises(armlab.InputError, match="threads: expected 1 to 256"):
+            mover6.fk_many(Q, "link6", threads=bad)
+
+
+def test_ik_many_infos_rows_are_single_infos(mover6):
+    Q = np.array([mover6.random_configuration(seed=s) for s in range(5)])
+    Ts = mover6.fk_many(Q, "link6")
+    Qs, infos = mover6.ik_many("link6", Ts, solver="analytic")
+    assert set(infos) == {"status", "success", "pose_error_norm", "iterations", "num_random_restarts",
+                          "exit_flag", "branch"}
+    assert all(len(v) == 5 for v in infos.values())
+    for i in range(5):
+        row = {k: v[i] for k, v in infos.items()}
+        _, info = mover6.inverse_kinematics("link6", Ts[i], solver="analytic")
+        assert row["branch"] == info["branch"] and row["status"] == info["status"]
+        assert row["exit_flag"] == info["exit_flag"]
+
+
+def test_ik_options_are_checked_by_name_and_type(mover6):
+    T = mover6.get_transform(mover6.home_configuration(), "link6")
+    with pytest.raises(armlab.InputError, match="unknown option 'max_iter'"):
+        mover6.inverse_kinematics("link6", T, max_iter=3)
+    with pytest.raises(armlab.InputError, match="max_iterations: expected an int >= 1"):
+        mover6.ik_many("link6", T[None], max_iterations="many")
+    with pytest.raises(armlab.InputError, match="enforce_joint_limits: expected a bool"):
+        mover6.inverse_kinematics("link6", T, enforce_joint_limits=1)
