@@ -64,23 +64,48 @@ def reached(robot, q, T):
     return dp < 1e-5 and np.arccos(np.clip(c, -1, 1)) < 1e-4
 
 
+def pool_schedstat(k):
+    """{thread name: (seconds on a CPU, seconds runnable but waiting for one)} of the threads of
+    armlab's `threads=k` pool (named armlab-k-i), from Linux's /proc/self/task/*/schedstat;
+    empty elsewhere."""
+    out = {}
+    try:
+        tids = os.listdir("/proc/self/task")
+    except OSError:
+        return out
+    for tid in tids:
+        try:
+            with open(f"/proc/self/task/{tid}/comm") as f:
+                name = f.read().strip()
+            if name.startswith(f"armlab-{k}-"):
+                with open(f"/proc/self/task/{tid}/schedstat") as f:
+                    run, wait = f.read().split()[:2]
+                out[name] = (int(run) * 1e-9, int(wait) * 1e-9)
+        except OSError:
+            pass
+    return out
+
+
 def thread_scaling(robot, Q, Ts, repeats):
     """fk_many / ik_many over all of Q / Ts with threads=1 and threads=2, interleaved (so a
-    change in the machine's load hits both alike), `repeats` rounds; the best wall time of
-    each, the CPU time of that best run, and the load average before and after."""
+    change in the machine's load hits both alike), `repeats` rounds. For the best wall time of
+    each: the process's CPU time and, per pool thread, its time on a CPU and its time runnable
+    but waiting for a CPU (what other processes took); and the load average before and after."""
     load_before = os.getloadavg()
     best = {}
     for _ in range(repeats):
         for k in (1, 2):
             for what, f in (("fk_many", lambda: robot.fk_many(Q, "link6", threads=k)),
                             ("ik_many", lambda: robot.ik_many("link6", Ts, threads=k))):
+                s0 = pool_schedstat(k)
                 c0 = time.process_time()
                 t, _ = once(f)
                 cpu = time.process_time() - c0
-                if t < best.get((what, k), (float("inf"), 0))[0]:
-                    best[(what, k)] = (t, cpu)
-    out = {str(k): {w: {"wall": best[(w, k)][0], "cpu": best[(w, k)][1]} for w in ("fk_many", "ik_many")}
-           for k in (1, 2)}
+                s1 = pool_schedstat(k)
+                per = {n: (s1[n][0] - s0.get(n, (0, 0))[0], s1[n][1] - s0.get(n, (0, 0))[1]) for n in s1}
+                if t < best.get((what, k), {"wall": float("inf")})["wall"]:
+                    best[(what, k)] = {"wall": t, "cpu": cpu, "threads": per}
+    out = {str(k): {w: best[(w, k)] for w in ("fk_many", "ik_many")} for k in (1, 2)}
     out["load_before"], out["load_after"], out["repeats"] = load_before, os.getloadavg(), repeats
     return out
 
@@ -146,6 +171,18 @@ def print_threads(thr, n):
         print(f"{w} over {n}, threads 1 -> 2: {one[w]['wall'] / two[w]['wall']:.2f}x "
               f"(1: {one[w]['wall'] * 1e3:.1f} ms wall, {one[w]['cpu'] * 1e3:.1f} ms CPU; "
               f"2: {two[w]['wall'] * 1e3:.1f} ms wall, {two[w]['cpu'] * 1e3:.1f} ms CPU)")
+        for k, r in (("1", one[w]), ("2", two[w])):
+            if r["threads"]:
+                cells = ", ".join(f"{name} ran {run * 1e3:.1f} ms, waited {wait * 1e3:.1f} ms"
+                                  for name, (run, wait) in sorted(r["threads"].items()))
+                print(f"    threads={k}: {cells}")
+        if one[w]["threads"] and two[w]["threads"]:
+            # Without the waits (the time other processes held the CPUs), the batch would take
+            # as long as its busiest thread ran: the scaling the code allows on free cores.
+            r1 = max(run for run, _ in one[w]["threads"].values())
+            r2 = max(run for run, _ in two[w]["threads"].values())
+            print(f"    busiest thread's time on a CPU: 1 -> 2 threads {r1 / r2:.2f}x "
+                  f"({r1 * 1e3:.1f} -> {r2 * 1e3:.1f} ms); not a wall time")
     print(f"best of {thr['repeats']} interleaved rounds; load average before "
           f"{'/'.join(f'{x:.2f}' for x in thr['load_before'])}, after {'/'.join(f'{x:.2f}' for x in thr['load_after'])}")
 
