@@ -2,7 +2,8 @@
 //!
 //! The `armlab` Python module (pyo3 + maturin, abi3 wheels for CPython >= 3.9): rigid body
 //! trees, forward kinematics, Jacobians, inverse kinematics (BFGS, Levenberg-Marquardt, the
-//! closed form) and batches on every core, numpy in and out. `pip install ./crates/armlab-py`
+//! closed form), generalized inverse kinematics, trajectories and batches on every core, numpy
+//! in and out. `pip install ./crates/armlab-py`
 //! from the repository root; docs/python.md describes the API, `armlab.pyi` types it.
 //!
 //! - `robot.rs`: `armlab.Robot` (a compiled `armlab::Model`, its workspace and IK solvers).
@@ -182,7 +183,9 @@ fn eul2tform<'py>(
 }
 
 /// armlab: robot manipulator kinematics from Rust. `armlab.load("mover6")` or a URDF path
-/// gives a `Robot`; see `help(armlab.Robot)` and docs/python.md.
+/// gives a `Robot`; see `help(armlab.Robot)` and docs/python.md. Generalized IK takes
+/// `armlab.Constraint*` objects or dicts; `armlab.trapveltraj`, `cubicpolytraj`,
+/// `quinticpolytraj`, `bsplinepolytraj`, `rottraj` and `transformtraj` make trajectories.
 #[pymodule(name = "armlab")]
 fn armlab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -18,8 +18,8 @@ use pyo3::types::{PyDict, PyList};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// A compiled robot: the toolbox's `rigidBodyTree` once it is complete, with forward
-/// kinematics, Jacobians, inverse kinematics (BFGS, Levenberg-Marquardt, closed form) and
-/// batches on every core.
+/// kinematics, Jacobians, inverse kinematics (BFGS, Levenberg-Marquardt, closed form),
+/// generalized inverse kinematics (constraints) and batches on every core.
 ///
 /// Make one with `armlab.load(name_or_urdf_path)` or `RigidBodyTree.compile()`. It is
 /// immutable and thread-safe; each call uses its own workspace, and IK solvers are kept per
