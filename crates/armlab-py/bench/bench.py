@@ -64,6 +64,9 @@ def reached(robot, q, T):
     return dp < 1e-5 and np.arccos(np.clip(c, -1, 1)) < 1e-4
 
 
+FK_CALLS = 20
+
+
 def pool_schedstat(k):
     """{thread name: (seconds on a CPU, seconds runnable but waiting for one)} of the threads of
     armlab's `threads=k` pool (named armlab-k-i), from Linux's /proc/self/task/*/schedstat;
@@ -87,7 +90,8 @@ def pool_schedstat(k):
 
 
 def thread_scaling(robot, Q, Ts, repeats):
-    """fk_many / ik_many over all of Q / Ts with threads=1 and threads=2, interleaved (so a
+    """fk_many (FK_CALLS calls, per call) / ik_many over all of Q / Ts with threads=1 and
+    threads=2, interleaved (so a
     change in the machine's load hits both alike), `repeats` rounds. For the best wall time of
     each: the process's CPU time and, per pool thread, its time on a CPU and its time runnable
     but waiting for a CPU (what other processes took); and the load average before and after."""
@@ -95,14 +99,19 @@ def thread_scaling(robot, Q, Ts, repeats):
     best = {}
     for _ in range(repeats):
         for k in (1, 2):
-            for what, f in (("fk_many", lambda: robot.fk_many(Q, "link6", threads=k)),
-                            ("ik_many", lambda: robot.ik_many("link6", Ts, threads=k))):
+            # One fk_many over 10,000 takes milliseconds: time FK_CALLS calls back to back and
+            # report the time per call (the per-thread times too), so that a single scheduling
+            # hiccup does not decide the figure.
+            for what, calls, f in (("fk_many", FK_CALLS, lambda: robot.fk_many(Q, "link6", threads=k)),
+                                   ("ik_many", 1, lambda: robot.ik_many("link6", Ts, threads=k))):
                 s0 = pool_schedstat(k)
                 c0 = time.process_time()
-                t, _ = once(f)
-                cpu = time.process_time() - c0
+                t, _ = once(lambda: [f() for _ in range(calls)])
+                t /= calls
+                cpu = (time.process_time() - c0) / calls
                 s1 = pool_schedstat(k)
-                per = {n: (s1[n][0] - s0.get(n, (0, 0))[0], s1[n][1] - s0.get(n, (0, 0))[1]) for n in s1}
+                per = {n: ((s1[n][0] - s0.get(n, (0, 0))[0]) / calls, (s1[n][1] - s0.get(n, (0, 0))[1]) / calls)
+                       for n in s1}
                 if t < best.get((what, k), {"wall": float("inf")})["wall"]:
                     best[(what, k)] = {"wall": t, "cpu": cpu, "threads": per}
     out = {str(k): {w: best[(w, k)] for w in ("fk_many", "ik_many")} for k in (1, 2)}
