@@ -125,3 +125,20 @@ def test_the_stubs_name_every_public_function_class_and_method():
     robot_stub = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Robot")
     methods = {n.name for n in robot_stub.body if isinstance(n, ast.FunctionDef)}
     assert {k for k in dir(armlab.Robot) if not k.startswith("_")} == methods
+
+
+def test_help_is_useful():
+    # help(armlab.load) shows the signature, what it accepts and what it raises; every public
+    # function, class and Robot method has a docstring.
+    import pydoc
+    text = pydoc.render_doc(armlab.load, renderer=pydoc.plaintext)
+    assert "load(name_or_urdf_path)" in text and "mover6" in text and "UrdfError" in text
+    for name in dir(armlab):
+        obj = getattr(armlab, name)
+        if not name.startswith("_") and callable(obj):
+            assert obj.__doc__ and len(obj.__doc__) > 20, name
+    for name in dir(armlab.Robot):
+        if not name.startswith("_"):
+            assert getattr(armlab.Robot, name).__doc__, name
+    assert "**options" in armlab.Robot.inverse_kinematics.__text_signature__
+    assert "max_iterations" in armlab.Robot.inverse_kinematics.__doc__
