@@ -2,11 +2,15 @@
 //!
 //! The `armlab` Python module (pyo3 + maturin, abi3 wheels for CPython >= 3.9): rigid body
 //! trees, forward kinematics, Jacobians, inverse kinematics (BFGS, Levenberg-Marquardt, the
-//! closed form) and batches on every core, numpy in and out. `pip install ./crates/armlab-py`
+//! closed form), generalized inverse kinematics, trajectories and batches on every core, numpy
+//! in and out. `pip install ./crates/armlab-py`
 //! from the repository root; docs/python.md describes the API, `armlab.pyi` types it.
 //!
 //! - `robot.rs`: `armlab.Robot` (a compiled `armlab::Model`, its workspace and IK solvers).
 //! - `tree.rs`: `Joint`, `RigidBody`, `RigidBodyTree`.
+//! - `batch.rs`: the batches on rayon (`fk_many`, `ik_many`), free of Python.
+//! - `gik.rs`: the generalized IK's constraint objects and dicts.
+//! - `traj.rs`: the trajectory generators (`trapveltraj`, ..., `transformtraj`).
 //! - `arrays.rs`: the numpy boundary (float64 only, shapes checked and named).
 //! - `errors.rs`: the exception classes and how the library's errors map onto them.
 //!
@@ -15,8 +19,11 @@
 #![allow(unsafe_code)]
 
 mod arrays;
+mod batch;
 mod errors;
+mod gik;
 mod robot;
+mod traj;
 mod tree;
 
 use armlab::spatial::{self, EulerSequence};
@@ -176,12 +183,16 @@ fn eul2tform<'py>(
 }
 
 /// armlab: robot manipulator kinematics from Rust. `armlab.load("mover6")` or a URDF path
-/// gives a `Robot`; see `help(armlab.Robot)` and docs/python.md.
+/// gives a `Robot`; see `help(armlab.Robot)` and docs/python.md. Generalized IK takes
+/// `armlab.Constraint*` objects or dicts; `armlab.trapveltraj`, `cubicpolytraj`,
+/// `quinticpolytraj`, `bsplinepolytraj`, `rottraj` and `transformtraj` make trajectories.
 #[pymodule(name = "armlab")]
 fn armlab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("BUILTIN_ROBOTS", armlab::robots::BUILTIN_NAMES.to_vec())?;
     errors::register(m)?;
+    gik::register(m)?;
+    traj::register(m)?;
     m.add_class::<PyRobot>()?;
     m.add_class::<PyJoint>()?;
     m.add_class::<PyBody>()?;

@@ -107,3 +107,38 @@ def test_output_error(tmp_path, mover6):
         mover6.show(tmp_path / "x.jpg")
     with pytest.raises(armlab.InputError, match="unknown view 'top'"):
         mover6.show(tmp_path / "x.svg", view="top")
+
+
+def test_the_stubs_name_every_public_function_class_and_method():
+    # armlab.pyi is written by hand: every public name of the module (and every Robot method)
+    # must appear in it, and it must name nothing the module lacks.
+    import ast
+    import os
+    stub = os.path.join(os.path.dirname(__file__), "..", "armlab.pyi")
+    tree = ast.parse(open(stub).read())
+    def typed_dict(n):
+        return isinstance(n, ast.ClassDef) and any(getattr(b, "id", "") == "TypedDict" for b in n.bases)
+    top = {n.name for n in tree.body
+           if isinstance(n, (ast.FunctionDef, ast.ClassDef)) and not typed_dict(n)}
+    public = {k for k in dir(armlab) if not k.startswith("_") and callable(getattr(armlab, k))}
+    assert public == top
+    robot_stub = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Robot")
+    methods = {n.name for n in robot_stub.body if isinstance(n, ast.FunctionDef)}
+    assert {k for k in dir(armlab.Robot) if not k.startswith("_")} == methods
+
+
+def test_help_is_useful():
+    # help(armlab.load) shows the signature, what it accepts and what it raises; every public
+    # function, class and Robot method has a docstring.
+    import pydoc
+    text = pydoc.render_doc(armlab.load, renderer=pydoc.plaintext)
+    assert "load(name_or_urdf_path)" in text and "mover6" in text and "UrdfError" in text
+    for name in dir(armlab):
+        obj = getattr(armlab, name)
+        if not name.startswith("_") and callable(obj):
+            assert obj.__doc__ and len(obj.__doc__) > 20, name
+    for name in dir(armlab.Robot):
+        if not name.startswith("_"):
+            assert getattr(armlab.Robot, name).__doc__, name
+    assert "**options" in armlab.Robot.inverse_kinematics.__text_signature__
+    assert "max_iterations" in armlab.Robot.inverse_kinematics.__doc__
