@@ -172,6 +172,18 @@ pub enum Error {
         /// The base's name.
         base: String,
     },
+    /// A flat buffer of a batch ([`crate::batch`]) whose length is not its rows times its width.
+    #[error("{what}: {len} values, expected {rows} rows of {width}")]
+    BatchShape {
+        /// Which buffer.
+        what: String,
+        /// Its length.
+        len: usize,
+        /// The batch's rows.
+        rows: usize,
+        /// Values per row.
+        width: usize,
+    },
     /// A joint that exists but takes no configuration entry (fixed, or a mimic joint).
     #[error("joint '{name}' is fixed or a mimic joint: it has no configuration entry (moving joints: {moving})")]
     NotAConfigJoint {

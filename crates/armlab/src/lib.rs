@@ -12,6 +12,7 @@
 //!   allocate in their loops.
 //! - [`spatial`]: transforms, rotations, quaternions, Euler angles (conventions documented there).
 //! - [`ik`]: inverse kinematics.
+//! - [`batch`]: FK, Jacobians and IK over many configurations or targets, on every core.
 //! - [`robots`]: built-in robots (`mover6`, `lab-task1`).
 //! - [`traj`]: trajectories (`trapveltraj`, `cubicpolytraj`, `quinticpolytraj`,
 //!   `bsplinepolytraj`, `rottraj`, `transformtraj`) and a jerk-limited streaming profile.
@@ -34,6 +35,7 @@
 //! assert!((t[(2, 3)] - 0.4425).abs() < 1e-9);
 //! ```
 
+pub mod batch;
 pub mod error;
 pub mod ik;
 pub mod model;

@@ -59,7 +59,8 @@ pub struct Args {
     /// "jacobian_ns", "solvers": [{"solver": "bfgs"|"lm"|"analytic", "successes",
     /// "success_rate", "verified_rate", "median_us", "mean_us", "p95_us", "p99_us",
     /// "worst_success_error", "false_successes", "median_iterations", "random_restarts"}],
-    /// "analytic_refused"}`.
+    /// "analytic_refused", "batch": {"threads", "fk_rows_per_s": [1 thread, threads],
+    /// "ik_rows_per_s": [..], "fk_scaling", "ik_scaling"}}`.
     #[arg(long)]
     pub json: bool,
 }
@@ -245,6 +246,72 @@ fn bench_solver(
     })
 }
 
+/// Throughput of the library's batches ([`armlab::batch`]) on one thread and on every core.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BatchScaling {
+    /// Threads of the second measurement (rayon's default: one per core).
+    pub threads: usize,
+    /// FK rows per second on 1 thread and on `threads`.
+    pub fk_rows_per_s: [f64; 2],
+    /// BFGS IK rows per second on 1 thread and on `threads`.
+    pub ik_rows_per_s: [f64; 2],
+    /// `fk_rows_per_s[1] / fk_rows_per_s[0]`.
+    pub fk_scaling: f64,
+    /// `ik_rows_per_s[1] / ik_rows_per_s[0]`.
+    pub ik_scaling: f64,
+}
+
+/// Times `fk_rows` (at least 200,000 rows: the configurations repeated) and BFGS `ik_rows` (every
+/// target, from `q0`) on a 1-thread pool and on one of rayon's default size, interleaved
+/// three times; each figure is the best of three (the least disturbed on a shared machine).
+fn batch_scaling(
+    model: &Arc<Model>,
+    frame: FrameId,
+    configs: &[Vec<f64>],
+    targets: &[Pose],
+    q0: &[f64],
+) -> Result<BatchScaling> {
+    let threads = rayon::current_num_threads().max(1);
+    let pools = [1, threads].map(|n| rayon::ThreadPoolBuilder::new().num_threads(n).build());
+    let [Ok(one), Ok(all)] = pools else {
+        bail!("could not start a thread pool for the batch figures");
+    };
+    let reps = 200_000usize.div_ceil(configs.len());
+    let qs: Vec<f64> = (0..reps)
+        .flat_map(|_| configs.iter().flatten().copied())
+        .collect();
+    let mut poses = vec![0.0; qs.len() / model.nq().max(1) * 16];
+    let params = IkParams::for_algorithm(Algorithm::Bfgs);
+    let job = armlab::batch::IkJob {
+        algorithm: Algorithm::Bfgs,
+        params: &params,
+        body: frame,
+        weights: &Weights::ONES,
+        targets,
+        guesses: q0,
+    };
+    let mut qout = vec![0.0; targets.len() * model.nq()];
+    let mut reports = vec![armlab::batch::RowReport::default(); targets.len()];
+    let (mut fk, mut ik) = ([0.0f64; 2], [0.0f64; 2]);
+    for _ in 0..3 {
+        for (k, pool) in [&one, &all].into_iter().enumerate() {
+            let t0 = Instant::now();
+            pool.install(|| armlab::batch::fk_rows(model, &qs, frame, FrameId::BASE, &mut poses))?;
+            fk[k] = fk[k].max((poses.len() / 16) as f64 / t0.elapsed().as_secs_f64());
+            let t0 = Instant::now();
+            pool.install(|| armlab::batch::ik_rows(model, &job, &mut qout, &mut reports))?;
+            ik[k] = ik[k].max(targets.len() as f64 / t0.elapsed().as_secs_f64());
+        }
+    }
+    Ok(BatchScaling {
+        threads,
+        fk_rows_per_s: fk,
+        ik_rows_per_s: ik,
+        fk_scaling: fk[1] / fk[0],
+        ik_scaling: ik[1] / ik[0],
+    })
+}
+
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -366,6 +433,7 @@ pub fn run(a: Args) -> Result<()> {
         reports.push(r);
     }
     bar.finish_and_clear();
+    let batch = batch_scaling(&model, frame, &configs, &targets, &q0s[0])?;
 
     if a.json {
         common::print_json(&serde_json::json!({
@@ -379,6 +447,7 @@ pub fn run(a: Args) -> Result<()> {
             "jacobian_ns": jacobian_ns,
             "solvers": reports,
             "analytic_refused": analytic_refused,
+            "batch": batch,
         }))
     } else {
         match &a.poses {
@@ -433,6 +502,14 @@ pub fn run(a: Args) -> Result<()> {
             println!("analytic: all solutions per pose (time per pose), success = a solution within limits");
         }
         println!("forward kinematics: {fk_ns:.1} ns per call; Jacobian (after FK): {jacobian_ns:.1} ns per call");
+        println!(
+            "batches (armlab::batch) on {} threads against 1: FK {:.2}x ({:.0} rows/s on 1), BFGS IK {:.2}x ({:.0} rows/s on 1)",
+            batch.threads,
+            batch.fk_scaling,
+            batch.fk_rows_per_s[0],
+            batch.ik_scaling,
+            batch.ik_rows_per_s[0]
+        );
         Ok(())
     }
 }

@@ -62,7 +62,10 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let cos = (cb & !swap) | (sb & swap);
     let sin_sign = (q & 2) << 62;
     let cos_sign = (q.wrapping_add(1) & 2) << 62;
-    (f64::from_bits(sin ^ sin_sign), f64::from_bits(cos ^ cos_sign))
+    (
+        f64::from_bits(sin ^ sin_sign),
+        f64::from_bits(cos ^ cos_sign),
+    )
 }
 
 #[cfg(test)]
@@ -102,7 +105,10 @@ mod tests {
             let x = f64::from(k) * std::f64::consts::FRAC_PI_2 + 0.3;
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
-            assert!((s - s0).abs() < 4e-16 && (c - c0).abs() < 4e-16, "{k}: {s} {c}");
+            assert!(
+                (s - s0).abs() < 4e-16 && (c - c0).abs() < 4e-16,
+                "{k}: {s} {c}"
+            );
         }
         assert!(sin_cos(f64::NAN).0.is_nan());
     }
