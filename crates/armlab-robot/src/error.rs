@@ -75,6 +75,9 @@ pub enum RobotError {
     /// the driver did about it).
     #[error("interrupted: {0}")]
     Interrupted(String),
+    /// A straight-line move cannot be carried out as asked; nothing was sent.
+    #[error("refused: straight line: {0}")]
+    Linear(#[from] crate::linear::LinearRefusal),
     /// A joint reported an error during a motion; the driver stopped the arm.
     #[error("joint {joint} reported error bits 0x{bits:02X} ({names}); motion stopped")]
     JointFault {

@@ -27,6 +27,10 @@
 //!   from it in one call.
 //! - [`flange`]: [`flange::FlangeIk`], IK of the flange within the driver's limits through the
 //!   one IK interface, checked by FK: the one piece of IK glue the CLI and the ROS nodes share.
+//! - [`linear`]: [`linear::LinearPlanner`], straight-line moves of the flange (`transformtraj`,
+//!   then IK at every control cycle from the previous answer), planned in full and refused
+//!   before the first frame when the line crosses a singularity, leaves the limits, needs a
+//!   branch change, fails IK or is too fast.
 //! - [`clock`]: the [`clock::Clock`] trait, the real clock and a manual (virtual) one.
 //!
 //! ## Example: a move on the simulated arm, on a virtual clock
@@ -51,6 +55,7 @@ pub mod clock;
 pub mod driver;
 mod error;
 pub mod flange;
+pub mod linear;
 pub mod protocol;
 pub mod sim;
 pub mod spec;

@@ -206,14 +206,8 @@ fn refusals_send_no_motion_command() {
     assert!(matches!(e, RobotError::OutOfLimits { joint: 5, .. }), "{e}");
     // A trajectory segment too fast: joint 1 by 20 deg in 0.5 s = 40 deg/s (max 30).
     let traj = [
-        TrajectoryPoint {
-            time_s: 0.5,
-            q: deg([10.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        },
-        TrajectoryPoint {
-            time_s: 1.0,
-            q: deg([30.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        },
+        TrajectoryPoint::new(0.5, deg([10.0, 0.0, 0.0, 0.0, 0.0, 0.0])),
+        TrajectoryPoint::new(1.0, deg([30.0, 0.0, 0.0, 0.0, 0.0, 0.0])),
     ];
     let e = d.follow(&traj, &mut |_| {}).unwrap_err();
     assert!(matches!(e, RobotError::TooFast { joint: 1, .. }), "{e}");
@@ -251,18 +245,9 @@ fn follow_a_timed_trajectory() {
     d.reset_and_enable().unwrap();
     // Joint 1 up 15 deg in 1 s (15 deg/s), then joint 3 down 10 deg in 1 s, back in 1 s.
     let traj = [
-        TrajectoryPoint {
-            time_s: 1.0,
-            q: deg([15.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        },
-        TrajectoryPoint {
-            time_s: 2.0,
-            q: deg([15.0, 0.0, -10.0, 0.0, 0.0, 0.0]),
-        },
-        TrajectoryPoint {
-            time_s: 3.0,
-            q: deg([0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        },
+        TrajectoryPoint::new(1.0, deg([15.0, 0.0, 0.0, 0.0, 0.0, 0.0])),
+        TrajectoryPoint::new(2.0, deg([15.0, 0.0, -10.0, 0.0, 0.0, 0.0])),
+        TrajectoryPoint::new(3.0, deg([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])),
     ];
     let r = d.follow(&traj, &mut |_| {}).unwrap();
     // Cycle 0 holds; cycle k >= 1 sends the point of time k * 20 ms. Its reply reports where
@@ -702,4 +687,49 @@ fn referencing_can_be_aborted_and_disables_every_joint() {
     // And it can be referenced afterwards, to the end.
     let s = d.reference(&mut |_| {}).unwrap();
     assert!(s.all_referenced());
+}
+
+#[test]
+fn follow_with_velocities_is_the_hermite_spline_of_the_samples() {
+    use armlab::traj::{quinticpolytraj, QuinticOptions};
+    // Joint 1: the rest-to-rest quintic 0 -> 0.3 rad in 2 s, sampled every 0.5 s only.
+    // Closed form q(t) = D (10 u^3 - 15 u^4 + 6 u^5), u = t / T. Hermite interpolation of
+    // exact values and slopes misses it by at most h^4 / 384 max|q''''| = 0.5^4 / 384 * 360 D / T^4
+    // = 1.1e-3 rad; straight lines between the samples by up to h^2 / 8 max|q''| = 1.4e-2 rad.
+    let (d, t_end) = (0.3, 2.0);
+    let exact = |t: f64| {
+        let u = t / t_end;
+        d * (10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5))
+    };
+    let wpts =
+        nalgebra::DMatrix::from_row_slice(6, 2, &[0.0, d, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.]);
+    let times = [0.0, 0.5, 1.0, 1.5, 2.0];
+    let tr = quinticpolytraj(&wpts, &[0.0, t_end], &times, &QuinticOptions::default()).unwrap();
+    let points: Vec<TrajectoryPoint> = (0..times.len())
+        .map(|k| TrajectoryPoint {
+            time_s: times[k],
+            q: std::array::from_fn(|i| tr.q[(i, k)]),
+            qd: Some(std::array::from_fn(|i| tr.qd[(i, k)])),
+        })
+        .collect();
+    let worst = |pts: &[TrajectoryPoint]| {
+        let mut d = lockstep([0.0; 6]);
+        d.reset_and_enable().unwrap();
+        let r = d.follow(pts, &mut |_| {}).unwrap();
+        assert!((r.final_position[0] - 0.3).abs() < 1e-4);
+        assert_within_velocity_limits(&r, d.config());
+        r.samples
+            .iter()
+            .filter(|s| s.t_s <= t_end)
+            .map(|s| (s.commanded[0] - exact(s.t_s)).abs())
+            .fold(0.0, f64::max)
+    };
+    let hermite = worst(&points);
+    assert!(hermite < 1.2e-3, "{hermite}");
+    let linear: Vec<TrajectoryPoint> = points
+        .iter()
+        .map(|p| TrajectoryPoint { qd: None, ..*p })
+        .collect();
+    let lin = worst(&linear);
+    assert!(lin > 5e-3 && lin < 1.5e-2, "{lin}");
 }

@@ -337,8 +337,40 @@ impl<B: ArmBackend> Bridge<B> {
         }
     }
 
+    /// Point `k`'s velocities in joint order (`None` when the message has none): every point
+    /// gives one per joint name or none does (point 0 decides), all finite.
+    fn trajectory_velocities(
+        &self,
+        msg: &'static str,
+        k: usize,
+        p: &crate::msgs::JointTrajectoryPoint,
+        idx: &[usize],
+        first: &crate::msgs::JointTrajectoryPoint,
+    ) -> Result<Option<[f64; MOVER6_NUM_JOINTS]>, InputError> {
+        let field = format!("points[{k}].velocities");
+        if first.velocities.is_empty() {
+            if !p.velocities.is_empty() {
+                return Err(InputError::OutOfRange {
+                    msg,
+                    what: format!("{field} given but points[0].velocities empty: give velocities at every point or at none"),
+                });
+            }
+            return Ok(None);
+        }
+        check_len(msg, &field, p.velocities.len(), MOVER6_NUM_JOINTS)?;
+        check_finite(msg, &field, &p.velocities)?;
+        let mut v = [0.0; MOVER6_NUM_JOINTS];
+        for (j, &i) in idx.iter().enumerate() {
+            v[i] = p.velocities[j];
+        }
+        Ok(Some(v))
+    }
+
     /// `trajectory_msgs/JointTrajectory`: all six joints, strictly increasing times, every point
     /// within the limits; a single point at time 0 is a move at the override-scaled speed.
+    /// Velocities (at every point or at none) make the motion the cubic Hermite spline through
+    /// the points (the driver's `JointPath`, the same for every backend); without them it is
+    /// linear between the points.
     pub fn on_trajectory(&mut self, m: &JointTrajectory) -> Result<String, InputError> {
         const MSG: &str = "JointTrajectory";
         let idx = joint_indices(MSG, &m.joint_names)?;
@@ -367,6 +399,7 @@ impl<B: ArmBackend> Bridge<B> {
                 q[i] = p.positions[j];
             }
             self.check_limits(MSG, &q)?;
+            let qd = self.trajectory_velocities(MSG, k, p, &idx, &m.points[0])?;
             let t = p.time_from_start;
             let ok = if k == 0 { t >= 0.0 } else { t > prev_t };
             if !ok {
@@ -376,7 +409,7 @@ impl<B: ArmBackend> Bridge<B> {
                 });
             }
             prev_t = t;
-            pts.push(TrajectoryPoint { time_s: t, q });
+            pts.push(TrajectoryPoint { time_s: t, q, qd });
         }
         if pts.len() == 1 && pts[0].time_s == 0.0 {
             let q = pts[0].q;
@@ -732,6 +765,7 @@ mod tests {
             joint_names: names(&["joint6", "joint5", "joint4", "joint3", "joint2", "joint1"]),
             points: vec![JointTrajectoryPoint {
                 positions: vec![0.6, 0.0, 0.0, 0.0, 0.0, 0.1],
+                velocities: vec![],
                 time_from_start: 2.0,
             }],
         };
@@ -745,12 +779,71 @@ mod tests {
     }
 
     #[test]
+    fn trajectory_velocities_make_a_hermite_spline() {
+        let mut b = bridge();
+        // Joint 1 (named last): rest at 0 -> 0.1 rad moving at 0.2 rad/s at t = 1 s -> 0.3 rad
+        // at rest at t = 2 s. By hand, Hermite at s = 1/2 (h00 = h01 = 1/2, h10 = 1/8,
+        // h11 = -1/8): t = 0.5 s gives 0.1/2 - 0.2/8 = 0.025; t = 1.5 s gives
+        // (0.1 + 0.3)/2 + 0.2/8 = 0.225 (the straight line would give 0.05 and 0.2).
+        let v = |x: f64| vec![0.0, 0.0, 0.0, 0.0, 0.0, x];
+        let t = JointTrajectory {
+            joint_names: names(&["joint6", "joint5", "joint4", "joint3", "joint2", "joint1"]),
+            points: vec![
+                JointTrajectoryPoint {
+                    positions: v(0.1),
+                    velocities: v(0.2),
+                    time_from_start: 1.0,
+                },
+                JointTrajectoryPoint {
+                    positions: v(0.3),
+                    velocities: v(0.0),
+                    time_from_start: 2.0,
+                },
+            ],
+        };
+        b.on_trajectory(&t).unwrap();
+        run(&mut b, 0.5);
+        let q = b.joint_state().unwrap().positions;
+        assert!((q[0] - 0.025).abs() < 1e-9, "{q:?}");
+        run(&mut b, 1.0);
+        let q = b.joint_state().unwrap().positions;
+        assert!((q[0] - 0.225).abs() < 1e-9, "{q:?}");
+        run(&mut b, 1.0);
+        assert!((b.joint_state().unwrap().positions[0] - 0.3).abs() < 1e-12);
+        // Velocities at some points only, or of the wrong length, are ignored with the reason.
+        let mut mixed = t.clone();
+        mixed.points[1].velocities.clear();
+        let mut late = t.clone();
+        late.points[0].velocities.clear();
+        let mut short = t.clone();
+        short.points[1].velocities.pop();
+        for (m, want) in [
+            (mixed, "points[1].velocities has 0 values"),
+            (late, "give velocities at every point or at none"),
+            (short, "points[1].velocities has 5 values"),
+        ] {
+            let err = b.on_trajectory(&m).unwrap_err().to_string();
+            assert!(err.contains(want), "{err} should contain {want}");
+        }
+        // A Hermite segment whose peak, not its chord, is too fast is refused: rest to rest
+        // over 0.4 rad in 1 s has the chord 0.4 rad/s (within 30 deg/s = 0.524 rad/s) but
+        // peaks at 1.5 * 0.4 = 0.6 rad/s = 34.377 deg/s half way.
+        let mut peak = t.clone();
+        peak.points.truncate(1);
+        peak.points[0].positions = v(0.4 + 0.3);
+        peak.points[0].velocities = v(0.0);
+        let err = b.on_trajectory(&peak).unwrap_err().to_string();
+        assert!(err.contains("refused: joint 1 at 34.377 deg/s"), "{err}");
+    }
+
+    #[test]
     fn bad_trajectories_are_ignored() {
         let mut b = bridge();
         let good = JointTrajectory {
             joint_names: names(&MOVER6_JOINT_NAMES),
             points: vec![JointTrajectoryPoint {
                 positions: vec![0.1; 6],
+                velocities: vec![],
                 time_from_start: 1.0,
             }],
         };
@@ -763,6 +856,7 @@ mod tests {
         let mut back = good.clone();
         back.points.push(JointTrajectoryPoint {
             positions: vec![0.1; 6],
+            velocities: vec![],
             time_from_start: 0.5,
         });
         let mut nan = good.clone();

@@ -13,6 +13,7 @@ use crate::backend::{
 };
 use armlab::robots::MOVER6_NUM_JOINTS;
 use armlab::robots::{mover6_limits_rad, mover6_max_velocity_rad_s};
+use armlab_robot::driver::JointPath;
 use std::time::Duration;
 
 #[derive(Debug, Clone)]
@@ -26,8 +27,7 @@ enum Motion {
         target: [f64; MOVER6_NUM_JOINTS],
     },
     Follow {
-        start: [f64; MOVER6_NUM_JOINTS],
-        points: Vec<TrajectoryPoint>,
+        path: JointPath,
         elapsed: f64,
     },
 }
@@ -165,29 +165,15 @@ impl ArmBackend for FakeArm {
 
     fn follow(&mut self, points: &[TrajectoryPoint]) -> Result<(), BackendError> {
         self.ready()?;
-        let mut prev_t = 0.0;
-        let mut prev_q = self.q;
         for p in points {
             self.check_limits(&p.q)?;
-            let dt = p.time_s - prev_t;
-            for i in 0..MOVER6_NUM_JOINTS {
-                let dq = (p.q[i] - prev_q[i]).abs();
-                if dq > 1e-12 && (dt <= 0.0 || dq / dt > self.vmax[i] * (1.0 + 1e-9)) {
-                    return Err(BackendError::Refused(format!(
-                        "trajectory too fast for joint{} before t = {} s",
-                        i + 1,
-                        p.time_s
-                    )));
-                }
-            }
-            prev_t = p.time_s;
-            prev_q = p.q;
         }
-        self.motion = Motion::Follow {
-            start: self.q,
-            points: points.to_vec(),
-            elapsed: 0.0,
-        };
+        // The driver's interpolation (linear, or cubic Hermite with velocities) and its exact
+        // per-segment speed check.
+        let refused = |e: armlab_robot::RobotError| BackendError::Refused(e.to_string());
+        let path = JointPath::new(&self.q, points).map_err(refused)?;
+        path.check_speeds(&self.vmax).map_err(refused)?;
+        self.motion = Motion::Follow { path, elapsed: 0.0 };
         Ok(())
     }
 
@@ -287,32 +273,10 @@ impl ArmBackend for FakeArm {
                     true
                 }
             }
-            Motion::Follow {
-                start,
-                points,
-                elapsed,
-            } => {
+            Motion::Follow { path, elapsed } => {
                 *elapsed += dt;
-                let t = *elapsed;
-                let mut prev_t = 0.0;
-                let mut prev_q = *start;
-                let mut done = true;
-                for p in points.iter() {
-                    if t < p.time_s {
-                        let s = (t - prev_t) / (p.time_s - prev_t);
-                        for i in 0..MOVER6_NUM_JOINTS {
-                            self.q[i] = prev_q[i] + (p.q[i] - prev_q[i]) * s;
-                        }
-                        done = false;
-                        break;
-                    }
-                    prev_t = p.time_s;
-                    prev_q = p.q;
-                }
-                if done {
-                    self.q = prev_q;
-                }
-                !done
+                self.q = path.sample(*elapsed);
+                *elapsed < path.duration()
             }
         };
         if keep {
@@ -391,10 +355,7 @@ mod tests {
             Err(BackendError::Refused(_))
         ));
         // 1 rad in 0.1 s on joint1 (max 30 deg/s = 0.52 rad/s).
-        let p = TrajectoryPoint {
-            time_s: 0.1,
-            q: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        };
+        let p = TrajectoryPoint::new(0.1, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(matches!(a.follow(&[p]), Err(BackendError::Refused(_))));
         assert_eq!(a.positions(), [0.0; 6]);
     }
@@ -403,14 +364,8 @@ mod tests {
     fn follow_interpolates_in_time() {
         let mut a = ready_arm();
         let pts = [
-            TrajectoryPoint {
-                time_s: 1.0,
-                q: [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
-            },
-            TrajectoryPoint {
-                time_s: 2.0,
-                q: [0.2, 0.3, 0.0, 0.0, 0.0, 0.0],
-            },
+            TrajectoryPoint::new(1.0, [0.2, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            TrajectoryPoint::new(2.0, [0.2, 0.3, 0.0, 0.0, 0.0, 0.0]),
         ];
         a.follow(&pts).unwrap();
         for _ in 0..15 {

@@ -23,6 +23,10 @@ pub struct JointJog {
 pub struct JointTrajectoryPoint {
     /// Positions (rad), one per joint name of the trajectory.
     pub positions: Vec<f64>,
+    /// Velocities (rad/s), one per joint name, or empty. Given at every point, the arm follows
+    /// the cubic Hermite spline through the points with these velocities (armlab-robot's
+    /// `driver::JointPath`); empty at every point, straight lines between the points.
+    pub velocities: Vec<f64>,
     /// Time from the start of the trajectory (s).
     pub time_from_start: f64,
 }

@@ -33,8 +33,9 @@
 //! `move_to` moves all joints on one synchronised trapezoidal profile in joint space: ramp
 //! time `t_a = min(ramp, T / 2)`, duration `T = ramp + max_i |dq_i| / v_i`, which keeps every
 //! joint's peak speed `|dq_i| / (T - t_a)` at or below its `v_i`. `jog` ramps each joint to
-//! its velocity and back within the given duration. `follow` interpolates a timed joint
-//! trajectory linearly at the cycle.
+//! its velocity and back within the given duration. `follow` samples a timed joint trajectory
+//! at the cycle, linearly between its points or, when they carry velocities, on the cubic
+//! Hermite spline through them ([`JointPath`]).
 //!
 //! # Interrupting a motion
 //!
@@ -48,10 +49,13 @@
 //! `ControlFlow::Break(Interrupt::Switch(plan))` to go on with another plan that starts where
 //! and how fast the arm is going (a jog that blends into the next: [`Plan::jog_from`]).
 
+mod path;
 mod plan;
 
 pub use std::ops::ControlFlow;
 
+pub use path::{parse_trajectory_json, JointPath};
+pub(crate) use plan::check_config as check_joints;
 pub use plan::{Plan, TrajectoryPoint};
 
 use crate::clock::Clock;
@@ -573,6 +577,19 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         plan::check_trajectory_shape(&self.config, trajectory)?;
         let start = self.ready()?.positions();
         Plan::follow(&self.config, &start, trajectory)
+    }
+
+    /// Plans a straight-line move of the flange from the current position with `planner`
+    /// ([`LinearPlanner::plan`](crate::linear::LinearPlanner::plan): every cycle's IK and every
+    /// refusal before anything is sent); run it with [`execute`](Self::execute) on its `plan`.
+    pub fn plan_linear(
+        &mut self,
+        planner: &mut crate::linear::LinearPlanner,
+        target: &crate::linear::LineTarget,
+        opts: &crate::linear::LinearOptions,
+    ) -> Result<crate::linear::LinearPlan> {
+        let start = self.ready()?.positions();
+        planner.plan(&self.config, &start, target, opts)
     }
 
     /// Moves to `target` (radians) on a synchronised trapezoidal profile at

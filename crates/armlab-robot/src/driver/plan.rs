@@ -5,12 +5,31 @@ use crate::error::{Result, RobotError};
 use crate::protocol::NUM_JOINTS;
 
 /// A point of a timed joint trajectory.
+///
+/// JSON (the `armlab robot follow --file` list form): `{"time_s": t, "q": [6 numbers]}`,
+/// optionally with `"qd": [6 numbers]`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrajectoryPoint {
     /// Time from the start of the motion, seconds.
     pub time_s: f64,
     /// Joint values, radians.
     pub q: Joints,
+    /// Joint velocities at this point, rad/s, or `None`. When every point has them the motion
+    /// is a cubic Hermite spline through the points with these slopes; when none has them it is
+    /// linear between the points (see [`JointPath`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<Joints>,
+}
+
+impl TrajectoryPoint {
+    /// A point without velocities (linear interpolation to it).
+    pub fn new(time_s: f64, q: Joints) -> Self {
+        TrajectoryPoint {
+            time_s,
+            q,
+            qd: None,
+        }
+    }
 }
 
 /// A motion as tick setpoints, one row per control cycle (the first row is sent one cycle
@@ -136,6 +155,17 @@ impl Plan {
         let ticks_per_cycle =
             c.max_velocity_rad_s[i] * c.cycle.as_secs_f64() * c.scaling[i].ticks_per_rad().abs();
         (ticks_per_cycle + 1e-9).floor() as i32
+    }
+
+    /// A plan from one configuration per cycle (`path[k]` is sent at cycle `k + 1`), rounded
+    /// as every plan is; `planned_s` its duration.
+    pub(crate) fn from_path(
+        c: &DriverConfig,
+        start: &Joints,
+        path: &[Joints],
+        planned_s: f64,
+    ) -> Result<Self> {
+        Self::quantize(c, start, path, planned_s)
     }
 
     /// Rounds a path (one configuration per cycle) to ticks so that no step exceeds the rated
@@ -303,10 +333,12 @@ impl Plan {
         Self::quantize(c, start, &path, d)
     }
 
-    /// A timed trajectory, interpolated linearly at the cycle.
+    /// A timed trajectory sampled at the cycle: linear between the points, or cubic Hermite
+    /// when the points carry velocities ([`JointPath`](super::JointPath)). Refused if a segment
+    /// is faster than the rated speed (its exact peak, for a Hermite segment) or a sampled
+    /// position leaves the limits (a Hermite segment can overshoot its points).
     pub fn follow(c: &DriverConfig, start: &Joints, traj: &[TrajectoryPoint]) -> Result<Self> {
         check_trajectory_shape(c, traj)?;
-        let mut pts: Vec<(f64, Joints, String)> = Vec::with_capacity(traj.len() + 1);
         if traj[0].time_s == 0.0 {
             for i in 0..NUM_JOINTS {
                 if (traj[0].q[i] - start[i]).abs() > 0.5f64.to_radians() {
@@ -318,46 +350,24 @@ impl Plan {
                     )));
                 }
             }
-        } else {
-            pts.push((0.0, *start, "the current position".into()));
         }
-        for (k, p) in traj.iter().enumerate() {
-            pts.push((p.time_s, p.q, format!("trajectory point {k}")));
-        }
-        for w in pts.windows(2) {
-            let dt = w[1].0 - w[0].0;
+        let path = super::JointPath::new(start, traj)?;
+        path.check_speeds(&c.max_velocity_rad_s)?;
+        let cycle = c.cycle.as_secs_f64();
+        let t_end = path.duration();
+        let n = (t_end / cycle).ceil() as usize;
+        let mut out: Vec<Joints> = Vec::with_capacity(n);
+        for k in 1..=n {
+            let q = path.sample((k as f64 * cycle).min(t_end));
             for i in 0..NUM_JOINTS {
-                let v = (w[1].1[i] - w[0].1[i]).abs() / dt;
-                if v > c.max_velocity_rad_s[i] * (1.0 + 1e-12) {
-                    return Err(RobotError::TooFast {
-                        joint: i + 1,
-                        speed_deg_s: deg(v),
-                        max_deg_s: (deg(c.max_velocity_rad_s[i]) * 1e6).round() / 1e6,
-                        context: format!("between {} and {}", w[0].2, w[1].2),
-                    });
+                let [lo, hi] = c.limits_rad[i];
+                if q[i] < lo - 1e-9 || q[i] > hi + 1e-9 {
+                    return Err(limits_err(c, i, q[i]));
                 }
             }
+            out.push(q);
         }
-        let cycle = c.cycle.as_secs_f64();
-        let t_end = pts[pts.len() - 1].0;
-        let n = (t_end / cycle).ceil() as usize;
-        let mut seg = 0usize;
-        let path: Vec<Joints> = (1..=n)
-            .map(|k| {
-                let t = (k as f64 * cycle).min(t_end);
-                while seg + 1 < pts.len() - 1 && pts[seg + 1].0 < t {
-                    seg += 1;
-                }
-                if pts.len() == 1 {
-                    return pts[0].1;
-                }
-                let (t0, q0, _) = &pts[seg];
-                let (t1, q1, _) = &pts[seg + 1];
-                let a = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
-                std::array::from_fn(|i| q0[i] + (q1[i] - q0[i]) * a)
-            })
-            .collect();
-        Self::quantize(c, start, &path, t_end)
+        Self::quantize(c, start, &out, t_end)
     }
 
     /// Checks every setpoint against the limits (one tick of slack for rounding) and every

@@ -207,7 +207,7 @@ const POINT_DEF: &str = "float64[] positions\nfloat64[] velocities\nfloat64[] ac
 pub struct JointTrajectoryPoint {
     /// Positions (rad).
     pub positions: Vec<f64>,
-    /// Velocities (ignored).
+    /// Velocities (rad/s, one per joint name or none; see `msgs::JointTrajectoryPoint`).
     pub velocities: Vec<f64>,
     /// Accelerations (ignored).
     pub accelerations: Vec<f64>,
@@ -586,6 +586,7 @@ impl From<&JointTrajectory> for msgs::JointTrajectory {
                 .iter()
                 .map(|p| msgs::JointTrajectoryPoint {
                     positions: p.positions.clone(),
+                    velocities: p.velocities.clone(),
                     time_from_start: f64::from(p.time_from_start.sec)
                         + f64::from(p.time_from_start.nsec) * 1e-9,
                 })
@@ -659,6 +660,7 @@ mod tests {
             joint_names: MOVER6_JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
             points: vec![JointTrajectoryPoint {
                 positions: vec![0.1; 6],
+                velocities: vec![0.0, 0.25, 0.0, 0.0, 0.0, -0.5],
                 time_from_start: RosDuration {
                     sec: 1,
                     nsec: 500_000_000,
@@ -672,5 +674,7 @@ mod tests {
         assert_eq!(back, m);
         let t: msgs::JointTrajectory = (&back).into();
         assert_eq!(t.points[0].time_from_start, 1.5);
+        // The velocities reach the bridge's message.
+        assert_eq!(t.points[0].velocities, vec![0.0, 0.25, 0.0, 0.0, 0.0, -0.5]);
     }
 }

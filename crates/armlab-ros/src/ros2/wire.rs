@@ -88,7 +88,7 @@ pub struct JointJog {
 pub struct JointTrajectoryPoint {
     /// Positions (rad).
     pub positions: Vec<f64>,
-    /// Velocities (ignored).
+    /// Velocities (rad/s, one per joint name or none; see `msgs::JointTrajectoryPoint`).
     pub velocities: Vec<f64>,
     /// Accelerations (ignored).
     pub accelerations: Vec<f64>,
@@ -246,6 +246,7 @@ impl From<&JointTrajectory> for msgs::JointTrajectory {
                 .iter()
                 .map(|p| msgs::JointTrajectoryPoint {
                     positions: p.positions.clone(),
+                    velocities: p.velocities.clone(),
                     time_from_start: f64::from(p.time_from_start.sec)
                         + f64::from(p.time_from_start.nanosec) * 1e-9,
                 })
@@ -307,5 +308,31 @@ pub(super) fn to_stamp(t: std::time::SystemTime) -> Time {
     Time {
         sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
         nanosec: d.subsec_nanos(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trajectory_velocities_reach_the_bridge_message() {
+        let m = JointTrajectory {
+            joint_names: vec!["joint1".into()],
+            points: vec![JointTrajectoryPoint {
+                positions: vec![0.1],
+                velocities: vec![-0.25],
+                time_from_start: RosDuration {
+                    sec: 2,
+                    nanosec: 250_000_000,
+                },
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        let t: msgs::JointTrajectory = (&m).into();
+        assert_eq!(t.points[0].velocities, vec![-0.25]);
+        assert_eq!(t.points[0].positions, vec![0.1]);
+        assert_eq!(t.points[0].time_from_start, 2.25);
     }
 }
