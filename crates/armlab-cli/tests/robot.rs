@@ -367,3 +367,217 @@ fn follow_a_trajectory_file_and_refuse_a_too_fast_one() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An `armlab sim` over TCP that starts at `start` (radians).
+fn sim_at(start: &[f64; 6]) -> Sim {
+    let start = start.map(|x| x.to_string()).join(",");
+    let mut child = Command::new(BIN)
+        .args(["sim", "--listen", "127.0.0.1:0", "--json"])
+        .args(["--watchdog-ms", "250", "--start", &start])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    let v: Value = serde_json::from_str(&line).unwrap();
+    let addr = v["listening"].as_str().unwrap().to_string();
+    Sim {
+        child,
+        addr,
+        stdout,
+    }
+}
+
+/// Distance of `p` from the segment `a`-`b`.
+fn off_line(
+    p: nalgebra::Vector3<f64>,
+    a: nalgebra::Vector3<f64>,
+    b: nalgebra::Vector3<f64>,
+) -> f64 {
+    let d = b - a;
+    let u = ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+    (p - a - d * u).norm()
+}
+
+/// `x,y,z,roll,pitch,yaw` (URDF rpy) of the flange at `q`.
+fn flange_pose_arg(q: &[f64; 6]) -> String {
+    use armlab::spatial::{tform2eul, EulerSequence};
+    let model = armlab::robots::mover6().unwrap().compile().unwrap();
+    let t = model
+        .get_transform(&mut model.workspace(), q, "link6", None)
+        .unwrap();
+    let e = tform2eul(&t, EulerSequence::ZYX);
+    [t[(0, 3)], t[(1, 3)], t[(2, 3)], e[2], e[1], e[0]]
+        .map(|x| format!("{x:.12}"))
+        .join(",")
+}
+
+const QA: [f64; 6] = [0.4, 0.3, -0.5, 0.6, 0.5, -0.3];
+
+#[test]
+fn move_linear_keeps_the_flange_on_the_line_over_tcp_and_refuses_bad_lines() {
+    let sim = sim_at(&QA);
+    let transport = sim.transport();
+    let a = flange(&QA);
+    let b = a + nalgebra::Vector3::new(-0.03, 0.05, -0.06);
+    let target = format!("{},{},{}", b.x, b.y, b.z);
+    let out = Command::new(BIN)
+        .args(["robot", "--transport", &transport, "--json", "--speed", "1"])
+        .args(["move", "--linear", "--target", &target])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The sim's reported joints, sampled every 0.1 s on the progress lines (degrees to 0.01:
+    // 0.1 mm of flange at most), stay within 1 mm of the line.
+    let mut sampled = 0;
+    for line in err.lines().filter(|l| l.starts_with("progress")) {
+        let inside = line.split("q=[").nth(1).unwrap().split(']').next().unwrap();
+        let q: Vec<f64> = inside
+            .split(',')
+            .map(|x| x.trim().parse::<f64>().unwrap().to_radians())
+            .collect();
+        let q: [f64; 6] = q.try_into().unwrap();
+        let d = off_line(flange(&q), a, b);
+        assert!(d < 1e-3 + 1e-4, "{d} m off the line at {line}");
+        sampled += 1;
+    }
+    assert!(sampled >= 5, "{err}");
+    assert!(err.contains("straight line: 0.08"), "{err}");
+    let p = f64s(&v["flange_position"]);
+    let end = (nalgebra::Vector3::new(p[0], p[1], p[2]) - b).norm();
+    assert!(end < 1e-3, "ends {end} m from the target");
+    let here = f64s(&v["final_config"]);
+
+    // Refused before moving, one line each: through the wrist singularity (to the pose with
+    // q5 mirrored), and in 0.2 s (too fast, naming the joint and the speed it needs).
+    let mut mirrored = QA;
+    mirrored[4] = -QA[4];
+    let e = fails(&[
+        "robot",
+        "--transport",
+        &transport,
+        "move",
+        "--linear",
+        "--target",
+        &flange_pose_arg(&mirrored),
+    ]);
+    assert!(
+        e.contains("refused: straight line: the line passes a singularity"),
+        "{e}"
+    );
+    let back = format!("{},{},{}", a.x, a.y, a.z);
+    let e = fails(&[
+        "robot",
+        "--transport",
+        &transport,
+        "move",
+        "--linear",
+        "--target",
+        &back,
+        "--duration",
+        "0.2",
+    ]);
+    assert!(e.contains("refused: straight line: joint"), "{e}");
+    assert!(e.contains("deg/s"), "{e}");
+    // Out of reach: the arm stretches first (the elbow singularity).
+    let e = fails(&[
+        "robot",
+        "--transport",
+        &transport,
+        "move",
+        "--linear",
+        "--target",
+        "2,0,0.3",
+    ]);
+    assert!(e.contains("passes a singularity"), "{e}");
+    // Nothing moved.
+    let s = robot(&sim, &["status"]);
+    for i in 0..6 {
+        let q = s["joints"][i]["position_rad"].as_f64().unwrap();
+        assert!((q - here[i]).abs() < 1e-2, "joint {} moved", i + 1);
+    }
+    // --linear needs --target; --duration needs --linear.
+    fails(&["robot", "move", "--linear", "--config", "home"]);
+    fails(&["robot", "move", "--config", "home", "--duration", "2"]);
+}
+
+#[test]
+fn move_linear_out_of_the_limits_is_refused_over_tcp() {
+    // Joint 1 at 125 deg, to the flange pose of 135 deg (limit 130), quintic timing.
+    let mut q1 = QA;
+    q1[0] = 125f64.to_radians();
+    let mut q2 = q1;
+    q2[0] = 135f64.to_radians();
+    let sim = sim_at(&q1);
+    let e = fails(&[
+        "robot",
+        "--transport",
+        &sim.transport(),
+        "move",
+        "--linear",
+        "--time-scaling",
+        "quintic",
+        "--target",
+        &flange_pose_arg(&q2),
+    ]);
+    assert!(
+        e.contains("refused: straight line: joint 1 leaves its limits"),
+        "{e}"
+    );
+    assert!(e.contains("outside [-130.000, 130.000] deg"), "{e}");
+}
+
+#[test]
+fn follow_the_output_of_armlab_traj() {
+    let dir = std::env::temp_dir().join(format!("armlab-robot-traj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, times: &str| {
+        let out = Command::new(BIN)
+            .args(["traj", "quintic", "mover6", "--waypoints"])
+            .args(["0,0,0,0,0,0;20,10,-10,0,5,30", "--degrees"])
+            .args(["--times", times, "--samples", "31", "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let path = dir.join(name);
+        std::fs::write(&path, &out.stdout).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    // 3 s: joint 6 peaks at 15/8 * 30 / 3 = 18.75 deg/s (max 100), joint 1 at 12.5 (max 30).
+    let ok = write("ok.json", "0,3");
+    let v = json(&["robot", "--virtual-time", "--json", "follow", "--file", &ok]);
+    let q = f64s(&v["final_config_deg"]);
+    let want = [20.0, 10.0, -10.0, 0.0, 5.0, 30.0];
+    for i in 0..6 {
+        // Joints 5 and 6: 1024 ticks per turn (0.35 deg).
+        assert!((q[i] - want[i]).abs() < 0.36, "joint {}: {q:?}", i + 1);
+    }
+    // In 0.5 s joint 1 would peak at 15/8 * 20 / 0.5 = 75 deg/s (max 30): refused.
+    let fast = write("fast.json", "0,0.5");
+    let err = fails(&["robot", "--virtual-time", "follow", "--file", &fast]);
+    assert!(err.contains("refused: joint 1 at"), "{err}");
+    assert!(err.contains("exceeds its maximum 30 deg/s"), "{err}");
+    // Neither form: one line naming the file.
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"t": [1], "q": [[0, 0]]}"#).unwrap();
+    let err = fails(&[
+        "robot",
+        "--virtual-time",
+        "follow",
+        "--file",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("bad.json: invalid request: q[0] has 2 values"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -7,6 +7,7 @@ use armlab::robots::MOVER6_NUM_JOINTS;
 use armlab_robot::driver::{
     ArmStatus, Driver, DriverConfig, Joints, MotionReport, Progress, TrajectoryPoint,
 };
+use armlab_robot::linear::{LineTarget, LinearOptions, LinearPlanner, LinearScaling};
 use armlab_robot::spec::{DynDriver, OpenOptions, TransportSpec};
 use std::io::Write;
 use std::time::Duration;
@@ -66,13 +67,20 @@ pub enum Action {
         degrees: bool,
     },
     /// Follow a timed joint trajectory from a JSON file: `[{"time_s": t, "q": [q1,..,q6]}, ..]`
-    /// (seconds from the start, radians; times increasing).
+    /// (seconds from the start, radians; times increasing; optional `"qd"` velocities, rad/s),
+    /// or the output of `armlab traj --json` (`{"t": [..], "q": [[..]], "qd": [[..]], ..}`).
+    /// With velocities at every point the arm follows the cubic Hermite spline through the
+    /// points; without, straight lines between them.
     Follow {
         /// The trajectory file.
         #[arg(long)]
         file: std::path::PathBuf,
     },
-    /// Move to a configuration (--config) or to a flange pose solved by IK (--target).
+    /// Move to a configuration (--config) or to a flange pose solved by IK (--target); with
+    /// --linear the flange moves to --target along a straight line (IK at every control cycle,
+    /// all planned and checked before the arm moves: refused, with the reason, if the line
+    /// passes a singularity, leaves the joint limits, needs a change of IK branch, leaves the
+    /// reach of IK, or needs more than a joint's speed; see docs/robot.md).
     Move {
         /// Joint values q1,...,q6 (radians unless --degrees), or `home`.
         #[arg(long, allow_hyphen_values = true, conflicts_with = "target")]
@@ -85,7 +93,28 @@ pub enum Action {
         /// Read angles in degrees.
         #[arg(long)]
         degrees: bool,
+        /// Move the flange along the straight line to --target (a position-only target keeps
+        /// the current orientation); timed from the joint speeds and --speed.
+        #[arg(long, requires = "target")]
+        linear: bool,
+        /// With --linear: the duration in seconds, (0, 600] (default: the shortest within
+        /// --speed of every joint's maximum; a duration that needs more than a joint's maximum
+        /// speed is refused).
+        #[arg(long, requires = "linear")]
+        duration: Option<f64>,
+        /// With --linear: the time scaling along the line.
+        #[arg(long, value_enum, default_value = "trapezoid")]
+        time_scaling: TimeScalingArg,
     },
+}
+
+/// `--time-scaling` of `move --linear`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TimeScalingArg {
+    /// Trapezoidal speed along the line, ramping as `move` does.
+    Trapezoid,
+    /// The rest-to-rest quintic (smooth start and stop).
+    Quintic,
 }
 
 type Dyn = DynDriver;
@@ -283,6 +312,60 @@ fn parse_pose(s: &str, degrees: bool) -> Result<armlab::spatial::Pose> {
     Ok(armlab::spatial::pose_from_xyz_rpy(xyz, rpy))
 }
 
+/// A trajectory file in either of `armlab robot follow`'s JSON forms (armlab-robot's
+/// `driver::parse_trajectory_json`), the error naming the file.
+fn read_trajectory(file: &std::path::Path, text: &str) -> Result<Vec<TrajectoryPoint>> {
+    armlab_robot::driver::parse_trajectory_json(text)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+}
+
+/// `move --linear --target ..`: the target (position only keeps the current orientation) and
+/// the options.
+fn linear_request(
+    target: &str,
+    degrees: bool,
+    duration: Option<f64>,
+    scaling: TimeScalingArg,
+) -> Result<(LineTarget, LinearOptions)> {
+    let n = common::parse_numbers(target, "--target")?.len();
+    let pose = parse_pose(target, degrees)?;
+    let t = if n == 3 {
+        let p = pose.translation.vector;
+        LineTarget::Position([p.x, p.y, p.z])
+    } else {
+        LineTarget::Pose(pose)
+    };
+    let opts = LinearOptions {
+        scaling: match scaling {
+            TimeScalingArg::Trapezoid => LinearScaling::Trapezoid,
+            TimeScalingArg::Quintic => LinearScaling::Quintic,
+        },
+        duration_s: duration,
+        ..LinearOptions::default()
+    };
+    Ok((t, opts))
+}
+
+/// Plans the straight line in full (armlab-robot's `linear` module: refused before the arm
+/// moves), runs it, and prints what `move` prints plus one summary line on stderr.
+fn run_linear(a: &Args, d: &mut Dyn, target: &LineTarget, opts: &LinearOptions) -> Result<()> {
+    let mut planner = LinearPlanner::mover6()?;
+    prepare(d)?;
+    let lp = d.plan_linear(&mut planner, target, opts)?;
+    let length = (lp.target.translation.vector - lp.start.translation.vector).norm();
+    eprintln!(
+        "straight line: {length:.4} m in {:.2} s ({} cycles, {}); every setpoint within {:.3} mm of the line; smallest Jacobian singular value {:.3e}",
+        lp.duration_s,
+        lp.configs.len(),
+        opts.scaling.name(),
+        lp.max_line_error_m * 1e3,
+        lp.min_singular_value
+    );
+    let r = d.execute(&lp.plan, &mut progress_printer())?;
+    let last = lp.configs.last().copied().unwrap_or(r.final_position);
+    print_motion(a, &last, &r)
+}
+
 fn six(v: Vec<f64>, what: &str) -> Result<Joints> {
     v.try_into().map_err(|v: Vec<f64>| {
         anyhow::anyhow!(
@@ -304,6 +387,7 @@ pub fn run(a: Args) -> Result<()> {
         MoveConfig(Joints),
         MoveTarget(armlab::spatial::Pose, bool),
         Follow(Vec<TrajectoryPoint>),
+        MoveLinear((LineTarget, LinearOptions)),
     }
     let plan = match &a.action {
         Action::Status => Plan::Status,
@@ -327,18 +411,29 @@ pub fn run(a: Args) -> Result<()> {
         Action::Follow { file } => {
             let text = std::fs::read_to_string(file)
                 .with_context(|| format!("reading {}", file.display()))?;
-            let traj: Vec<TrajectoryPoint> = serde_json::from_str(&text).with_context(|| {
-                format!(
-                    "{}: expected [{{\"time_s\": t, \"q\": [6 numbers]}}, ..]",
-                    file.display()
-                )
-            })?;
-            Plan::Follow(traj)
+            Plan::Follow(read_trajectory(file, &text)?)
+        }
+        Action::Move {
+            target: Some(t),
+            degrees,
+            linear: true,
+            duration,
+            time_scaling,
+            ..
+        } => Plan::MoveLinear(linear_request(t, *degrees, *duration, *time_scaling)?),
+        Action::Move {
+            target,
+            linear,
+            duration,
+            ..
+        } if (*linear && target.is_none()) || (!*linear && duration.is_some()) => {
+            bail!("move: --linear needs --target, and --duration needs --linear")
         }
         Action::Move {
             config,
             target,
             degrees,
+            ..
         } => match (config, target) {
             (Some(c), None) => {
                 let q = if c.trim() == "home" {
@@ -395,6 +490,7 @@ pub fn run(a: Args) -> Result<()> {
             let last = traj.last().map(|p| p.q).unwrap_or([0.0; MOVER6_NUM_JOINTS]);
             print_motion(&a, &last, &r)
         }
+        Plan::MoveLinear((target, opts)) => run_linear(&a, &mut d, &target, &opts),
         Plan::MoveTarget(pose, position_only) => {
             let seed = d.positions()?;
             let q = solve_target(&pose, &seed, position_only)?;
