@@ -49,7 +49,7 @@
 //! `ControlFlow::Break(Interrupt::Switch(plan))` to go on with another plan that starts where
 //! and how fast the arm is going (a jog that blends into the next: [`Plan::jog_from`]).
 
-mod path;
+pub mod path;
 mod plan;
 
 pub use std::ops::ControlFlow;

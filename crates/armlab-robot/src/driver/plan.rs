@@ -16,7 +16,7 @@ pub struct TrajectoryPoint {
     pub q: Joints,
     /// Joint velocities at this point, rad/s, or `None`. When every point has them the motion
     /// is a cubic Hermite spline through the points with these slopes; when none has them it is
-    /// linear between the points (see [`JointPath`]).
+    /// linear between the points (see [`JointPath`](super::JointPath)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub qd: Option<Joints>,
 }
