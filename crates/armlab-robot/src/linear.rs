@@ -24,7 +24,7 @@
 //!    cycle warm-started from the previous cycle's answer (the solver's buffers are reused: no
 //!    allocation per cycle), with the same checks, plus the speed check.
 //! 5. **The plan.** The cycle configurations are rounded to encoder ticks
-//!    ([`Plan`](crate::driver::Plan)) and validated like every plan.
+//!    ([`Plan`]) and validated like every plan.
 //!
 //! IK is armlab's numeric solver ([`armlab::ik::NumericSolver`], BFGS, pose weights all 1,
 //! solution tolerance 1e-6, no random restarts, joint limits not enforced so that leaving them
