@@ -83,5 +83,35 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// A serial chain of `n` revolute joints (`n + 1` links), as a URDF.
+fn chain(n: usize) -> String {
+    let mut s = String::from("<robot name=\"chain\">\n  <link name=\"l0\"/>\n");
+    for i in 1..=n {
+        s.push_str(&format!(
+            "  <link name=\"l{i}\"/>\n  <joint name=\"j{i}\" type=\"revolute\">\n    <parent link=\"l{}\"/><child link=\"l{i}\"/>\n    <origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/>\n    <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>\n  </joint>\n",
+            i - 1
+        ));
+    }
+    s.push_str("</robot>\n");
+    s
+}
+
+/// Import time against chain length: linear means the time per link stays the same from 1,000
+/// to 16,000 links (issue 18 measured 10k links 0.6 s, 40k 15 s before the tree's name index).
+fn chains(c: &mut Criterion) {
+    let mut g = c.benchmark_group("chain import (parse+validate+convert)");
+    g.sample_size(10);
+    for n in [1_000usize, 4_000, 16_000] {
+        let text = chain(n);
+        g.throughput(criterion::Throughput::Elements(n as u64));
+        g.bench_function(format!("{n} links"), |b| {
+            b.iter(|| {
+                black_box(armlab_urdf::import_str(black_box(&text), &Default::default()).unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, chains);
 criterion_main!(benches);

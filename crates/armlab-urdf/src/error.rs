@@ -25,6 +25,18 @@ pub enum ErrorKind {
     /// The file could not be read.
     #[error("cannot read the file: {0}")]
     Io(String),
+    /// The file is not UTF-8 text; the position is the first invalid byte's.
+    #[error("not UTF-8 text: invalid byte sequence at byte offset {0}")]
+    NotUtf8(usize),
+    /// A size limit of the importer is exceeded (file bytes, nesting depth, XML nodes, entity
+    /// expansion; the limits are listed in `docs/urdf.md` and in [`crate::parse`]).
+    #[error("{what}: more than the limit of {limit}")]
+    Limit {
+        /// The quantity, e.g. `file size 70000000 bytes`.
+        what: String,
+        /// The limit.
+        limit: u64,
+    },
     /// The text is not well-formed XML.
     #[error("not well-formed XML: {0}")]
     Xml(String),

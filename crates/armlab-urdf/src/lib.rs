@@ -121,7 +121,63 @@ pub fn import_str(text: &str, opts: &ImportOptions) -> Result<Import> {
     import_named(text, name, &opts.search_path)
 }
 
-/// Imports a URDF file. Relative mesh paths resolve against the file's directory unless the
+/// Reads a URDF file's text: at most [`parse::MAX_URDF_BYTES`] bytes, only a regular file
+/// (not a folder, a device such as `/dev/zero`, a FIFO or a socket) or, for the path `-`, the
+/// standard input; the text must be UTF-8 (an error gives the line, column and byte offset of
+/// the first invalid byte).
+pub fn read_urdf_text(path: &Path) -> Result<String> {
+    use std::io::Read;
+    let file = path.display().to_string();
+    let io_err = |m: String| UrdfError::new(&file, Pos::default(), "", ErrorKind::Io(m));
+    let too_large = |n: u64| {
+        UrdfError::new(
+            &file,
+            Pos::default(),
+            "",
+            ErrorKind::Limit {
+                what: format!("file size {n} bytes"),
+                limit: parse::MAX_URDF_BYTES,
+            },
+        )
+    };
+    let bytes = if path.as_os_str() == "-" {
+        let mut b = Vec::new();
+        std::io::stdin()
+            .lock()
+            .take(parse::MAX_URDF_BYTES + 1)
+            .read_to_end(&mut b)
+            .map_err(|e| io_err(e.to_string()))?;
+        if b.len() as u64 > parse::MAX_URDF_BYTES {
+            return Err(too_large(b.len() as u64));
+        }
+        b
+    } else {
+        // Refuse an oversize regular file by its size, before reading.
+        if let Ok(m) = std::fs::metadata(path) {
+            if m.is_file() && m.len() > parse::MAX_URDF_BYTES {
+                return Err(too_large(m.len()));
+            }
+        }
+        mesh::read_bounded(path, parse::MAX_URDF_BYTES).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::InvalidData {
+                too_large(parse::MAX_URDF_BYTES + 1)
+            } else {
+                io_err(e.to_string())
+            }
+        })?
+    };
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        // The valid prefix is UTF-8, so its line index gives the position.
+        let prefix = std::str::from_utf8(&bytes[..at]).unwrap_or("");
+        let pos = parse::LineIndex::new(prefix).pos(at);
+        UrdfError::new(&file, pos, "", ErrorKind::NotUtf8(at))
+    })
+}
+
+/// Imports a URDF file (read by [`read_urdf_text`]: bounded, regular files or `-` for the
+/// standard input). Relative mesh paths resolve against the file's directory unless the
 /// options give another base directory. A path ending in `.xacro` is expanded first (with no
 /// `$(arg)` values; see [`import_xacro_file`] to give some).
 pub fn import_file(path: impl AsRef<Path>, opts: &ImportOptions) -> Result<Import> {
@@ -130,8 +186,7 @@ pub fn import_file(path: impl AsRef<Path>, opts: &ImportOptions) -> Result<Impor
         return import_xacro_file(path, opts, &xacro::XacroOptions::default());
     }
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| UrdfError::new(&file, Pos::default(), "", ErrorKind::Io(e.to_string())))?;
+    let text = read_urdf_text(path)?;
     let mut search = opts.search_path.clone();
     if search.base_dir.is_none() {
         search.base_dir = path.parent().map(Path::to_path_buf);

@@ -3,6 +3,19 @@
 //! Checks made here are the ones a single element can answer: required attributes and elements,
 //! numbers, a zero axis, lower above upper, xacro constructs. Checks that need the whole robot
 //! (names, parents, roots, cycles) are in [`crate::validate`].
+//!
+//! # Limits
+//!
+//! Work and memory are bounded before and while the XML is parsed; each limit is refused with
+//! an [`ErrorKind::Limit`] naming it:
+//!
+//! | limit | value | checked |
+//! |---|---|---|
+//! | file size | [`MAX_URDF_BYTES`] (64 MiB) | [`crate::import_file`], before reading (regular files only) |
+//! | element nesting depth | [`MAX_DEPTH`] (256) | by a scan of the text before the XML parser (which recurses per level) runs |
+//! | XML nodes (elements, texts, comments) | [`MAX_NODES`] (2,000,000) | by the XML parser |
+//! | entity expansion | [`MAX_ENTITY_EXPANSION`] (1 MiB of replacement text in all) | from the DTD, before the XML parser runs; an entity value may not contain markup (`<`) |
+//! | warnings of one kind (unknown elements) | [`MAX_SAME_WARNINGS`] (100), then one summary | while reading |
 
 use crate::desc::*;
 use crate::error::{ErrorKind, Pos, Result, UrdfError, Warning};
@@ -43,6 +56,245 @@ impl<'a> LineIndex<'a> {
 }
 
 const XACRO_NS_HINT: &str = "xacro";
+
+/// Largest URDF file [`crate::import_file`] reads, bytes (64 MiB; the Mover6's is 9 KB, a
+/// 100,000-link chain about 30 MB).
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// Deepest element nesting accepted (a URDF needs 5 levels; xacro output the same).
+pub const MAX_DEPTH: usize = 256;
+
+/// Most XML nodes (elements, text runs, comments, processing instructions) in one document.
+pub const MAX_NODES: u32 = 2_000_000;
+
+/// Most replacement text all entity references of a document may expand to, bytes (1 MiB).
+pub const MAX_ENTITY_EXPANSION: u64 = 1 << 20;
+
+/// Most warnings of one kind (an unknown element in `<robot>`) listed one by one; the rest
+/// are counted in one last warning.
+pub const MAX_SAME_WARNINGS: usize = 100;
+
+/// Finds the end of `pat` searched from `from`: the index just past it, or `None`.
+fn find_from(b: &[u8], from: usize, pat: &[u8]) -> Option<usize> {
+    b.get(from..)?
+        .windows(pat.len())
+        .position(|w| w == pat)
+        .map(|k| from + k + pat.len())
+}
+
+/// The index just past the `>` closing a tag or declaration that starts at `from`, skipping
+/// quoted values (and, with `brackets`, a `[...]` internal subset). `None` if unterminated.
+fn tag_end(b: &[u8], from: usize, brackets: bool) -> Option<usize> {
+    let mut i = from;
+    let mut quote = 0u8;
+    let mut depth = 0usize;
+    while i < b.len() {
+        let c = b[i];
+        if quote != 0 {
+            if c == quote {
+                quote = 0;
+            }
+        } else {
+            match c {
+                b'"' | b'\'' => quote = c,
+                b'[' if brackets => depth += 1,
+                b']' if brackets => depth = depth.saturating_sub(1),
+                b'<' if brackets && depth > 0 && b[i..].starts_with(b"<!--") => {
+                    i = find_from(b, i + 4, b"-->")?;
+                    continue;
+                }
+                b'>' if depth == 0 => return Some(i + 1),
+                _ => {}
+            }
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The general entities a DTD internal subset declares: name and literal value.
+fn dtd_entities(dtd: &str) -> Vec<(&str, &str)> {
+    let mut out = Vec::new();
+    let mut rest = dtd;
+    while let Some(k) = rest.find("<!ENTITY") {
+        rest = &rest[k + 8..];
+        let t = rest.trim_start();
+        if t.starts_with('%') {
+            continue; // parameter entities are not expanded in content
+        }
+        let name_end = t
+            .find(|c: char| c.is_whitespace() || c == '"' || c == '\'' || c == '>')
+            .unwrap_or(t.len());
+        let name = &t[..name_end];
+        let after = t[name_end..].trim_start();
+        let Some(q) = after.chars().next().filter(|c| *c == '"' || *c == '\'') else {
+            continue; // SYSTEM / PUBLIC: external, refused by the XML parser
+        };
+        let body = &after[1..];
+        let value = body.find(q).map_or(body, |e| &body[..e]);
+        out.push((name, value));
+    }
+    out
+}
+
+/// The `&name;` references in `text`, by entity index (predefined and character references
+/// are not counted).
+fn count_refs(text: &str, names: &std::collections::HashMap<&str, usize>, counts: &mut [u64]) {
+    let mut rest = text;
+    while let Some(k) = rest.find('&') {
+        rest = &rest[k + 1..];
+        if let Some(e) = rest.find(';') {
+            if let Some(&i) = names.get(&rest[..e]) {
+                counts[i] = counts[i].saturating_add(1);
+            }
+        }
+    }
+}
+
+/// Checks, before the XML parser runs, the nesting depth ([`MAX_DEPTH`]) and the entity
+/// expansion ([`MAX_ENTITY_EXPANSION`]): a scan that skips comments, CDATA, processing
+/// instructions, quoted attribute values and the DOCTYPE. It only bounds what the parser will
+/// do; malformed text is left to the parser to report.
+fn precheck(text: &str, file: &str, lines: &LineIndex) -> Result<()> {
+    let b = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0usize;
+    let mut dtd: Option<&str> = None;
+    let mut body_start = 0usize;
+    while let Some(k) = b[i..].iter().position(|&c| c == b'<') {
+        let s = i + k;
+        let rest = &b[s..];
+        let end = if rest.starts_with(b"<!--") {
+            find_from(b, s + 4, b"-->")
+        } else if rest.starts_with(b"<![CDATA[") {
+            find_from(b, s + 9, b"]]>")
+        } else if rest.starts_with(b"<?") {
+            find_from(b, s + 2, b"?>")
+        } else if rest.starts_with(b"<!DOCTYPE") {
+            let e = tag_end(b, s + 9, true);
+            if let Some(e) = e {
+                dtd = Some(&text[s..e]);
+                body_start = e;
+            }
+            e
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            tag_end(b, s + 2, false)
+        } else {
+            let e = tag_end(b, s + 1, false);
+            if let Some(e) = e {
+                if b[e - 2] != b'/' {
+                    depth += 1;
+                    if depth > MAX_DEPTH {
+                        return Err(UrdfError::new(
+                            file,
+                            lines.pos(s),
+                            "",
+                            ErrorKind::Limit {
+                                what: "element nesting depth".into(),
+                                limit: MAX_DEPTH as u64,
+                            },
+                        ));
+                    }
+                }
+            }
+            e
+        };
+        match end {
+            Some(e) => i = e,
+            None => break,
+        }
+    }
+    let Some(dtd) = dtd else {
+        return Ok(());
+    };
+    let ents = dtd_entities(dtd);
+    if ents.is_empty() {
+        return Ok(());
+    }
+    let dtd_pos = lines.pos(text.find("<!DOCTYPE").unwrap_or(0));
+    let limit_err = |what: String| {
+        UrdfError::new(
+            file,
+            dtd_pos,
+            "",
+            ErrorKind::Limit {
+                what,
+                limit: MAX_ENTITY_EXPANSION,
+            },
+        )
+    };
+    let names: std::collections::HashMap<&str, usize> =
+        ents.iter().enumerate().map(|(i, (n, _))| (*n, i)).collect();
+    if let Some((name, _)) = ents.iter().find(|(_, v)| v.contains('<')) {
+        return Err(UrdfError::new(
+            file,
+            dtd_pos,
+            "",
+            ErrorKind::Xml(format!(
+                "entity '{name}' holds markup ('<'), which armlab's importer does not expand"
+            )),
+        ));
+    }
+    // expanded[i]: bytes entity i expands to, its references expanded (a cycle counts as
+    // over the limit; the XML parser refuses loops too).
+    let n = ents.len();
+    let mut expanded: Vec<Option<u64>> = vec![None; n];
+    let mut refs: Vec<Vec<u64>> = Vec::with_capacity(n);
+    for (_, v) in &ents {
+        let mut c = vec![0u64; n];
+        count_refs(v, &names, &mut c);
+        refs.push(c);
+    }
+    fn size(
+        i: usize,
+        ents: &[(&str, &str)],
+        refs: &[Vec<u64>],
+        expanded: &mut [Option<u64>],
+        visiting: &mut Vec<bool>,
+    ) -> u64 {
+        if let Some(x) = expanded[i] {
+            return x;
+        }
+        if visiting[i] {
+            return u64::MAX;
+        }
+        visiting[i] = true;
+        // The value's own text, each reference `&name;` replaced by what it expands to.
+        let mut total = ents[i].1.len() as u64;
+        for (j, &c) in refs[i].iter().enumerate() {
+            if c > 0 {
+                let sj = size(j, ents, refs, expanded, visiting);
+                let written = (ents[j].0.len() as u64 + 2).saturating_mul(c);
+                total = total
+                    .saturating_sub(written)
+                    .saturating_add(sj.saturating_mul(c));
+            }
+        }
+        visiting[i] = false;
+        expanded[i] = Some(total);
+        total
+    }
+    let mut visiting = vec![false; n];
+    let mut top = vec![0u64; n];
+    count_refs(&text[body_start..], &names, &mut top);
+    let mut total = 0u64;
+    for (i, &c) in top.iter().enumerate() {
+        if c > 0 {
+            let si = size(i, &ents, &refs, &mut expanded, &mut visiting);
+            total = total.saturating_add(si.saturating_mul(c));
+        }
+    }
+    if total > MAX_ENTITY_EXPANSION {
+        let what = if total == u64::MAX {
+            "entity expansion (unbounded)".to_string()
+        } else {
+            format!("entity expansion {total} bytes")
+        };
+        return Err(limit_err(what));
+    }
+    Ok(())
+}
 
 struct Parser<'a> {
     file: &'a str,
@@ -460,15 +712,22 @@ fn child<'a, 'i>(n: N<'a, 'i>, tag: &str) -> Option<N<'a, 'i>> {
 /// source in errors. Only element-local checks are made; see [`crate::validate`] for the rest.
 pub fn parse_str(text: &str, file: &str) -> Result<(Robot, Vec<Warning>)> {
     let lines = LineIndex::new(text);
+    precheck(text, file, &lines)?;
     let opts = ParsingOptions {
         allow_dtd: true,
-        nodes_limit: 50_000_000,
+        nodes_limit: MAX_NODES,
     };
     let doc = Document::parse_with_options(text, opts).map_err(|e| {
         let p = e.pos();
-        let pos = Pos {
-            line: p.row,
-            column: p.col,
+        let pos = match e {
+            // roxmltree reports these at 1:1: the text ended where it is cut off.
+            roxmltree::Error::UnexpectedEndOfStream | roxmltree::Error::UnclosedRootNode => {
+                lines.pos(text.len())
+            }
+            _ => Pos {
+                line: p.row,
+                column: p.col,
+            },
         };
         match &e {
             roxmltree::Error::UnknownNamespace(prefix, _) if prefix == "xacro" => UrdfError::new(
@@ -476,6 +735,15 @@ pub fn parse_str(text: &str, file: &str) -> Result<(Robot, Vec<Warning>)> {
                 pos,
                 "",
                 ErrorKind::Xacro("a 'xacro:' element or attribute".into()),
+            ),
+            roxmltree::Error::NodesLimitReached => UrdfError::new(
+                file,
+                pos,
+                "",
+                ErrorKind::Limit {
+                    what: "XML nodes (elements, texts, comments)".into(),
+                    limit: MAX_NODES.into(),
+                },
             ),
             _ => UrdfError::new(file, pos, "", ErrorKind::Xml(e.to_string())),
         }
@@ -497,6 +765,8 @@ pub fn parse_str(text: &str, file: &str) -> Result<(Robot, Vec<Warning>)> {
         joints: Vec::new(),
         materials: Vec::new(),
     };
+    let mut unknown = 0usize;
+    let mut last_unknown = None;
     for c in root.children().filter(|c| c.is_element()) {
         if c.tag_name().namespace().is_some() {
             continue;
@@ -510,10 +780,21 @@ pub fn parse_str(text: &str, file: &str) -> Result<(Robot, Vec<Warning>)> {
             }
             "gazebo" | "transmission" | "sensor" => {}
             other => {
-                let msg = format!("unknown element <{other}> in <robot> is ignored");
-                p.warn(c, msg)
+                unknown += 1;
+                last_unknown = Some(c);
+                if unknown <= MAX_SAME_WARNINGS {
+                    let msg = format!("unknown element <{other}> in <robot> is ignored");
+                    p.warn(c, msg)
+                }
             }
         }
+    }
+    if unknown > MAX_SAME_WARNINGS {
+        let msg = format!(
+            "{} more unknown elements in <robot> are ignored (only the first {MAX_SAME_WARNINGS} are listed)",
+            unknown - MAX_SAME_WARNINGS
+        );
+        p.warn(last_unknown.unwrap_or(root), msg);
     }
     Ok((robot, p.warnings))
 }

@@ -32,6 +32,36 @@ pub struct RigidBodyTree {
     /// Parent of each body: `None` is the base.
     parents: Vec<Option<usize>>,
     gravity: Vector3<f64>,
+    /// Body and joint names to body indices, kept in step with `bodies` so that adding a body
+    /// and finding one by name take constant time (building an n-body tree is linear in n).
+    index: NameIndex,
+}
+
+/// Name lookups of a [`RigidBodyTree`].
+#[derive(Debug, Clone, Default, PartialEq)]
+struct NameIndex {
+    bodies: std::collections::HashMap<String, usize>,
+    joints: std::collections::HashMap<String, usize>,
+}
+
+impl NameIndex {
+    fn insert(&mut self, i: usize, body: &RigidBody) {
+        self.bodies.insert(body.name().to_string(), i);
+        self.joints.insert(body.joint().name().to_string(), i);
+    }
+
+    fn remove(&mut self, body: &RigidBody) {
+        self.bodies.remove(body.name());
+        self.joints.remove(body.joint().name());
+    }
+
+    fn of(bodies: &[RigidBody]) -> Self {
+        let mut ix = NameIndex::default();
+        for (i, b) in bodies.iter().enumerate() {
+            ix.insert(i, b);
+        }
+        ix
+    }
 }
 
 /// One row of [`RigidBodyTree::details`] (the toolbox's `showdetails`).
@@ -89,6 +119,7 @@ impl RigidBodyTree {
             bodies: Vec::new(),
             parents: Vec::new(),
             gravity: Vector3::zeros(),
+            index: NameIndex::default(),
         })
     }
 
@@ -166,7 +197,7 @@ impl RigidBodyTree {
 
     /// The index of the body named `name`.
     pub fn index_of(&self, name: &str) -> Option<usize> {
-        self.bodies.iter().position(|b| b.name() == name)
+        self.index.bodies.get(name).copied()
     }
 
     fn unknown(&self, name: &str) -> Error {
@@ -204,30 +235,35 @@ impl RigidBodyTree {
         if body.name() == self.base_name {
             return Err(Error::DuplicateBody(body.name().to_string()));
         }
-        for (i, b) in self.bodies.iter().enumerate() {
-            if Some(i) == ignore {
-                continue;
+        // The first body in order that clashes, by body name or by joint name.
+        let clash = |i: Option<&usize>| i.copied().filter(|&i| Some(i) != ignore);
+        let by_body = clash(self.index.bodies.get(body.name()));
+        let by_joint = clash(self.index.joints.get(body.joint().name()));
+        match (by_body, by_joint) {
+            (Some(b), j) if j.is_none_or(|j| b <= j) => {
+                Err(Error::DuplicateBody(body.name().to_string()))
             }
-            if b.name() == body.name() {
-                return Err(Error::DuplicateBody(body.name().to_string()));
-            }
-            if b.joint().name() == body.joint().name() {
-                return Err(Error::DuplicateJoint {
-                    joint: body.joint().name().to_string(),
-                    body: b.name().to_string(),
-                });
-            }
+            (_, Some(j)) => Err(Error::DuplicateJoint {
+                joint: body.joint().name().to_string(),
+                body: self.bodies[j].name().to_string(),
+            }),
+            _ => Ok(()),
         }
-        Ok(())
     }
 
     /// `addBody(tree, body, parent)`: adds `body` under the body (or base) named `parent`.
     pub fn add_body(&mut self, body: RigidBody, parent: &str) -> Result<()> {
         let p = self.parent_slot(parent)?;
         self.check_new_names(&body, None)?;
-        self.bodies.push(body);
-        self.parents.push(p);
+        self.push(body, p);
         Ok(())
+    }
+
+    /// Appends a body whose names were checked, keeping the name index in step.
+    fn push(&mut self, body: RigidBody, parent: Option<usize>) {
+        self.index.insert(self.bodies.len(), &body);
+        self.bodies.push(body);
+        self.parents.push(parent);
     }
 
     /// `getBody`: the body named `name` (the base is not a body).
@@ -273,11 +309,11 @@ impl RigidBodyTree {
             bodies: Vec::new(),
             parents: Vec::new(),
             gravity: self.gravity,
+            index: NameIndex::default(),
         };
         for &i in idxs {
             let p = self.parents[i].and_then(|p| idxs.iter().position(|&x| x == p));
-            t.bodies.push(self.bodies[i].clone());
-            t.parents.push(p);
+            t.push(self.bodies[i].clone(), p);
         }
         t
     }
@@ -307,6 +343,7 @@ impl RigidBodyTree {
             bodies.push(b.clone());
             parents.push(self.parents[j].map(|p| keep_map[p].expect("parent kept before child")));
         }
+        self.index = NameIndex::of(&bodies);
         self.bodies = bodies;
         self.parents = parents;
         Ok(removed)
@@ -317,6 +354,8 @@ impl RigidBodyTree {
     pub fn replace_body(&mut self, name: &str, body: RigidBody) -> Result<()> {
         let i = self.body_index(name)?;
         self.check_new_names(&body, Some(i))?;
+        self.index.remove(&self.bodies[i]);
+        self.index.insert(i, &body);
         self.bodies[i] = body;
         Ok(())
     }
@@ -324,18 +363,15 @@ impl RigidBodyTree {
     /// `replaceJoint(tree, bodyname, joint)`: gives the body a new joint.
     pub fn replace_joint(&mut self, body: &str, joint: super::joint::Joint) -> Result<()> {
         let i = self.body_index(body)?;
-        if let Some(other) = self
-            .bodies
-            .iter()
-            .enumerate()
-            .find(|(j, b)| *j != i && b.joint().name() == joint.name())
-        {
+        if let Some(&other) = self.index.joints.get(joint.name()).filter(|&&j| j != i) {
             return Err(Error::DuplicateJoint {
                 joint: joint.name().to_string(),
-                body: other.1.name().to_string(),
+                body: self.bodies[other].name().to_string(),
             });
         }
+        self.index.remove(&self.bodies[i]);
         self.bodies[i].set_joint(joint);
+        self.index.insert(i, &self.bodies[i]);
         Ok(())
     }
 
@@ -348,11 +384,11 @@ impl RigidBodyTree {
         let offset = probe.bodies.len();
         for (j, b) in sub.bodies.iter().enumerate() {
             probe.check_new_names(b, None)?;
-            probe.bodies.push(b.clone());
-            probe.parents.push(match sub.parents[j] {
+            let parent = match sub.parents[j] {
                 None => p,
                 Some(q) => Some(offset + q),
-            });
+            };
+            probe.push(b.clone(), parent);
         }
         *self = probe;
         Ok(())
@@ -508,6 +544,48 @@ mod tests {
             t.add_body(b, parent).unwrap();
         }
         t
+    }
+
+    /// The name index agrees with a scan of the bodies after every kind of edit.
+    fn index_matches_a_scan(t: &RigidBodyTree) {
+        assert_eq!(t.index, NameIndex::of(&t.bodies));
+        for (i, b) in t.bodies().iter().enumerate() {
+            assert_eq!(t.index_of(b.name()), Some(i));
+        }
+    }
+
+    #[test]
+    fn the_name_index_follows_every_edit() {
+        let mut t = chain();
+        index_matches_a_scan(&t);
+        // b2 and its child b3 go; their names are free again.
+        let removed = t.remove_body("b2").unwrap();
+        index_matches_a_scan(&t);
+        index_matches_a_scan(&removed);
+        assert_eq!(t.index_of("b3"), None);
+        let mut b = RigidBody::new("b3").unwrap();
+        b.set_joint(Joint::new("j3", JointType::Revolute).unwrap());
+        t.add_body(b, "b4").unwrap();
+        index_matches_a_scan(&t);
+        let mut r = RigidBody::new("b9").unwrap();
+        r.set_joint(Joint::new("j9", JointType::Prismatic).unwrap());
+        t.replace_body("b4", r).unwrap();
+        index_matches_a_scan(&t);
+        assert_eq!(t.index_of("b4"), None);
+        t.replace_joint("b9", Joint::fixed("j4").unwrap()).unwrap();
+        index_matches_a_scan(&t);
+        assert!(matches!(
+            t.replace_joint("b9", Joint::fixed("j1").unwrap()),
+            Err(Error::DuplicateJoint { .. })
+        ));
+        t.add_subtree("b1", &removed).unwrap_err(); // b3 / j3 exist again
+        let mut sub = RigidBodyTree::new("s").unwrap();
+        let mut b = RigidBody::new("c1").unwrap();
+        b.set_joint(Joint::new("k1", JointType::Revolute).unwrap());
+        sub.add_body(b, "s").unwrap();
+        t.add_subtree("b1", &sub).unwrap();
+        index_matches_a_scan(&t);
+        assert_eq!(t.parent_name(t.index_of("c1").unwrap()), "b1");
     }
 
     #[test]
