@@ -26,7 +26,7 @@ use std::net::{TcpListener, TcpStream, ToSocketAddrs};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 /// Longest element accepted; longer input without `>` is discarded as garbage.
-const MAX_ELEMENT: usize = 512;
+pub const MAX_ELEMENT: usize = 512;
 
 /// Formats a frame the way a client sends it: `< send 010 2 01 CC >`.
 pub fn format_send(frame: &CanFrame) -> String {
@@ -118,6 +118,9 @@ pub fn parse_frame(element: &str) -> Result<CanFrame> {
         .parse::<f64>()
         .map_err(|_| bad(element, "timestamp is not a number"))?;
     let hex = toks.get(3).copied().unwrap_or("");
+    if !hex.is_ascii() {
+        return Err(bad(element, "data is not hex"));
+    }
     if hex.len() % 2 != 0 || hex.len() > 16 {
         return Err(bad(
             element,
@@ -142,32 +145,37 @@ fn inner(element: &str) -> Result<&str> {
         .ok_or_else(|| bad(element, "an element is '< ... >'"))
 }
 
-/// Splits a TCP byte stream into `< ... >` elements.
-#[derive(Debug)]
-struct Elements {
-    stream: TcpStream,
+/// Splits a byte stream into `< ... >` elements (the decoder behind both ends of a
+/// socketcand connection, public so that it can be fuzzed).
+///
+/// Bytes go in with [`ElementSplitter::push`] in any chunking; [`ElementSplitter::take`]
+/// returns complete elements one at a time. Garbage outside an element, an element cut off
+/// by a new `<`, and more than [`MAX_ELEMENT`] bytes without `>` are errors that discard the
+/// offending bytes, so the buffer never holds more than `MAX_ELEMENT` bytes plus one pushed
+/// chunk and each byte is examined a bounded number of times.
+#[derive(Debug, Default)]
+pub struct ElementSplitter {
     buf: Vec<u8>,
-    peer: String,
 }
 
-impl Elements {
-    fn new(stream: TcpStream) -> Result<Self> {
-        let peer = stream
-            .peer_addr()
-            .map(|a| a.to_string())
-            .unwrap_or_else(|_| "?".into());
-        stream
-            .set_nodelay(true)
-            .map_err(|e| io(&peer, "set_nodelay", e))?;
-        Ok(Elements {
-            stream,
-            buf: Vec::new(),
-            peer,
-        })
+impl ElementSplitter {
+    /// An empty splitter.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends received bytes.
+    pub fn push(&mut self, bytes: &[u8]) {
+        self.buf.extend_from_slice(bytes);
+    }
+
+    /// Bytes held that are not yet a complete element.
+    pub fn buffered(&self) -> usize {
+        self.buf.len()
     }
 
     /// Takes one complete element out of the buffer; garbage before `<` is an error.
-    fn take(&mut self) -> Option<Result<String>> {
+    pub fn take(&mut self) -> Option<Result<String>> {
         let start = self.buf.iter().position(|&b| b == b'<');
         match start {
             None if self.buf.iter().all(|b| b.is_ascii_whitespace()) => {
@@ -213,12 +221,37 @@ impl Elements {
             },
         }
     }
+}
+
+/// A TCP stream split into `< ... >` elements.
+#[derive(Debug)]
+struct Elements {
+    stream: TcpStream,
+    split: ElementSplitter,
+    peer: String,
+}
+
+impl Elements {
+    fn new(stream: TcpStream) -> Result<Self> {
+        let peer = stream
+            .peer_addr()
+            .map(|a| a.to_string())
+            .unwrap_or_else(|_| "?".into());
+        stream
+            .set_nodelay(true)
+            .map_err(|e| io(&peer, "set_nodelay", e))?;
+        Ok(Elements {
+            stream,
+            split: ElementSplitter::new(),
+            peer,
+        })
+    }
 
     /// The next element, waiting at most `timeout`.
     fn next(&mut self, timeout: Duration) -> Result<Option<String>> {
         let deadline = Instant::now() + timeout;
         loop {
-            if let Some(r) = self.take() {
+            if let Some(r) = self.split.take() {
                 return r.map(Some);
             }
             let now = Instant::now();
@@ -236,7 +269,7 @@ impl Elements {
                         self.peer
                     )))
                 }
-                Ok(n) => self.buf.extend_from_slice(&chunk[..n]),
+                Ok(n) => self.split.push(&chunk[..n]),
                 Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
                     if Instant::now() >= deadline {
                         return Ok(None);
@@ -377,17 +410,57 @@ impl SocketcandServer {
 
     /// Waits for a client and runs the handshake (`< hi >`, `< open >`, `< rawmode >`).
     /// A client that fails the handshake is an error; the server can accept again.
+    /// Both steps in one call: see [`SocketcandServer::accept_pending`] to run the handshake
+    /// of each client on its own thread, so that a silent one holds up nobody else.
     pub fn accept(&self, timeout: Duration) -> Result<SocketcandConnection> {
+        self.accept_pending()?.handshake(timeout)
+    }
+
+    /// Waits for the next TCP client and returns it before any handshake.
+    pub fn accept_pending(&self) -> Result<PendingClient> {
         let (stream, _) = self
             .listener
             .accept()
             .map_err(|e| io("listener", "accept", e))?;
-        let mut el = Elements::new(stream)?;
+        Ok(PendingClient {
+            el: Elements::new(stream)?,
+            channel: self.channel.clone(),
+        })
+    }
+}
+
+/// A TCP client accepted by [`SocketcandServer::accept_pending`] that has not yet done the
+/// socketcand handshake.
+#[derive(Debug)]
+pub struct PendingClient {
+    el: Elements,
+    channel: String,
+}
+
+impl PendingClient {
+    /// The client's address.
+    pub fn peer(&self) -> &str {
+        &self.el.peer
+    }
+
+    /// Refuses the client with `< error MESSAGE >` and closes the connection.
+    pub fn refuse(mut self, message: &str) {
+        let _ = self.el.write(&format!("< error {message} >"));
+    }
+
+    /// Runs the handshake (`< hi >`, `< open CHANNEL >`, `< rawmode >`; `< echo >` is
+    /// answered). Fails if the client asks for another bus, sends anything else, or does not
+    /// finish within `timeout` in all (a silent client is dropped after `timeout`).
+    pub fn handshake(self, timeout: Duration) -> Result<SocketcandConnection> {
+        let mut el = self.el;
+        let deadline = Instant::now() + timeout;
         // python-can reads the greeting with one recv and compares it exactly.
         el.write("< hi >")?;
         let mut opened = false;
         loop {
-            let Some(e) = el.next(timeout)? else {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let next = if left.is_zero() { None } else { el.next(left)? };
+            let Some(e) = next else {
                 return Err(RobotError::Socketcand(format!(
                     "client {} did not finish the handshake within {timeout:?}",
                     el.peer
@@ -518,10 +591,47 @@ mod tests {
             ("< frame 011 x 00 >", "timestamp"),
             ("< frame 011 1.0 0 >", "even number"),
             ("< frame 011 >", "expected 'frame ID TIME DATA'"),
+            // 4 bytes, even, but 'é' straddles the first two-digit pair: it used to panic
+            // slicing inside the character.
+            ("< frame 011 1.0 aéa >", "not hex"),
         ] {
             let msg = parse_frame(el).unwrap_err().to_string();
             assert!(msg.contains(why), "{el}: {msg}");
         }
+    }
+
+    #[test]
+    fn the_splitter_bounds_its_buffer_in_any_chunking() {
+        let stream = b"  < send 010 2 01 CC >junk< frame 011 1.0 00 ><<open> ";
+        for chunk in 1..=stream.len() {
+            let mut sp = ElementSplitter::new();
+            let mut got = Vec::new();
+            for part in stream.chunks(chunk) {
+                sp.push(part);
+                while let Some(r) = sp.take() {
+                    got.push(r.map_err(|e| e.to_string()));
+                }
+            }
+            // The same elements whatever the chunking, and at least the two errors: the junk
+            // between them (reported in as many pieces as it arrived in) and the '<' cut off
+            // by '<open>'.
+            let oks: Vec<&String> = got.iter().filter_map(|r| r.as_ref().ok()).collect();
+            assert_eq!(
+                oks,
+                ["< send 010 2 01 CC >", "< frame 011 1.0 00 >", "<open>"],
+                "chunk {chunk}"
+            );
+            assert!(
+                got.iter().filter(|r| r.is_err()).count() >= 2,
+                "chunk {chunk}"
+            );
+        }
+        // A long element without '>' is discarded once it passes the bound.
+        let mut sp = ElementSplitter::new();
+        sp.push(b"<");
+        sp.push(&[b'x'; MAX_ELEMENT + 1]);
+        assert!(sp.take().unwrap().is_err());
+        assert_eq!(sp.buffered(), 0);
     }
 
     #[test]
