@@ -1,4 +1,10 @@
 //! `armlab sim [--listen ADDR]`: a simulated Mover6 behind a socketcand server.
+//!
+//! Several clients are served at once, each on its own thread, all on the one arm (like
+//! several masters on one CAN bus; each client gets the replies to its own frames). A client
+//! has [`HANDSHAKE_TIMEOUT`] to finish the socketcand handshake and is dropped otherwise, and
+//! at most [`MAX_CLIENTS`] are connected at a time (more are refused with `< error .. >`), so
+//! a silent client never locks the others out.
 
 use anyhow::{Context, Result};
 use armlab::robots::MOVER6_NUM_JOINTS;
@@ -6,9 +12,18 @@ use armlab_robot::clock::RealClock;
 use armlab_robot::sim::{self, ServeOutcome, SimArm, SimConfig};
 use armlab_robot::transport::socketcand::SocketcandServer;
 use std::io::Write;
-use std::sync::atomic::AtomicBool;
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
 use std::time::Duration;
+
+/// Time a client has to finish the socketcand handshake.
+pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Most clients connected at once.
+pub const MAX_CLIENTS: usize = 8;
+
+/// Valid `--watchdog-ms` values.
+pub const WATCHDOG_MS_RANGE: std::ops::RangeInclusive<u64> = 1..=60_000;
 
 /// Arguments of `armlab sim`.
 #[derive(Debug, clap::Args)]
@@ -20,7 +35,8 @@ pub struct Args {
     /// The bus name clients open.
     #[arg(long, default_value = "can0")]
     pub channel: String,
-    /// Start configuration q1,...,q6 (radians unless --degrees; default all zero).
+    /// Start configuration q1,...,q6 (radians unless --degrees; default all zero), each
+    /// finite and inside its joint's limits.
     #[arg(long, allow_hyphen_values = true)]
     pub start: Option<String>,
     /// Read --start in degrees.
@@ -29,10 +45,10 @@ pub struct Args {
     /// Power on unreferenced (default: referenced, as after `armlab robot reference`).
     #[arg(long)]
     pub unreferenced: bool,
-    /// Watchdog, milliseconds.
+    /// Watchdog, milliseconds, 1..=60000.
     #[arg(long, default_value_t = 50)]
     pub watchdog_ms: u64,
-    /// Exit after the first client disconnects.
+    /// Exit after the first client (that finished the handshake) disconnects.
     #[arg(long)]
     pub once: bool,
     /// Print JSON lines: `{"listening": ADDR}` first, then after each client the sim state
@@ -43,8 +59,16 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Runs the command (serves clients one after another until killed).
+/// Runs the command (serves clients, several at once, until killed).
 pub fn run(a: Args) -> Result<()> {
+    anyhow::ensure!(
+        WATCHDOG_MS_RANGE.contains(&a.watchdog_ms),
+        "--watchdog-ms: {} is outside {}..={} ms",
+        a.watchdog_ms,
+        WATCHDOG_MS_RANGE.start(),
+        WATCHDOG_MS_RANGE.end()
+    );
+    let base = SimConfig::mover6();
     let mut q = [0.0; MOVER6_NUM_JOINTS];
     if let Some(s) = &a.start {
         let v = crate::common::parse_numbers(s, "--start")?;
@@ -55,11 +79,26 @@ pub fn run(a: Args) -> Result<()> {
         );
         for (i, x) in v.iter().enumerate() {
             q[i] = if a.degrees { x.to_radians() } else { *x };
+            let [lo, hi] = base.limits_rad[i];
+            if !(lo..=hi).contains(&q[i]) {
+                let (unit, f): (&str, fn(f64) -> f64) = if a.degrees {
+                    ("deg", f64::to_degrees)
+                } else {
+                    ("rad", |x| x)
+                };
+                anyhow::bail!(
+                    "--start: joint {} = {} {unit} is outside its limits [{:.4}, {:.4}] {unit}",
+                    i + 1,
+                    x,
+                    f(lo),
+                    f(hi)
+                );
+            }
         }
     }
     let config = SimConfig {
         watchdog: Duration::from_millis(a.watchdog_ms),
-        ..SimConfig::mover6()
+        ..base
     };
     let arm = if a.unreferenced {
         SimArm::powered_on_at(q, config)
@@ -68,9 +107,6 @@ pub fn run(a: Args) -> Result<()> {
     };
     let server = SocketcandServer::bind(&a.listen, &a.channel)?;
     let addr = server.local_addr()?;
-    let clock = RealClock::new();
-    let arm = Mutex::new(arm);
-    let stop = AtomicBool::new(false);
     {
         let mut out = std::io::stdout().lock();
         if a.json {
@@ -88,37 +124,86 @@ pub fn run(a: Args) -> Result<()> {
         }
         out.flush()?;
     }
-    loop {
-        let mut conn = match server.accept(Duration::from_secs(5)) {
-            Ok(c) => c,
+    let arm = Arc::new(Mutex::new(arm));
+    let clock = Arc::new(RealClock::new());
+    let active = Arc::new(AtomicUsize::new(0));
+    let (done_tx, done_rx) = mpsc::channel::<Result<()>>();
+    let json = a.json;
+    std::thread::spawn(move || loop {
+        let pending = match server.accept_pending() {
+            Ok(p) => p,
             Err(e) => {
                 eprintln!("warning: {e}");
+                std::thread::sleep(Duration::from_millis(50));
                 continue;
             }
         };
-        let peer = conn.peer().to_string();
-        eprintln!("client {peer} connected");
-        let outcome = sim::serve(&arm, &mut conn, &clock, &stop);
-        let state = {
-            let mut g = arm.lock().unwrap_or_else(|e| e.into_inner());
-            g.advance(armlab_robot::clock::Clock::now(&clock));
-            if a.json {
-                serde_json::to_string(&g.state())?
-            } else {
-                g.dump()
-            }
-        };
-        match outcome {
-            Ok(ServeOutcome::Closed(_)) | Ok(ServeOutcome::Stopped) => {
-                eprintln!("client {peer} disconnected")
-            }
-            Err(e) => eprintln!("warning: client {peer}: {e}"),
+        if active.load(Ordering::SeqCst) >= MAX_CLIENTS {
+            eprintln!(
+                "warning: client {} refused: {MAX_CLIENTS} clients are connected",
+                pending.peer()
+            );
+            pending.refuse("too many clients");
+            continue;
         }
-        let mut out = std::io::stdout().lock();
-        writeln!(out, "{}", state.trim_end()).context("writing the state")?;
-        out.flush()?;
+        active.fetch_add(1, Ordering::SeqCst);
+        let (arm, clock, active, done) =
+            (arm.clone(), clock.clone(), active.clone(), done_tx.clone());
+        std::thread::spawn(move || {
+            let r = serve_client(pending, &arm, &*clock, json);
+            active.fetch_sub(1, Ordering::SeqCst);
+            if let Some(r) = r {
+                let _ = done.send(r);
+            }
+        });
+    });
+    loop {
+        let r = done_rx.recv().context("the accepting thread ended")?;
+        r?;
         if a.once {
             return Ok(());
         }
     }
+}
+
+/// Handshake, serve, then print the sim state. `None` if the handshake failed (a warning is
+/// printed and the client does not count as served).
+fn serve_client(
+    pending: armlab_robot::transport::socketcand::PendingClient,
+    arm: &Mutex<SimArm>,
+    clock: &RealClock,
+    json: bool,
+) -> Option<Result<()>> {
+    let peer = pending.peer().to_string();
+    let mut conn = match pending.handshake(HANDSHAKE_TIMEOUT) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("warning: {e}");
+            return None;
+        }
+    };
+    eprintln!("client {peer} connected");
+    let stop = AtomicBool::new(false);
+    let outcome = sim::serve(arm, &mut conn, clock, &stop);
+    let state = {
+        let mut g = arm.lock().unwrap_or_else(|e| e.into_inner());
+        g.advance(armlab_robot::clock::Clock::now(clock));
+        if json {
+            serde_json::to_string(&g.state()).map_err(anyhow::Error::from)
+        } else {
+            Ok(g.dump())
+        }
+    };
+    match outcome {
+        Ok(ServeOutcome::Closed(_)) | Ok(ServeOutcome::Stopped) => {
+            eprintln!("client {peer} disconnected")
+        }
+        Err(e) => eprintln!("warning: client {peer}: {e}"),
+    }
+    Some(state.and_then(|state| {
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "{}", state.trim_end()).context("writing the state")?;
+        out.flush()?;
+        Ok(())
+    }))
 }
