@@ -12,7 +12,7 @@
 //! | `axis` | normalised; URDF's default `1 0 0` when absent |
 //! | `limit velocity/effort` | `max_velocity` / `max_effort` |
 //! | `mimic` | [`armlab::Mimic`] (multiplier 1, offset 0 by default) |
-//! | `inertial` | mass, centre of mass and the inertia shifted to the body origin ([`RigidBody::set_inertial_about_com`]) |
+//! | `inertial` | mass, centre of mass and the inertia shifted to the body origin ([`RigidBody::set_inertial_about_com`]); a negative mass is an error, an inertia that is not positive semi-definite a warning ([`armlab::tree::inertia_is_physical`]; kept as written, as Pinocchio does) |
 //! | no `inertial` | mass 0, inertia 0 |
 //! | `visual`, `collision`, `material` | [`Geometry`], [`Shape`], [`Material`]; named materials resolved; mesh paths resolved through the [`SearchPath`] |
 
@@ -307,6 +307,19 @@ pub fn to_tree(
                     [ixx, iyy, izz, iyz, ixz, ixy],
                 )
                 .map_err(|e| core(file, i.pos, "inertial", e))?;
+                let i_com = [ixx, iyy, izz, iyz, ixz, ixy];
+                if !armlab::tree::inertia_is_physical(&i_com) {
+                    warnings.push(Warning {
+                        file: None,
+                        pos: i.pos,
+                        element: "inertial".into(),
+                        message: format!(
+                            "link '{}': the inertia {} is not positive semi-definite (a negative moment, or products larger than the moments allow); kept as written",
+                            link.name,
+                            armlab::error::ShortList(&[ixx, ixy, ixz, iyy, iyz, izz])
+                        ),
+                    });
+                }
             }
         }
         add_geometry(file, link, &mut body, &materials, search, warnings)?;

@@ -51,7 +51,7 @@ pub enum ErrorKind {
         expected: &'static str,
     },
     /// A number is out of its range (a negative mass, a zero radius, a non-finite value).
-    #[error("attribute '{attribute}' = {value} {reason}")]
+    #[error("attribute '{attribute}' = {} {reason}", armlab::error::Short(*.value))]
     BadValue {
         /// The attribute.
         attribute: &'static str,
@@ -116,7 +116,7 @@ pub enum ErrorKind {
     #[error("joint '{0}' has a zero axis")]
     ZeroAxis(String),
     /// A lower limit above the upper limit.
-    #[error("joint '{joint}' has lower limit {lower} above upper limit {upper}")]
+    #[error("joint '{joint}' has lower limit {} above upper limit {}", armlab::error::Short(*.lower), armlab::error::Short(*.upper))]
     LowerAboveUpper {
         /// The joint.
         joint: String,

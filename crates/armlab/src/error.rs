@@ -10,7 +10,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum Error {
     /// A joint axis of zero length (or containing NaN/inf) was given.
-    #[error("joint '{joint}': the axis [{x}, {y}, {z}] is not a non-zero finite vector")]
+    #[error("joint '{joint}': the axis [{}, {}, {}] is not a non-zero finite vector", Short(*.x), Short(*.y), Short(*.z))]
     ZeroAxis {
         /// Joint name.
         joint: String,
@@ -34,7 +34,7 @@ pub enum Error {
         joint: String,
     },
     /// Position limits with lower above upper, or NaN.
-    #[error("joint '{joint}': position limits [{lower}, {upper}] must be non-decreasing numbers")]
+    #[error("joint '{joint}': position limits [{}, {}] must be non-decreasing numbers", Short(*.lower), Short(*.upper))]
     BadLimits {
         /// Joint name.
         joint: String,
@@ -44,7 +44,7 @@ pub enum Error {
         upper: f64,
     },
     /// A home position outside the joint's limits.
-    #[error("joint '{joint}': home position {home} is outside the limits [{lower}, {upper}]")]
+    #[error("joint '{joint}': home position {} is outside the limits [{}, {}]", Short(*.home), Short(*.lower), Short(*.upper))]
     HomeOutsideLimits {
         /// Joint name.
         joint: String,
@@ -108,7 +108,7 @@ pub enum Error {
         got: usize,
     },
     /// A NaN or infinite joint value.
-    #[error("joint '{joint}' has the non-finite value {value}")]
+    #[error("joint '{joint}' has the non-finite value {}", Short(*.value))]
     NonFiniteConfig {
         /// Joint name.
         joint: String,
@@ -144,7 +144,7 @@ pub enum Error {
         reason: String,
     },
     /// A non-finite number where a finite one is needed.
-    #[error("{what} must be finite, got {value}")]
+    #[error("{what} must be finite, got {}", Short(*.value))]
     NonFinite {
         /// What the number is.
         what: String,
@@ -184,7 +184,7 @@ pub enum Error {
     #[error("this workspace was made for another model; use model.workspace()")]
     ForeignWorkspace,
     /// A negative or non-finite IK weight.
-    #[error("IK weight #{index} is {value}: weights [orientation xyz, position xyz] must be finite and non-negative")]
+    #[error("IK weight #{index} is {}: weights [orientation xyz, position xyz] must be finite and non-negative", Short(*.value))]
     BadWeight {
         /// Index in `[orientation x y z, position x y z]`.
         index: usize,
@@ -235,6 +235,42 @@ pub enum Error {
     /// A trajectory request that cannot be met (see [`crate::traj::TrajError`]).
     #[error(transparent)]
     Traj(#[from] crate::traj::TrajError),
+}
+
+/// A number as error messages print it: Rust's shortest round-trip form, in scientific notation
+/// (`1e308`, `2.5e-12`) when plain notation would run past about 16 digits (`|x| >= 1e16` or
+/// `0 < |x| < 1e-9`); `inf`, `-inf` and `NaN` as they are. `Short(1e308)` prints `1e308`, not
+/// the 309 digits of `{}` on an `f64`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl std::fmt::Display for Short {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if x.is_finite() && (a >= 1e16 || (a > 0.0 && a < 1e-9)) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
+        }
+    }
+}
+
+/// A list of numbers as `[a, b, c]`, each printed [`Short`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShortList<'a>(pub &'a [f64]);
+
+impl std::fmt::Display for ShortList<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("[")?;
+        for (k, x) in self.0.iter().enumerate() {
+            if k > 0 {
+                f.write_str(", ")?;
+            }
+            write!(f, "{}", Short(*x))?;
+        }
+        f.write_str("]")
+    }
 }
 
 /// Short for `Result<T, armlab::Error>`.

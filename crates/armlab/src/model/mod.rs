@@ -21,7 +21,7 @@ pub(crate) use compile::Step;
 pub(crate) use compile::{Motion, QSource};
 use compile::{Op, Place};
 
-use crate::error::{join_names, Error, Result};
+use crate::error::{join_names, Error, Result, Short};
 use crate::spatial::{Pose, Tform};
 use crate::tree::{JointType, RigidBodyTree};
 use nalgebra::{Matrix6xX, Vector3};
@@ -63,9 +63,27 @@ impl std::fmt::Display for LimitViolation {
         write!(
             f,
             "joint '{}' value {} is outside its limits [{}, {}]",
-            self.joint, self.value, self.lower, self.upper
+            self.joint,
+            Short(self.value),
+            Short(self.lower),
+            Short(self.upper)
         )
     }
+}
+
+/// A uniform sample of `[lo, hi]` (both finite): `rng.random_range(lo..=hi)` when the span
+/// `hi - lo` is a finite number, as for every real joint; for a span past `f64::MAX` (limits
+/// such as `[-9e307, 9e307]`, where `random_range` would panic) `lo (1 - u) + hi u` with `u`
+/// uniform in `[0, 1)`, which stays finite and inside the limits. `lo` when `hi <= lo`.
+pub(crate) fn uniform_in<R: Rng + ?Sized>(rng: &mut R, lo: f64, hi: f64) -> f64 {
+    if hi <= lo || hi.is_nan() || lo.is_nan() {
+        return lo;
+    }
+    if (hi - lo).is_finite() {
+        return rng.random_range(lo..=hi);
+    }
+    let u: f64 = rng.random();
+    (lo * (1.0 - u) + hi * u).clamp(lo, hi)
 }
 
 /// The immutable compiled robot. `Send + Sync`: share it by reference between threads.
@@ -312,13 +330,7 @@ impl Model {
         for (k, v) in q.iter_mut().enumerate() {
             let (lo, hi) = (self.lower[k], self.upper[k]);
             *v = match (lo.is_finite(), hi.is_finite()) {
-                (true, true) => {
-                    if hi > lo {
-                        rng.random_range(lo..=hi)
-                    } else {
-                        lo
-                    }
-                }
+                (true, true) => uniform_in(rng, lo, hi),
                 (true, false) => {
                     let n: f64 = StandardNormal.sample(rng);
                     lo + n.abs()

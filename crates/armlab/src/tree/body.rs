@@ -1,7 +1,7 @@
 //! Rigid bodies: the toolbox's `rigidBody`, with inertial data and geometry.
 
 use super::joint::Joint;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Short, ShortList};
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Vector3};
 use std::path::PathBuf;
@@ -78,23 +78,69 @@ impl Geometry {
             body: body.to_string(),
             reason,
         };
-        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let pos = |v: f64| v.is_finite() && v > 0.0 && v <= MAX_SHAPE_SIZE;
+        let max = Short(MAX_SHAPE_SIZE);
         match &self.shape {
-            Shape::Box { size } if !size.iter().all(|&s| pos(s)) => {
-                Err(bad(format!("box size {size:?} must be positive")))
+            Shape::Box { size } if !size.iter().all(|&s| pos(s)) => Err(bad(format!(
+                "box size {} must be positive and at most {max} m",
+                ShortList(size)
+            ))),
+            Shape::Cylinder { radius, length } if !(pos(*radius) && pos(*length)) => {
+                Err(bad(format!(
+                    "cylinder radius {} and length {} must be positive and at most {max} m",
+                    Short(*radius),
+                    Short(*length)
+                )))
             }
-            Shape::Cylinder { radius, length } if !(pos(*radius) && pos(*length)) => Err(bad(
-                format!("cylinder radius {radius} and length {length} must be positive"),
-            )),
-            Shape::Sphere { radius } if !pos(*radius) => {
-                Err(bad(format!("sphere radius {radius} must be positive")))
-            }
-            Shape::Mesh { scale, .. } if !scale.iter().all(|s| s.is_finite()) => {
-                Err(bad(format!("mesh scale {scale:?} must be finite")))
+            Shape::Sphere { radius } if !pos(*radius) => Err(bad(format!(
+                "sphere radius {} must be positive and at most {max} m",
+                Short(*radius)
+            ))),
+            Shape::Mesh { scale, .. }
+                if !scale
+                    .iter()
+                    .all(|s| s.is_finite() && s.abs() <= MAX_SHAPE_SIZE) =>
+            {
+                Err(bad(format!(
+                    "mesh scale {} must be finite and at most {max} in size",
+                    ShortList(scale)
+                )))
             }
             _ => Ok(()),
         }
     }
+}
+
+/// The largest dimension of a shape, metres (a box side, a radius, a cylinder's length), and
+/// the largest mesh scale factor: `1e6` (a thousand kilometres). Larger values are refused
+/// where the shape enters ([`RigidBody::add_visual`], [`RigidBody::add_collision`]): the
+/// drawings, bounds and meshes derived from them would overflow.
+pub const MAX_SHAPE_SIZE: f64 = 1e6;
+
+/// The relative slack of [`inertia_is_physical`]: an eigenvalue may be as low as `-1e-6` times
+/// the sum of the absolute moments (rounding in a description file), not lower.
+pub const INERTIA_TOLERANCE: f64 = 1e-6;
+
+/// Whether an inertia `[Ixx Iyy Izz Iyz Ixz Ixy]` is positive semi-definite, as a physical
+/// inertia is: every eigenvalue of the 3x3 matrix at least `-INERTIA_TOLERANCE` times the sum
+/// of the absolute moments. False for a negative moment (`Ixx < 0`), for products larger than
+/// the moments allow, and for non-finite values. Computed on the matrix scaled by its largest
+/// entry, so huge or tiny values neither overflow nor underflow.
+///
+/// Bodies keep such inertias (real descriptions have them: iCub, TIAGo and Romeo in
+/// example-robot-data, which Pinocchio loads as written); importers warn about them.
+pub fn inertia_is_physical(inertia: &[f64; 6]) -> bool {
+    if !inertia.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    let scale = inertia.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 {
+        return true;
+    }
+    let [xx, yy, zz, yz, xz, xy] = inertia.map(|v| v / scale);
+    let m = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    let min_eig = m.symmetric_eigenvalues().min();
+    min_eig.is_finite() && min_eig >= -INERTIA_TOLERANCE * (xx.abs() + yy.abs() + zz.abs())
 }
 
 /// A rigid body: the toolbox's `rigidBody`.
@@ -207,7 +253,9 @@ impl RigidBody {
         Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
     }
 
-    /// Sets the inertia `[Ixx Iyy Izz Iyz Ixz Ixy]` about the body origin.
+    /// Sets the inertia `[Ixx Iyy Izz Iyz Ixz Ixy]` about the body origin; it must be finite.
+    /// An inertia that is not positive semi-definite is kept as given (see
+    /// [`inertia_is_physical`], which importers use to warn).
     pub fn set_inertia(&mut self, inertia: [f64; 6]) -> Result<()> {
         if !inertia.iter().all(|v| v.is_finite()) {
             return Err(Error::BadInertial {
@@ -233,6 +281,13 @@ impl RigidBody {
     ) -> Result<()> {
         self.set_mass(mass)?;
         self.set_center_of_mass(com)?;
+        if !i_com.iter().all(|v| v.is_finite()) {
+            return Err(Error::BadInertial {
+                body: self.name.clone(),
+                what: "inertia",
+                extra: "",
+            });
+        }
         let [xx, yy, zz, yz, xz, xy] = i_com;
         let ic = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let c = Vector3::from(com);

@@ -205,8 +205,10 @@ impl Joint {
         (self.kind != JointType::Fixed).then_some(self.axis)
     }
 
-    /// Sets the axis, normalised. A zero or non-finite axis is an error; so is any axis on a fixed
-    /// joint.
+    /// Sets the axis, normalised. Any finite non-zero vector is a direction, however short or
+    /// long (`[1e-200, 0, 0]` is the x axis): it is scaled by its largest component before it is
+    /// normalised, so its norm neither underflows nor overflows. An exactly zero or non-finite
+    /// axis is an error; so is any axis on a fixed joint.
     pub fn set_axis(&mut self, axis: [f64; 3]) -> Result<()> {
         if self.kind == JointType::Fixed {
             return Err(Error::AxisOnFixedJoint {
@@ -214,8 +216,8 @@ impl Joint {
             });
         }
         let v = Vector3::from(axis);
-        let n = v.norm();
-        if !(n.is_finite() && n > 1e-12) {
+        let m = v.amax();
+        if !(axis.iter().all(|c| c.is_finite()) && m > 0.0) {
             return Err(Error::ZeroAxis {
                 joint: self.name.clone(),
                 x: axis[0],
@@ -223,7 +225,14 @@ impl Joint {
                 z: axis[2],
             });
         }
-        self.axis = v / n;
+        let n = v.norm();
+        // Ordinary lengths as they are (bit for bit); tiny or huge ones scaled first.
+        self.axis = if n > 1e-150 && n < 1e150 {
+            v / n
+        } else {
+            let u = v / m;
+            u / u.norm()
+        };
         Ok(())
     }
 
@@ -253,7 +262,8 @@ impl Joint {
         if self.home < lower || self.home > upper {
             let old = self.home;
             self.home = match (lower.is_finite(), upper.is_finite()) {
-                (true, true) => 0.5 * (lower + upper),
+                // Halves first: `lower + upper` overflows for limits near f64::MAX.
+                (true, true) => 0.5 * lower + 0.5 * upper,
                 (true, false) => lower,
                 (false, true) => upper,
                 (false, false) => 0.0,

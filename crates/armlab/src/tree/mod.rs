@@ -9,6 +9,8 @@ mod joint;
 #[allow(clippy::module_inception)]
 mod tree;
 
-pub use body::{Geometry, Material, RigidBody, Shape};
+pub use body::{
+    inertia_is_physical, Geometry, Material, RigidBody, Shape, INERTIA_TOLERANCE, MAX_SHAPE_SIZE,
+};
 pub use joint::{DhParams, Joint, JointType, Mimic};
 pub use tree::{BodyMut, Details, DetailsRow, RigidBodyTree};

@@ -18,7 +18,7 @@ use crate::ik::{
 use crate::model::{FrameId, JacobianFrame, Model, QSource, Workspace};
 use crate::spatial::Pose;
 use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 use std::time::Instant;
@@ -810,11 +810,7 @@ impl GikSolver {
             for k in 0..n {
                 self.st.x[k] = if self.pb.movable[k] {
                     let (a, b) = restart_window(self.st.lo[k], self.st.hi[k], self.q_init[k]);
-                    if b > a {
-                        rng.random_range(a..=b)
-                    } else {
-                        a
-                    }
+                    crate::model::uniform_in(rng, a, b)
                 } else {
                     self.q_init[k]
                 };

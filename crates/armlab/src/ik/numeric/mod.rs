@@ -76,7 +76,7 @@ use crate::error::{join_names, Error, Result};
 use crate::model::{FrameId, Model, QSource};
 use crate::spatial::Pose;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, Dyn, U6};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -410,11 +410,7 @@ where
         for k in 0..n {
             c.x[k] = if c.movable[k] {
                 let (a, b) = restart_window(model.lower[k], model.upper[k], q_init[k]);
-                if b > a {
-                    rng.random_range(a..=b)
-                } else {
-                    a
-                }
+                crate::model::uniform_in(rng, a, b)
             } else {
                 q_init[k]
             };
