@@ -88,18 +88,33 @@ pub(crate) fn check_velocity(c: &DriverConfig, v: &[f64]) -> Result<Joints> {
     Ok(std::array::from_fn(|i| v[i]))
 }
 
-/// Points in order, finite, inside the limits.
+/// Points in order, finite, inside the limits; at most [`Plan::MAX_POINTS`] of them, the last
+/// at most [`Plan::MAX_DURATION_S`] from the start.
 pub(crate) fn check_trajectory_shape(c: &DriverConfig, traj: &[TrajectoryPoint]) -> Result<()> {
     if traj.is_empty() {
         return Err(RobotError::InvalidRequest("empty trajectory".into()));
+    }
+    if traj.len() > Plan::MAX_POINTS {
+        return Err(RobotError::InvalidRequest(format!(
+            "trajectory of {} points: at most {} points may be followed",
+            traj.len(),
+            Plan::MAX_POINTS
+        )));
     }
     let mut prev = -1.0;
     for (k, p) in traj.iter().enumerate() {
         if !p.time_s.is_finite() || p.time_s < 0.0 || p.time_s <= prev {
             return Err(RobotError::InvalidRequest(format!(
                 "trajectory point {k}: time {} s is not after the previous point's ({} s)",
-                p.time_s,
-                prev.max(0.0)
+                armlab::error::Short(p.time_s),
+                armlab::error::Short(prev.max(0.0))
+            )));
+        }
+        if p.time_s > Plan::MAX_DURATION_S {
+            return Err(RobotError::InvalidRequest(format!(
+                "trajectory point {k}: time {} s is past the {} s a motion may last",
+                armlab::error::Short(p.time_s),
+                Plan::MAX_DURATION_S
             )));
         }
         prev = p.time_s;
@@ -131,11 +146,43 @@ fn trapezoid(t: f64, t_total: f64, ta: f64) -> f64 {
 }
 
 impl Plan {
-    /// The most ticks joint `i` may move in one cycle at its rated speed.
+    /// The longest motion planned, seconds (one hour): a move, jog or followed trajectory
+    /// that would last longer (a very low speed fraction, a far-off last time) is refused
+    /// before anything is computed for it.
+    pub const MAX_DURATION_S: f64 = 3600.0;
+    /// The most control cycles in one plan (an hour at 10 ms; at the default 20 ms cycle the
+    /// duration bound comes first). Bounds the plan's memory (about 100 bytes a cycle).
+    pub const MAX_CYCLES: usize = 360_000;
+    /// The most points of a followed trajectory.
+    pub const MAX_POINTS: usize = 100_000;
+
+    /// Refuses a plan of `duration_s` seconds at the configured cycle that is longer than
+    /// [`Plan::MAX_DURATION_S`] or [`Plan::MAX_CYCLES`]; `what` names the motion.
+    fn check_size(c: &DriverConfig, duration_s: f64, what: &str) -> Result<usize> {
+        let cycle = c.cycle.as_secs_f64();
+        let cycles = (duration_s / cycle).ceil();
+        let too_long = !duration_s.is_finite()
+            || duration_s > Self::MAX_DURATION_S
+            || cycles.is_nan()
+            || cycles > Self::MAX_CYCLES as f64;
+        if too_long {
+            return Err(RobotError::InvalidRequest(format!(
+                "{what} would last {} s ({} cycles of {} ms): a motion may last at most {} s and {} cycles",
+                armlab::error::Short(duration_s),
+                armlab::error::Short(cycles),
+                armlab::error::Short(cycle * 1e3),
+                Self::MAX_DURATION_S,
+                Self::MAX_CYCLES
+            )));
+        }
+        Ok(cycles as usize)
+    }
+
+    /// The most ticks joint `i` may move in one cycle at its rated speed (never negative).
     pub(super) fn max_step(c: &DriverConfig, i: usize) -> i32 {
         let ticks_per_cycle =
             c.max_velocity_rad_s[i] * c.cycle.as_secs_f64() * c.scaling[i].ticks_per_rad().abs();
-        (ticks_per_cycle + 1e-9).floor() as i32
+        ((ticks_per_cycle + 1e-9).floor() as i32).max(0)
     }
 
     /// Rounds a path (one configuration per cycle) to ticks so that no step exceeds the rated
@@ -145,8 +192,14 @@ impl Plan {
         let max_step: [i32; NUM_JOINTS] = std::array::from_fn(|i| Self::max_step(c, i));
         let mut prev = start_ticks;
         let mut setpoints = Vec::with_capacity(path.len() + 4);
+        // Saturating: a joint reported at the encoder's extreme (near i32::MIN or MAX ticks)
+        // gives a window clipped to the tick range, never one with min > max.
         let step_to = |prev: &[i32; NUM_JOINTS], want: &[i32; NUM_JOINTS]| {
-            std::array::from_fn(|i| want[i].clamp(prev[i] - max_step[i], prev[i] + max_step[i]))
+            std::array::from_fn(|i| {
+                let lo = prev[i].saturating_sub(max_step[i]);
+                let hi = prev[i].saturating_add(max_step[i]);
+                want[i].clamp(lo, hi)
+            })
         };
         for q in path {
             let want = ticks_of(c, q)?;
@@ -200,7 +253,7 @@ impl Plan {
         let ramp = c.ramp.as_secs_f64();
         let t_total = ramp + t_move;
         let ta = ramp.min(t_total / 2.0);
-        let n = (t_total / cycle).ceil() as usize;
+        let n = Self::check_size(c, t_total, "the move")?;
         let path: Vec<Joints> = (1..=n)
             .map(|k| {
                 let s = trapezoid(k as f64 * cycle, t_total, ta);
@@ -218,9 +271,11 @@ impl Plan {
         duration: std::time::Duration,
     ) -> Result<Self> {
         let d = duration.as_secs_f64();
-        if !(d > 0.0 && d.is_finite()) || d > 3600.0 {
+        if !(d > 0.0 && d.is_finite()) || d > Self::MAX_DURATION_S {
             return Err(RobotError::InvalidRequest(format!(
-                "jog duration {d} s must be in (0, 3600]"
+                "jog duration {} s must be in (0, {}]",
+                armlab::error::Short(d),
+                Self::MAX_DURATION_S
             )));
         }
         let ta = c.ramp.as_secs_f64().min(d / 2.0);
@@ -233,7 +288,7 @@ impl Plan {
             }
         }
         let cycle = c.cycle.as_secs_f64();
-        let n = (d / cycle).ceil() as usize;
+        let n = Self::check_size(c, d, "the jog")?;
         let path: Vec<Joints> = (1..=n)
             .map(|k| {
                 let s = trapezoid(k as f64 * cycle, d, ta);
@@ -259,9 +314,11 @@ impl Plan {
     ) -> Result<Self> {
         let v = check_velocity(c, velocity)?;
         let d = duration.as_secs_f64();
-        if !(d > 0.0 && d.is_finite()) || d > 3600.0 {
+        if !(d > 0.0 && d.is_finite()) || d > Self::MAX_DURATION_S {
             return Err(RobotError::InvalidRequest(format!(
-                "jog duration {d} s must be in (0, 3600]"
+                "jog duration {} s must be in (0, {}]",
+                armlab::error::Short(d),
+                Self::MAX_DURATION_S
             )));
         }
         if v0.iter().any(|x| !x.is_finite()) {
@@ -287,7 +344,7 @@ impl Plan {
             q
         };
         let cycle = c.cycle.as_secs_f64();
-        let n = (d / cycle).ceil() as usize;
+        let n = Self::check_size(c, d, "the jog")?;
         let mut path = Vec::with_capacity(n);
         for k in 1..=n {
             let t = k as f64 * cycle;
@@ -340,7 +397,7 @@ impl Plan {
         }
         let cycle = c.cycle.as_secs_f64();
         let t_end = pts[pts.len() - 1].0;
-        let n = (t_end / cycle).ceil() as usize;
+        let n = Self::check_size(c, t_end, "the trajectory")?;
         let mut seg = 0usize;
         let path: Vec<Joints> = (1..=n)
             .map(|k| {
