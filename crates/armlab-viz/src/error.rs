@@ -22,6 +22,35 @@ pub enum VizError {
     /// Nothing to draw.
     #[error("no configuration to draw")]
     NoConfiguration,
+    /// More configurations than a scene draws ([`crate::scene::MAX_CONFIGURATIONS`]).
+    #[error("{got} configurations to draw: a figure shows at most {max}")]
+    TooManyConfigurations {
+        /// Configurations given.
+        got: usize,
+        /// The most a scene takes.
+        max: usize,
+    },
+    /// More side-by-side panels than a picture may have ([`crate::svg::MAX_PANELS`]).
+    #[error("{got} side-by-side panels: a figure has at most {max}")]
+    TooManyPanels {
+        /// Panels asked for.
+        got: usize,
+        /// The most a figure has.
+        max: usize,
+    },
+    /// A picture larger than [`crate::png::MAX_PICTURE_SIDE`] pixels a side or
+    /// [`crate::png::MAX_PICTURE_PIXELS`] pixels in all.
+    #[error("a {width} x {height} pixel picture is too large: at most {max_side} pixels a side and {max_pixels} pixels in all")]
+    PictureTooLarge {
+        /// Width asked for, pixels.
+        width: u64,
+        /// Height asked for, pixels.
+        height: u64,
+        /// The longest side.
+        max_side: u32,
+        /// The most pixels.
+        max_pixels: u64,
+    },
     /// A view name that is not one of `3d`, `xy`, `xz`, `yz`.
     #[error("unknown view '{0}' (views: 3d, xy, xz, yz)")]
     UnknownView(String),

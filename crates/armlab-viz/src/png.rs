@@ -24,7 +24,42 @@ fn fontdb() -> Arc<resvg::usvg::fontdb::Database> {
     .clone()
 }
 
-/// Rasterises an SVG document to PNG bytes at `scale` pixels per SVG unit, on white.
+/// The longest side of a PNG picture, pixels (16 side-by-side panels at the default size and
+/// scale fit: 16 x 960 = 15360).
+pub const MAX_PICTURE_SIDE: u32 = 16_384;
+/// The most pixels of a PNG picture (about 160 MB of RGBA while it is drawn).
+pub const MAX_PICTURE_PIXELS: u64 = 40_000_000;
+
+/// Checks a picture size against [`MAX_PICTURE_SIDE`] and [`MAX_PICTURE_PIXELS`] (sizes in
+/// pixels, as `f64` so that an overflowing size is refused rather than wrapped).
+pub fn check_picture_size(width: f64, height: f64) -> Result<()> {
+    let side = f64::from(MAX_PICTURE_SIDE);
+    let ok = width.is_finite()
+        && height.is_finite()
+        && width <= side
+        && height <= side
+        && width * height <= MAX_PICTURE_PIXELS as f64;
+    if ok {
+        return Ok(());
+    }
+    let px = |v: f64| {
+        if v.is_finite() && v >= 0.0 {
+            v as u64
+        } else {
+            u64::MAX
+        }
+    };
+    Err(VizError::PictureTooLarge {
+        width: px(width),
+        height: px(height),
+        max_side: MAX_PICTURE_SIDE,
+        max_pixels: MAX_PICTURE_PIXELS,
+    })
+}
+
+/// Rasterises an SVG document to PNG bytes at `scale` pixels per SVG unit, on white. Pictures
+/// larger than [`MAX_PICTURE_SIDE`] a side or [`MAX_PICTURE_PIXELS`] in all are refused
+/// ([`VizError::PictureTooLarge`]) before anything is allocated for them.
 pub fn svg_to_png(svg: &str, scale: f32) -> Result<Vec<u8>> {
     let opts = resvg::usvg::Options {
         fontdb: fontdb(),
@@ -34,8 +69,12 @@ pub fn svg_to_png(svg: &str, scale: f32) -> Result<Vec<u8>> {
     let tree =
         resvg::usvg::Tree::from_str(svg, &opts).map_err(|e| VizError::Raster(e.to_string()))?;
     let size = tree.size();
-    let w = (size.width() * scale).ceil() as u32;
-    let h = (size.height() * scale).ceil() as u32;
+    let (wf, hf) = (
+        (f64::from(size.width()) * f64::from(scale)).ceil(),
+        (f64::from(size.height()) * f64::from(scale)).ceil(),
+    );
+    check_picture_size(wf, hf)?;
+    let (w, h) = (wf as u32, hf as u32);
     let mut pixmap = resvg::tiny_skia::Pixmap::new(w.max(1), h.max(1))
         .ok_or_else(|| VizError::Raster(format!("cannot allocate a {w} x {h} image")))?;
     pixmap.fill(resvg::tiny_skia::Color::WHITE);

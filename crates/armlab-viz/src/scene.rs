@@ -187,6 +187,10 @@ impl Scene {
     }
 }
 
+/// The most configurations one scene draws (overlaid, or one panel each side by side; see
+/// [`crate::svg::MAX_PANELS`] for the panels a picture may have).
+pub const MAX_CONFIGURATIONS: usize = 64;
+
 /// Builds the scene of `model` at each configuration of `configs`, labelled with `labels`
 /// (missing labels become `config 1`, `config 2`, ...). Each configuration must have
 /// `model.nq()` finite values.
@@ -198,6 +202,12 @@ pub fn build_scene(
 ) -> Result<Scene> {
     if configs.is_empty() {
         return Err(VizError::NoConfiguration);
+    }
+    if configs.len() > MAX_CONFIGURATIONS {
+        return Err(VizError::TooManyConfigurations {
+            got: configs.len(),
+            max: MAX_CONFIGURATIONS,
+        });
     }
     let mut ws = model.workspace();
     let mut notes = Vec::new();

@@ -34,6 +34,11 @@ use crate::view::View;
 use nalgebra::{Vector2, Vector3};
 use std::fmt::Write;
 
+/// The most side-by-side panels a figure has: 16 panels of the default 640 px at the PNG scale
+/// of 1.5 are 15360 px wide, inside [`crate::png::MAX_PICTURE_SIDE`]. Callers that lay out
+/// panels check it ([`crate::VizError::TooManyPanels`]).
+pub const MAX_PANELS: usize = 16;
+
 /// How several configurations share the figure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Layout {
