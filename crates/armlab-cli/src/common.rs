@@ -141,7 +141,7 @@ pub fn parse_config(model: &Model, text: Option<&str>, degrees: bool) -> Result<
             v
         }
     };
-    model.check_config(&q)?;
+    model.check_config(&q).context("--config")?;
     for w in model.limit_violations(&q) {
         eprintln!("warning: {w}");
     }
@@ -165,6 +165,71 @@ pub fn parse_numbers(s: &str, what: &str) -> Result<Vec<f64>> {
             Ok(v)
         })
         .collect()
+}
+
+/// A number printed short in messages: integers as they are, floats as [`armlab::error::Short`]
+/// (`1e308`, not its 309 digits).
+pub trait RangeBound: Copy + PartialOrd + std::str::FromStr + Send + Sync + 'static {
+    /// The value as a message shows it.
+    fn show(self) -> String;
+}
+
+macro_rules! int_bound {
+    ($($t:ty),*) => {$(
+        impl RangeBound for $t {
+            fn show(self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+int_bound!(u8, u16, u32, u64, usize, i64);
+
+impl RangeBound for f64 {
+    fn show(self) -> String {
+        armlab::error::Short(self).to_string()
+    }
+}
+
+/// The one range check of numeric command-line options: a clap value parser that accepts a
+/// number in `lo..=hi` (NaN is never in range) and otherwise refuses it with one line, which
+/// clap prefixes with the option's name: `invalid value '0' for '--samples <SAMPLES>': 0 is
+/// outside 1..=1000000`. Every numeric option of every command goes through it (the ranges
+/// are listed in docs/limits.md).
+pub fn in_range<T: RangeBound>(
+    lo: T,
+    hi: T,
+) -> impl Fn(&str) -> std::result::Result<T, String> + Clone + Send + Sync + 'static {
+    move |s: &str| {
+        let t = s.trim();
+        let v: T = t.parse().map_err(|_| {
+            format!(
+                "'{}' is not a number in {}..={}",
+                short_text(t),
+                lo.show(),
+                hi.show()
+            )
+        })?;
+        if v >= lo && v <= hi {
+            Ok(v)
+        } else {
+            Err(format!(
+                "{} is outside {}..={}",
+                short_text(t),
+                lo.show(),
+                hi.show()
+            ))
+        }
+    }
+}
+
+/// A user's text as a message quotes it: at most 40 characters (then `...`), so that a huge
+/// argument does not make a huge message.
+pub fn short_text(t: &str) -> String {
+    match t.char_indices().nth(40) {
+        Some((i, _)) => format!("{}...", &t[..i]),
+        None => t.to_string(),
+    }
 }
 
 /// A 4x4 matrix as 4 rows of 4 numbers (the JSON `tform` layout).

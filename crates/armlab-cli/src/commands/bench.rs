@@ -26,6 +26,9 @@ use std::time::Instant;
 /// orientation), by the model's FK, is a false success (the peers' protocol).
 pub const FALSE_SUCCESS_TOLERANCE: f64 = 1e-4;
 
+/// The most `--samples` (targets) one bench run takes.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// Arguments of `armlab bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -36,8 +39,8 @@ pub struct Args {
     /// The end-effector body (default: the last body).
     #[arg(long)]
     pub body: Option<String>,
-    /// Number of random reachable targets.
-    #[arg(long, default_value_t = 1000)]
+    /// Number of random reachable targets (1..=1000000).
+    #[arg(long, default_value_t = 1000, value_parser = common::in_range(1usize, MAX_SAMPLES))]
     pub samples: usize,
     /// Seed of the random configurations.
     #[arg(long, default_value_t = 0)]

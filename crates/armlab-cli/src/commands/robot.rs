@@ -5,7 +5,7 @@ use crate::common;
 use anyhow::{bail, Context, Result};
 use armlab::robots::MOVER6_NUM_JOINTS;
 use armlab_robot::driver::{
-    ArmStatus, Driver, DriverConfig, Joints, MotionReport, Progress, TrajectoryPoint,
+    ArmStatus, Driver, DriverConfig, Joints, MotionReport, Plan, Progress, TrajectoryPoint,
 };
 use armlab_robot::spec::{DynDriver, OpenOptions, TransportSpec};
 use std::io::Write;
@@ -25,14 +25,18 @@ pub struct Args {
     /// With `--transport sim`: run on a virtual clock (as fast as possible, no real time).
     #[arg(long, global = true)]
     pub virtual_time: bool,
-    /// Control cycle, milliseconds (1..50).
-    #[arg(long, default_value_t = 20, global = true)]
+    /// Control cycle, milliseconds (1..=50: the modules' watchdog trips after about 50 ms).
+    #[arg(long, default_value_t = 20, global = true,
+          value_parser = common::in_range(1u64, 50))]
     pub cycle_ms: u64,
-    /// Fraction of the maximum joint speeds for `move` (0 < f <= 1).
-    #[arg(long, default_value_t = 0.5, global = true)]
+    /// Fraction of the maximum joint speeds for `move` (0.001..=1). A motion may last at most
+    /// 3600 s and 360000 cycles (armlab_robot's `Plan::MAX_DURATION_S` and `MAX_CYCLES`).
+    #[arg(long, default_value_t = 0.5, global = true,
+          value_parser = common::in_range(MIN_SPEED, 1.0))]
     pub speed: f64,
-    /// Reply timeout, milliseconds.
-    #[arg(long, default_value_t = 200, global = true)]
+    /// Reply timeout, milliseconds (1..=60000).
+    #[arg(long, default_value_t = 200, global = true,
+          value_parser = common::in_range(1u64, 60_000))]
     pub timeout_ms: u64,
     /// Print JSON (schemas in `docs/robot.md`).
     #[arg(long, global = true)]
@@ -58,8 +62,8 @@ pub enum Action {
         /// Joint velocities v1,...,v6 (rad/s unless --degrees).
         #[arg(long, allow_hyphen_values = true)]
         velocity: String,
-        /// Seconds.
-        #[arg(long)]
+        /// Seconds (0.001..=3600).
+        #[arg(long, value_parser = common::in_range(0.001, Plan::MAX_DURATION_S))]
         duration: f64,
         /// Read --velocity in deg/s.
         #[arg(long)]
@@ -89,6 +93,10 @@ pub enum Action {
 }
 
 type Dyn = DynDriver;
+
+/// The lowest `--speed`: slower moves of any joint across its range would outlast the one
+/// hour a plan may take.
+pub const MIN_SPEED: f64 = 1e-3;
 
 fn open(a: &Args) -> Result<Dyn> {
     let config = DriverConfig {

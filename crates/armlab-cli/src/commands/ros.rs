@@ -4,6 +4,7 @@
 //! as `[armlab-ros] INFO|WARN text`; with `--json` each is one JSON object per line on stdout:
 //! `{"level": "info"|"warn", "message": "..."}`.
 
+use crate::common;
 use anyhow::{bail, Context as _, Result};
 use armlab_ros::backend::{ArmBackend, DriverCommand};
 use armlab_ros::bridge::Bridge;
@@ -13,6 +14,12 @@ use armlab_ros::{LogLevel, NodeOptions};
 use std::net::IpAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+
+/// The largest DDS domain id: the RTPS port mapping (`7400 + 250 * domain` and up) leaves the
+/// 16-bit port range past 232.
+pub const MAX_DOMAIN_ID: u16 = 232;
+/// The longest `--duration`, seconds (about 115 days).
+pub const MAX_DURATION_S: f64 = 1e7;
 
 /// Arguments of `armlab ros2` / `armlab ros1`.
 #[derive(Debug, clap::Args)]
@@ -44,11 +51,11 @@ pub struct Args {
     /// Node name (without namespace).
     #[arg(long, default_value = "armlab_mover6")]
     pub node_name: String,
-    /// Cycle rate of the node and of /joint_states (Hz).
-    #[arg(long, default_value_t = 20.0)]
+    /// Cycle rate of the node and of /joint_states (Hz, 0.1..=1000).
+    #[arg(long, default_value_t = 20.0, value_parser = common::in_range(0.1, 1000.0))]
     pub rate: f64,
-    /// ROS 2 only: the DDS domain id (default: $ROS_DOMAIN_ID or 0).
-    #[arg(long)]
+    /// ROS 2 only: the DDS domain id, 0..=232 (default: $ROS_DOMAIN_ID or 0).
+    #[arg(long, value_parser = common::in_range(0u16, MAX_DOMAIN_ID))]
     pub domain: Option<u16>,
     /// ROS 2 only: use only the network interface with this address (repeatable), e.g.
     /// `--only-network 127.0.0.1` to stay on loopback.
@@ -58,8 +65,8 @@ pub struct Args {
     /// `cyclone` (rmw_cyclonedds) or `enhanced` (rmw_fastrtps, ROS 2's default rmw).
     #[arg(long, default_value = "cyclone", value_parser = ["cyclone", "enhanced"])]
     pub service_mapping: String,
-    /// Stop after this many seconds (default: run until interrupted).
-    #[arg(long)]
+    /// Stop after this many seconds, 0..=10000000 (default: run until interrupted).
+    #[arg(long, value_parser = common::in_range(0.0, MAX_DURATION_S))]
     pub duration: Option<f64>,
     /// Print log lines as JSON objects on stdout: `{"level", "message"}`.
     #[arg(long)]
@@ -134,9 +141,6 @@ fn backend(a: &Args) -> Result<(Box<dyn ArmBackend>, Option<LogLine>)> {
 
 /// Runs `armlab ros2` or `armlab ros1`.
 pub fn run(a: Args, flavour: Flavour) -> Result<()> {
-    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1000.0) {
-        bail!("--rate {} must be in (0, 1000] Hz", a.rate);
-    }
     // The node's robot: its limits bound every request, its links are published on /tf.
     let robot = armlab::robots::mover6().context("building the built-in mover6")?;
     let limits = robot
@@ -155,9 +159,8 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
     opts.domain_id = match a.domain {
         Some(d) => d,
         None => match std::env::var("ROS_DOMAIN_ID") {
-            Ok(s) if !s.is_empty() => s
-                .parse()
-                .with_context(|| format!("ROS_DOMAIN_ID {s:?} is not a number"))?,
+            Ok(s) if !s.is_empty() => common::in_range(0u16, MAX_DOMAIN_ID)(&s)
+                .map_err(|e| anyhow::anyhow!("ROS_DOMAIN_ID: {e}"))?,
             _ => 0,
         },
     };

@@ -2,8 +2,10 @@
 
 use crate::common;
 use anyhow::{Context, Result};
+use armlab_viz::scene::MAX_CONFIGURATIONS;
+use armlab_viz::svg::MAX_PANELS;
 use armlab_viz::{
-    build_scene, render_svg, write_figure, Format, Layout, SceneOptions, Style, View,
+    build_scene, render_svg, write_figure, Format, Layout, SceneOptions, Style, View, VizError,
 };
 use std::path::PathBuf;
 
@@ -24,7 +26,8 @@ pub struct Args {
     #[command(flatten)]
     pub desc: common::DescriptionArgs,
     /// A configuration q1,...,qn (radians unless --degrees) or `home`. Repeat to overlay several
-    /// configurations in distinct colours (or panels with --side-by-side). Default: home.
+    /// configurations in distinct colours (or panels with --side-by-side), at most 64 (16 side
+    /// by side). Default: home.
     #[arg(long, allow_hyphen_values = true)]
     pub config: Vec<String>,
     /// Read --config values in degrees.
@@ -73,6 +76,20 @@ pub fn run(a: Args) -> Result<()> {
     // Check everything cheap before any work: format, view, then the robot and configs.
     let format = Format::from_path(&a.out)?;
     let view = View::parse(&a.view, a.azimuth, a.elevation)?;
+    if a.config.len() > MAX_CONFIGURATIONS {
+        return Err(VizError::TooManyConfigurations {
+            got: a.config.len(),
+            max: MAX_CONFIGURATIONS,
+        }
+        .into());
+    }
+    if a.side_by_side && a.config.len() > MAX_PANELS {
+        return Err(VizError::TooManyPanels {
+            got: a.config.len(),
+            max: MAX_PANELS,
+        }
+        .into());
+    }
     let tree = common::load_tree(&a.robot, &a.desc)?;
     let model = tree
         .compile()
@@ -85,13 +102,16 @@ pub fn run(a: Args) -> Result<()> {
     let mut configs = Vec::with_capacity(texts.len());
     let mut labels = Vec::with_capacity(texts.len());
     for (k, t) in texts.iter().enumerate() {
-        let q = common::parse_config(&model, *t, a.degrees).with_context(|| {
-            if texts.len() > 1 {
-                format!("--config number {}", k + 1)
-            } else {
-                "--config".to_string()
+        // parse_config's own messages name `--config`; only the number is added, and only
+        // when there are several.
+        let q = match common::parse_config(&model, *t, a.degrees) {
+            Err(e) if texts.len() > 1 => {
+                let msg = format!("{e:#}");
+                let rest = msg.strip_prefix("--config: ").unwrap_or(&msg);
+                anyhow::bail!("--config number {}: {rest}", k + 1)
             }
-        })?;
+            r => r?,
+        };
         labels.push(match t {
             None | Some("home") => "home configuration".to_string(),
             Some(s) => format!("q = [{}]{}", s.trim(), if a.degrees { " deg" } else { "" }),
