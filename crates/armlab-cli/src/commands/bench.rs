@@ -29,6 +29,9 @@ use std::time::Instant;
 /// orientation), by the model's FK, is a false success (the peers' protocol).
 pub const FALSE_SUCCESS_TOLERANCE: f64 = 1e-4;
 
+/// The most `--samples` (targets) one bench run takes.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// Arguments of `armlab bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -39,9 +42,9 @@ pub struct Args {
     /// The end-effector body (default: the last body).
     #[arg(long)]
     pub body: Option<String>,
-    /// Number of random reachable targets (default 1000); with `--poses`, the first N of the
-    /// file (default: all of it).
-    #[arg(long)]
+    /// Number of random reachable targets (1..=1000000, default 1000); with `--poses`, the
+    /// first N of the file (default: all of it).
+    #[arg(long, value_parser = common::in_range(1usize, MAX_SAMPLES))]
     pub samples: Option<usize>,
     /// Seed of the random configurations (and of `--initial-guess random`).
     #[arg(long, default_value_t = 0)]
@@ -325,9 +328,6 @@ pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot, &a.desc)?;
     let body = common::body_or_last(&model, a.body.as_deref())?;
     let frame = model.body_frame(&body, "it cannot be the end effector of inverse kinematics")?;
-    if a.samples == Some(0) {
-        anyhow::bail!("--samples must be at least 1");
-    }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
     let mut ws = model.workspace();
     let (configs, targets) = match &a.poses {
