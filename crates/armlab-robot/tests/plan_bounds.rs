@@ -84,10 +84,7 @@ fn motions_longer_than_an_hour_are_refused_before_planning() {
 #[test]
 fn trajectories_past_their_bounds_are_refused() {
     let c = DriverConfig::mover6();
-    let pt = |t: f64| TrajectoryPoint {
-        time_s: t,
-        q: [0.0; 6],
-    };
+    let pt = |t: f64| TrajectoryPoint::new(t, [0.0; 6]);
     for t in [1e308, 1e7, 3600.5] {
         let m = invalid(Plan::follow(&c, &[0.0; 6], &[pt(t)]));
         assert!(

@@ -150,7 +150,7 @@ pub fn run(a: Args) -> Result<()> {
         let (arm, clock, active, done) =
             (arm.clone(), clock.clone(), active.clone(), done_tx.clone());
         std::thread::spawn(move || {
-            let r = serve_client(pending, &arm, &*clock, json);
+            let r = serve_client(pending, &arm, &clock, json);
             active.fetch_sub(1, Ordering::SeqCst);
             if let Some(r) = r {
                 let _ = done.send(r);
