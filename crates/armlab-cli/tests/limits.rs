@@ -232,3 +232,16 @@ fn messages_print_numbers_short_and_name_the_option_once() {
     let e = fails(&["fk", "lab-task1", "--config", "1,2"]);
     assert!(e.contains("--config: configuration has 2 values"), "{e}");
 }
+
+#[test]
+fn follow_reads_only_a_bounded_regular_file() {
+    // /dev/zero never ends: it must be refused at once, not read.
+    let out = armlab()
+        .args(["robot", "--virtual-time", "follow", "--file", "/dev/zero"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("/dev/zero"), "{err}");
+}

@@ -322,6 +322,9 @@ fn parse_pose(s: &str, degrees: bool) -> Result<armlab::spatial::Pose> {
 
 /// A trajectory file in either of `armlab robot follow`'s JSON forms (armlab-robot's
 /// `driver::parse_trajectory_json`), the error naming the file.
+/// The largest trajectory file `robot follow --file` reads, bytes.
+pub const MAX_TRAJECTORY_BYTES: u64 = 64 << 20;
+
 fn read_trajectory(file: &std::path::Path, text: &str) -> Result<Vec<TrajectoryPoint>> {
     armlab_robot::driver::parse_trajectory_json(text)
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
@@ -417,8 +420,11 @@ pub fn run(a: Args) -> Result<()> {
             Plan::Jog(v, *duration)
         }
         Action::Follow { file } => {
-            let text = std::fs::read_to_string(file)
-                .with_context(|| format!("reading {}", file.display()))?;
+            // Bounded: a regular file of at most MAX_TRAJECTORY_BYTES (a 100,000-point list is
+            // about 10 MB).
+            let bytes = armlab_io::read_bounded(file, MAX_TRAJECTORY_BYTES)?;
+            let text = String::from_utf8(bytes)
+                .map_err(|e| anyhow::anyhow!("{}: not UTF-8 text ({e})", file.display()))?;
             Plan::Follow(read_trajectory(file, &text)?)
         }
         Action::Move {
