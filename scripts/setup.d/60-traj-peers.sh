@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # armlab::traj: the independent peers its trajectory tests compare against
-# (crates/armlab/tests/traj_peers.rs runs crates/armlab/tests/peers/traj_peers.py):
+# (crates/armlab/tests/suite/traj_peers.rs runs crates/armlab/tests/peers/traj_peers.py):
 # PyPI `numpy`, `scipy` (CubicSpline with clamped ends) and `roboticstoolbox-python` (jtraj,
 # quintic, trapezoidal) in a venv at target/venv-traj/ (under target/ so git ignores it).
 # Idempotent; quick when the venv already imports all three.

@@ -3,7 +3,7 @@
 No ROS 2 installation: the ROS 2 message types are declared here as IDL structs with the DDS type
 names ROS 2 uses (`pkg::msg::dds_::Type_`), on the DDS topics ROS 2 uses (`rt/<name>`), plain CDR.
 
-Run by crates/armlab-cli/tests/ros.rs inside a network namespace; prints one JSON object per
+Run by crates/armlab-cli/tests/suite/ros.rs inside a network namespace; prints one JSON object per
 check on stdout and exits 0 only if every check passed. Argument: the DDS domain id.
 """
 

@@ -1,5 +1,5 @@
 """Reference values for armlab::traj from independent peers: SciPy and Robotics Toolbox for
-Python (RTB). Run by crates/armlab/tests/traj_peers.rs as
+Python (RTB). Run by crates/armlab/tests/suite/traj_peers.rs as
 
     python traj_peers.py CASES.json OUT.json
 

@@ -2,7 +2,7 @@
 //! value and the range (docs/limits.md); the cases of issue #18 that once panicked, aborted or
 //! ran for minutes.
 
-mod common;
+use crate::common;
 use common::{armlab, fails};
 use std::path::PathBuf;
 

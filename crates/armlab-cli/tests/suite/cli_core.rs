@@ -1,6 +1,6 @@
 //! The core commands from a terminal: JSON schemas, values against the library, bad input.
 
-mod common;
+use crate::common;
 use common::{armlab, fails, json};
 
 #[test]

@@ -7,7 +7,7 @@
 //! without `--allow-motion`, whose arm is killed mid-session, one with it). Without chromium,
 //! node or playwright-core it prints why and passes (skipped).
 
-mod common;
+use crate::common;
 
 use armlab::Model;
 use armlab_robot::clock::ManualClock;

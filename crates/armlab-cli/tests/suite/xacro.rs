@@ -1,7 +1,7 @@
 //! The CLI with xacro files: ROBOT as a `.urdf.xacro` path, `--xacro-arg`, `--package`, and
 //! one-line errors with the xacro file, line and column.
 
-mod common;
+use crate::common;
 use common::{armlab, json};
 
 fn repo(rel: &str) -> String {

@@ -10,7 +10,7 @@ use armlab::spatial::{pose_from_xyz_rpy, Pose};
 use armlab::{DhParams, Joint, JointType, Mimic, Model, RigidBody, RigidBodyTree};
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 
 #[derive(Debug, Clone)]
 struct BodySpec {

@@ -15,7 +15,7 @@ use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
 
-mod common;
+use crate::common;
 
 type Ws = WebSocketStream<MaybeTlsStream<TcpStream>>;
 

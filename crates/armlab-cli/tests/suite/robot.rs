@@ -1,6 +1,6 @@
 //! `armlab sim` and `armlab robot` as two processes over socketcand on 127.0.0.1.
 
-mod common;
+use crate::common;
 use common::{fails, json};
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Read, Write};

@@ -1,7 +1,7 @@
 //! `armlab traj` from a terminal: the JSON schema against the library, CSV and plot files, the
 //! limits-first trapezoid within the robot's speeds, and one-line errors.
 
-mod common;
+use crate::common;
 use common::{armlab, fails, json};
 
 use armlab::robots::MOVER6_MAX_VELOCITY_DEG_S;

@@ -2,7 +2,7 @@
 //! `[omega; v] = J dq`, with `v` the velocity of the body origin and `omega` from
 //! `log(R(q + h e_k) R(q - h e_k)^T) / 2h`.
 
-mod common;
+use crate::common;
 
 use armlab::{JacobianFrame, Model};
 use common::fd_jacobian;

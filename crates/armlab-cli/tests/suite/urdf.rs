@@ -1,6 +1,6 @@
 //! The CLI with URDF files: ROBOT as a path, `import`, `export`.
 
-mod common;
+use crate::common;
 use common::{armlab, json};
 
 fn repo(rel: &str) -> String {

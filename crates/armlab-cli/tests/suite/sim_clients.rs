@@ -1,7 +1,7 @@
 //! `armlab sim` serves several socketcand clients at once, a silent client locks nobody out,
 //! and options that would make the sim unusable are refused with one line (issue 18).
 
-mod common;
+use crate::common;
 use armlab_robot::protocol::{ids, CanFrame, Command};
 use armlab_robot::transport::socketcand::SocketcandClient;
 use armlab_robot::transport::Transport;

@@ -9,32 +9,7 @@ use armlab::spatial::{angdiff, pose_from_xyz_rpy, wrap_to_pi, Pose};
 use armlab::{Error, Joint, Model, RigidBody, RigidBodyTree, Workspace};
 use rand::SeedableRng;
 
-/// Counts the allocations of the current thread, to show that a solve allocates nothing.
-struct CountingAlloc;
-
-thread_local! {
-    static ALLOCS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
-// `Cell`, which does not allocate.
-#[allow(unsafe_code)]
-unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
+use crate::alloc::allocations;
 
 fn mover6() -> Model {
     armlab::robots::mover6().unwrap().compile().unwrap()

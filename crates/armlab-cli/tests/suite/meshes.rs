@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-mod common;
+use crate::common;
 use common::armlab;
 
 fn tmp(name: &str) -> PathBuf {

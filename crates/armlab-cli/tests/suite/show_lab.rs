@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::armlab;
 
 fn tmp(name: &str) -> PathBuf {

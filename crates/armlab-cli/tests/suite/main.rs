@@ -1,0 +1,17 @@
+//! The integration tests of `armlab-cli`, one module per file, in one test binary (one link
+//! instead of one per file).
+
+mod cli_core;
+mod common;
+mod hostile_args;
+mod ik_cli;
+mod limits;
+mod meshes;
+mod robot;
+mod ros;
+mod show_lab;
+mod sim_clients;
+mod traj_cli;
+mod urdf;
+mod view;
+mod xacro;

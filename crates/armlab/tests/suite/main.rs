@@ -1,0 +1,18 @@
+//! The integration tests of `armlab`, one module per file, in one test binary (one link
+//! instead of one per file).
+
+mod alloc;
+mod batch;
+mod common;
+mod description_bounds;
+mod errors;
+mod gik;
+mod ik_analytic;
+mod ik_interface;
+mod ik_numeric;
+mod jacobian;
+mod lab_transforms;
+mod no_alloc;
+mod random_trees;
+mod spatial_props;
+mod traj_peers;
