@@ -7,7 +7,7 @@
 mod commands;
 mod common;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Robot manipulator kinematics: rigid body trees, FK, Jacobians, IK.
@@ -58,8 +58,22 @@ enum Command {
     View(commands::view::Args),
 }
 
+/// The command line, with negative numbers taken as values by every command: `--samples -5` then
+/// reaches the option's range check and is refused naming the range, rather than being
+/// reported by clap as an unknown argument `-5`.
+fn command() -> clap::Command {
+    fn negative_numbers(c: clap::Command) -> clap::Command {
+        c.allow_negative_numbers(true)
+            .mut_subcommands(negative_numbers)
+    }
+    negative_numbers(Cli::command())
+}
+
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let parsed = command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(cli) => cli,
         // --help and --version print as clap formats them, on stdout.
         Err(e) if !e.use_stderr() => e.exit(),

@@ -34,6 +34,30 @@ fn numeric_options_are_refused_outside_their_range() {
         "0",
         "1..=1000000",
     );
+    // Negative numbers reach the range check too (not clap's "unexpected argument '-5'").
+    for (args, option, value, range) in [
+        (
+            &["bench", "lab-task1", "--samples", "-5"][..],
+            "--samples",
+            "-5",
+            "1..=1000000",
+        ),
+        (
+            &["robot", "--cycle-ms", "-1", "status"][..],
+            "--cycle-ms",
+            "-1",
+            "1..=50",
+        ),
+        (
+            &["robot", "--virtual-time", "--speed", "-0.5", "status"][..],
+            "--speed",
+            "-0.5",
+            "0.001..=1",
+        ),
+        (&["ros2", "--domain", "-3"][..], "--domain", "-3", "0..=232"),
+    ] {
+        refused(args, option, value, range);
+    }
     for speed in ["1e-20", "1e-12", "1e-7", "0", "1.5", "NaN", "inf"] {
         refused(
             &["robot", "--virtual-time", "--speed", speed, "status"],
