@@ -187,6 +187,64 @@ fn mover6_lm_round_trips() {
     assert!(rate >= 0.97, "success rate {rate}");
 }
 
+/// The Mover6 with every limit at +-pi: the peer-bench kit's description
+/// (`../shared/peer-bench/mover6.urdf`).
+fn mover6_pi_limits() -> Model {
+    let mut t = armlab::robots::mover6().unwrap();
+    for i in 0..t.num_bodies() {
+        let body = t.bodies()[i].name().to_string();
+        let mut j = t.bodies()[i].joint().clone();
+        if j.position_limits()[0].is_finite() && j.position_limits()[0] < j.position_limits()[1] {
+            j.set_position_limits(-std::f64::consts::PI, std::f64::consts::PI)
+                .unwrap();
+            t.replace_joint(&body, j).unwrap();
+        }
+    }
+    t.compile().unwrap()
+}
+
+#[test]
+fn the_kits_hard_poses_are_solved_from_zero() {
+    // Configurations of peer-bench kit poses (q ~ U(+-pi), fixed seed; rounded here) that the
+    // solvers failed from q = 0 before the BFGS stall test and the longer polish: a BFGS run
+    // creeping for all 1500 iterations, or runs ending at ~1e-5 near a solution with the wrist
+    // centre almost on axis 1. Rounded, most of them are solved by the old code too; the last
+    // one is not (BFGS: 33 restarts ending at 9e-6), so the test fails without the changes.
+    let qs: [[f64; 6]; 8] = [
+        [-0.373, 1.061, -3.019, -1.706, -3.091, -1.974],
+        [2.513, 2.841, 3.006, 3.072, 2.319, -1.647],
+        [1.693, 1.412, 1.078, -1.318, 1.082, -0.176],
+        [0.811, 3.048, 1.287, 2.614, 2.28, -2.019],
+        [1.514, 2.332, -0.541, 1.466, 2.41, -2.605],
+        [-2.857, -1.698, 2.769, -2.902, -1.866, -1.588],
+        [-2.897, -0.902, 2.143, -1.995, 0.71, -2.904],
+        [1.5669, 1.5663, 0.9042, -2.7496, 1.3619, 0.8344],
+    ];
+    let model = mover6_pi_limits();
+    assert!(model
+        .upper_limits()
+        .iter()
+        .all(|u| *u == std::f64::consts::PI));
+    let b = model.frame("link6").unwrap();
+    let zero = [0.0; 6];
+    for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+        let mut ik = NumericSolver::with_defaults(model.clone(), alg).unwrap();
+        for q in &qs {
+            let target = fk(&model, q, b);
+            let sol = ik.solve(b, &target, &Weights::ONES, &zero).unwrap();
+            let err = pose_error_norm(&target, &fk(&model, &sol.config, b), &Weights::ONES);
+            assert_eq!(
+                sol.report.status,
+                IkStatus::Success,
+                "{alg:?} {q:?}: {:?}",
+                sol.report
+            );
+            assert!(err < 1e-6, "{alg:?} {q:?}: error {err}");
+            assert!(within_limits(&model, &sol.config));
+        }
+    }
+}
+
 #[test]
 fn lab_task1_round_trips() {
     let model = armlab::robots::lab_task1().unwrap().compile().unwrap();
