@@ -2,8 +2,12 @@
 //! once, on rayon's current pool (the global one, sized by `RAYON_NUM_THREADS` or one thread per
 //! core, or the pool a caller `install`s).
 //!
-//! The rows are cut into pieces, four per thread, so that a slow piece (an IK target that needs
-//! restarts) does not leave a core idle. Each piece makes its [`Workspace`](crate::Workspace)
+//! The rows are cut into pieces, [`FK_PIECES_PER_THREAD`] per thread for FK and Jacobians (every
+//! row costs the same) and [`IK_PIECES_PER_THREAD`] for IK, whose rows cost from microseconds to
+//! milliseconds (restarts): with four pieces per thread, 10,000 targets on two threads made
+//! pieces of about 0.1 s, and the last one ran alone while the other core waited. Each piece
+//! makes its
+//! [`Workspace`](crate::Workspace)
 //! or solver once and then writes its rows in place: nothing is allocated per row (FK into the
 //! piece's workspace, IK with [`IkSolver::solve_into`](crate::ik::IkSolver::solve_into) into
 //! one [`IkSolution`]). Every row's answer is exactly what the one-row call gives (the solvers are
@@ -87,9 +91,16 @@ impl Default for RowReport {
     }
 }
 
-/// How many rows go in one piece: `rows` over four pieces per thread of the current pool.
-fn piece_len(rows: usize) -> usize {
-    let pieces = rayon::current_num_threads().max(1) * 4;
+/// Pieces per thread of the current pool for [`fk_rows`] and [`jacobian_rows`].
+pub const FK_PIECES_PER_THREAD: usize = 4;
+/// Pieces per thread for [`ik_rows`]: a piece makes one solver (microseconds), its rows take
+/// tens of microseconds each, so 32 pieces keep the making negligible and the last piece short.
+pub const IK_PIECES_PER_THREAD: usize = 32;
+
+/// How many rows go in one piece: `rows` over `per_thread` pieces per thread of the current
+/// pool.
+fn piece_len(rows: usize, per_thread: usize) -> usize {
+    let pieces = rayon::current_num_threads().max(1) * per_thread;
     rows.div_ceil(pieces).max(1)
 }
 
@@ -138,7 +149,7 @@ pub fn fk_rows(
         out.chunks_exact_mut(16).for_each(|o| write_rows(&m, o));
         return Ok(());
     }
-    let c = piece_len(rows);
+    let c = piece_len(rows, FK_PIECES_PER_THREAD);
     out.par_chunks_mut(c * 16)
         .zip(qs.par_chunks(c * n))
         .enumerate()
@@ -176,7 +187,7 @@ pub fn jacobian_rows(
     if rows == 0 {
         return Ok(());
     }
-    let c = piece_len(rows);
+    let c = piece_len(rows, FK_PIECES_PER_THREAD);
     out.par_chunks_mut(c * 6 * n)
         .zip(qs.par_chunks(c * n))
         .enumerate()
@@ -252,7 +263,7 @@ pub fn ik_rows(
     if rows == 0 {
         return Ok(());
     }
-    let c = piece_len(rows);
+    let c = piece_len(rows, IK_PIECES_PER_THREAD);
     qs.par_chunks_mut((c * n).max(1))
         .zip(reports.par_chunks_mut(c))
         .enumerate()
