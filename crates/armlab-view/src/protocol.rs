@@ -130,7 +130,7 @@ pub fn parse(text: &str) -> Result<Envelope, ViewError> {
     }
     let mut v: serde_json::Value =
         serde_json::from_str(text).map_err(|e| ViewError::Malformed {
-            why: format!("not JSON: {e}"),
+            why: one_line(&format!("not JSON: {e}")),
         })?;
     let obj = v.as_object_mut().ok_or_else(|| ViewError::Malformed {
         why: "a message is a JSON object with a \"type\"".into(),
@@ -147,7 +147,7 @@ pub fn parse(text: &str) -> Result<Envelope, ViewError> {
         },
         Some(other) => {
             return Err(ViewError::Malformed {
-                why: format!("\"id\" must be an integer, not {other}"),
+                why: one_line(&format!("\"id\" must be an integer, not {other}")),
             })
         }
     };
@@ -157,13 +157,35 @@ pub fn parse(text: &str) -> Result<Envelope, ViewError> {
         .unwrap_or("")
         .to_string();
     let request = Request::deserialize(v).map_err(|e| ViewError::Malformed {
-        why: if ty.is_empty() {
+        // serde's message quotes the unknown "type" as given: keep it on one line and short.
+        why: one_line(&if ty.is_empty() {
             format!("no \"type\": {e}")
         } else {
             format!("'{ty}': {e}")
-        },
+        }),
     })?;
     Ok(Envelope { id, request })
+}
+
+/// Longest text of a message echoed in an error, in characters.
+pub const MAX_ECHO_CHARS: usize = 240;
+
+/// `text` as one line: control characters (a newline in a JSON string) escaped as `\n`,
+/// `\u{1b}`, ..., and cut after [`MAX_ECHO_CHARS`] characters with `...`.
+pub fn one_line(text: &str) -> String {
+    let mut out = String::new();
+    for (k, c) in text.chars().enumerate() {
+        if k == MAX_ECHO_CHARS {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// Checks that every entry of `values` (named `what`) is finite.
@@ -226,6 +248,29 @@ impl RateLimiter {
 mod tests {
     use super::*;
     use std::time::{Duration, Instant};
+
+    #[test]
+    fn refusals_echo_the_message_on_one_short_line() {
+        // Found by the view_message fuzz target: a newline inside the "type" string reached the
+        // error through serde's "unknown variant" text.
+        let e = parse("{\"type\": \"set_co\\n\\nfig\"}")
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.contains("set_co\\n\\nfig"), "{e}");
+        let long = format!("{{\"type\": \"{}\"}}", "x".repeat(10_000));
+        let e = parse(&long).unwrap_err().to_string();
+        assert!(
+            e.chars().count() < 2 * MAX_ECHO_CHARS,
+            "{} chars",
+            e.chars().count()
+        );
+        assert!(e.ends_with("..."), "{e}");
+        let e = parse("{\"type\": \"ping\", \"id\": \"a\\u0007b\"}")
+            .unwrap_err()
+            .to_string();
+        assert!(!e.chars().any(|c| c.is_control()), "{e}");
+    }
 
     #[test]
     fn parses_requests_and_ids() {
