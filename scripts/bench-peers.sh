@@ -14,6 +14,9 @@
 # Usage: scripts/bench-peers.sh            (ROUNDS=3 interleaved rounds; the table shows medians)
 #   PEERS="pin_cpp tracik ikgeo k rtb ikpy"   which peers (default: pin_cpp tracik ikgeo k)
 #   ROUNDS=N REPS=M                            rounds of the whole suite; in-process repetitions
+#   ARMS="ur5 panda"                           more arms (PyPI example-robot-data): armlab's numeric
+#                                              IK beside TRAC-IK on the same protocol
+#                                              (scripts/bench_arms.py); ARMS="" skips them
 # Prints the table (markdown) on stdout and keeps every raw output in target/peer-bench/results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +27,7 @@ VENV=$WORK/venv
 ROUNDS=${ROUNDS:-3}
 REPS=${REPS:-3}
 PEERS=${PEERS:-"pin_cpp tracik ikgeo k"}
+ARMS=${ARMS-"ur5 panda"}
 [ -f "$KIT/gen_poses.py" ] || { echo "bench-peers: no peer-bench kit at $KIT (set PEER_BENCH)" >&2; exit 1; }
 has() { case " $PEERS " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
 log() { echo "== $*" >&2; }
@@ -42,6 +46,9 @@ fi
 PY=$VENV/bin/python
 if ! "$PY" -c "import numpy, pinocchio, pytracik, ik_geo" >/dev/null 2>&1; then
   "$PY" -m pip --disable-pip-version-check -q install -r requirements.txt >&2
+fi
+if [ -n "$ARMS" ] && ! ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data >/dev/null 2>&1; then
+  "$PY" -m pip --disable-pip-version-check -q install example-robot-data >&2
 fi
 [ -f poses.json ] || { log "poses.json (gen_poses.py)"; "$PY" gen_poses.py >&2; }
 [ -f poses.txt ] || "$PY" poses_to_txt.py >&2
@@ -80,3 +87,8 @@ for r in $(seq 1 "$ROUNDS"); do
   done
 done
 "$PY" "$ROOT/scripts/bench_peers_table.py" "$RES"
+for arm in $ARMS; do
+  log "$arm: TRAC-IK and armlab, $ROUNDS interleaved rounds (scripts/bench_arms.py)"
+  # KDL's complaint about a root link with an inertia goes to stdout; the script works around it.
+  "$PY" "$ROOT/scripts/bench_arms.py" "$ARMLAB" "$RES/arms" "$arm" 10000 "$ROUNDS" | grep -v '^The root link'
+done
