@@ -463,9 +463,10 @@ fn reason(r: Result<AnalyticSolver, Error>) -> Unsupported {
     }
 }
 
-/// A UR5-like arm (axes 2, 3, 4 parallel, offsets in the wrist): no spherical wrist.
-#[test]
-fn ur_like_arm_is_refused() {
+/// A UR5-like arm (axes 2, 3, 4 parallel, offsets in the wrist) with joint 6's origin
+/// `j6_x` along x off axis 5. It has no spherical wrist; on axis 5 (`j6_x = 0`) it is of the
+/// three-parallel family (solved since issue 14, round trips in `ik_families`), off it not.
+fn ur_like(j6_x: f64) -> Model {
     let mut t = RigidBodyTree::new("base").unwrap();
     let rows: [(&str, [f64; 3], [f64; 3]); 6] = [
         ("j1", [0.0, 0.0, 1.0], [0.0, 0.0, 0.089]),
@@ -473,7 +474,7 @@ fn ur_like_arm_is_refused() {
         ("j3", [0.0, 1.0, 0.0], [0.0, -0.12, 0.425]),
         ("j4", [0.0, 1.0, 0.0], [0.0, 0.0, 0.392]),
         ("j5", [0.0, 0.0, 1.0], [0.0, 0.093, 0.0]),
-        ("j6", [0.0, 1.0, 0.0], [0.0, 0.0, 0.095]),
+        ("j6", [0.0, 1.0, 0.0], [j6_x, 0.0, 0.095]),
     ];
     let mut parent = "base".to_string();
     for (k, (name, axis, xyz)) in rows.iter().enumerate() {
@@ -484,14 +485,31 @@ fn ur_like_arm_is_refused() {
         t.add_body(b, &parent).unwrap();
         parent = format!("l{}", k + 1);
     }
-    let model = t.compile().unwrap();
+    t.compile().unwrap()
+}
+
+/// The UR-like arm is solved by the three-parallel family; with axis 6 moved 0.01 m off axis
+/// 5 it is in no family, and the refusal names the joints and the measured miss.
+#[test]
+fn ur_like_arm_is_three_parallel_and_off_axis_is_refused() {
+    let s = AnalyticSolver::new(ur_like(0.0), "l6").unwrap();
+    assert_eq!(
+        s.arrangement(),
+        armlab::ik::analytic::Arrangement::ThreeParallel
+    );
+    let model = ur_like(0.01);
     let r = reason(AnalyticSolver::new(model.clone(), "l6"));
-    assert!(matches!(r, Unsupported::NotSphericalWrist { .. }), "{r:?}");
+    match &r {
+        Unsupported::ThreeParallelAxesMiss { miss, .. } => assert!((miss - 0.01).abs() < 1e-12),
+        other => panic!("{other:?}"),
+    }
     let msg = AnalyticSolver::new(model.clone(), "l6")
         .unwrap_err()
         .to_string();
     assert!(
-        msg.contains("'l6'") && msg.contains("'j4', 'j5' and 'j6'"),
+        msg.contains("'l6'")
+            && msg.contains("'j5' and 'j6' do not meet")
+            && msg.contains("1.000e-2 m"),
         "{msg}"
     );
 }

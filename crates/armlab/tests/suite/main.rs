@@ -8,6 +8,7 @@ mod description_bounds;
 mod errors;
 mod gik;
 mod ik_analytic;
+mod ik_families;
 mod ik_interface;
 mod ik_numeric;
 mod jacobian;

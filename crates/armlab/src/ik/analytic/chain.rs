@@ -15,11 +15,23 @@
 //! for its 8 solutions (`solve` 8,773 minus `solve_unverified` 7,081), where one model FK is
 //! 1,196, about 9,600 for 8. See `docs/ik-analytic.md`, "The check".
 
+use super::angles::rotation_angle_from_frobenius;
 use super::subproblems::{rotate, Angle, Axis};
 use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
 use crate::tree::JointType;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// At most this many Newton steps (tried steps, accepted or not) polish one solution of a chain solved through its nominal
+/// geometry ([`Chain::polish`]); from a start within `1e-4` of the arm's size it converges
+/// quadratically, in two to four steps (more from the starts beside a fold,
+/// [`Harmonic::starts`](super::subproblems::Harmonic::starts)).
+pub(crate) const POLISH_MAX_STEPS: usize = 60;
+/// The polish stops when `max(position error / scale, orientation error)` is below this.
+pub(crate) const POLISH_GOAL: f64 = 1e-15;
+/// The least `mu` of `(J^T J + mu I) dq = J^T e` (the Jacobian's columns are of order 1): a
+/// step of Newton's method wherever the smallest singular value of `J` is well above `1e-6`.
+const POLISH_DAMPING: f64 = 1e-12;
 
 /// Why a chain has no closed form here.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -87,6 +99,28 @@ pub enum Unsupported {
         /// What is missing.
         why: &'static str,
     },
+    /// Axes 2, 3 and 4 are parallel (the three-parallel family, no spherical wrist), but the
+    /// axes of joints 5 and 6 do not meet.
+    #[error("axes 2, 3 and 4 are parallel, but the axes of '{j5}' and '{j6}' do not meet (they miss by {miss:.3e} m): neither a spherical wrist nor the three-parallel family")]
+    ThreeParallelAxesMiss {
+        /// Joint 5.
+        j5: String,
+        /// Joint 6.
+        j6: String,
+        /// The distance between the two axes.
+        miss: f64,
+    },
+    /// Axes 2, 3 and 4 are parallel, but axis 5 is not perpendicular to them or axis 6 not
+    /// perpendicular to axis 5.
+    #[error("axes 2, 3 and 4 are parallel, but the axis of '{a}' is not perpendicular to the axis of '{b}' (cosine {cos:.3e}); the three-parallel family needs axis 5 perpendicular to axes 2 to 4 and axis 6 perpendicular to axis 5")]
+    ThreeParallelNotPerpendicular {
+        /// Joint 5 or 6.
+        a: String,
+        /// Joint 2 or 5.
+        b: String,
+        /// The cosine of the angle between the axes.
+        cos: f64,
+    },
     /// The chain's product of exponentials does not reproduce the model's forward
     /// kinematics (a check at construction; it would mean a model the extraction misreads).
     #[error("the chain read from the model misses the model's forward kinematics by {miss:.3e} at a test configuration")]
@@ -108,6 +142,14 @@ pub enum Arrangement {
     /// Up to 2 x 2 wrist-centre solutions; the elbow names the two roots of `q3` (up: the
     /// first, `phi + alpha`), since such arms have no common naming.
     TwoIntersecting,
+    /// No spherical wrist: axes 2, 3 and 4 parallel, axis 1 not parallel to them, axis 5
+    /// perpendicular to them, axis 6 perpendicular to axis 5 and meeting it (the UR3, UR5,
+    /// UR10 and their e-series, at any offsets). Up to 2 (shoulder: `q1`) x 2 (wrist: `q5`)
+    /// x 2 (elbow: `q3`) solutions: `q1` from the height along axis 2 of the point where
+    /// axes 5 and 6 meet, `q5` from the angle between axis 2 and axis 6, `q6` and
+    /// `q2 + q3 + q4` from the orientation, then the planar two-link problem of joints 2 and
+    /// 3 carrying axis 4's origin, and `q4` by difference.
+    ThreeParallel,
 }
 
 /// The chain of a model from its base to one body, read at the zero configuration.
@@ -172,8 +214,8 @@ pub(crate) struct WristBasis {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ShoulderFrame {
     pub(crate) e1: Prefix,
-    g: Matrix3<f64>,
-    d: Vector3<f64>,
+    pub(crate) g: Matrix3<f64>,
+    pub(crate) d: Vector3<f64>,
 }
 
 /// The target seen from the arm: `rw = R123^T R_d R_M^T` (what joints 4 to 6 must turn) and
@@ -257,7 +299,24 @@ impl Chain {
             o[k] = origin;
         }
         let m = *kin.pose(body);
-        Ok(Chain {
+        Ok(Chain::from_lines(body, frames, q_index, h, o, m))
+    }
+
+    /// The chain of the same joints with other lines (`h[k]` unit, through `o[k]`) and the
+    /// same `M`: the nominal geometry of a chain that is of a family only to a tolerance.
+    pub(crate) fn with_lines(&self, h: [Vector3<f64>; 6], o: [Vector3<f64>; 6]) -> Chain {
+        Chain::from_lines(self.body, self.frames, self.q_index, h, o, self.m)
+    }
+
+    fn from_lines(
+        body: FrameId,
+        frames: [FrameId; 6],
+        q_index: [usize; 6],
+        h: [Vector3<f64>; 6],
+        o: [Vector3<f64>; 6],
+        m: Pose,
+    ) -> Chain {
+        Chain {
             axes: h.map(Axis::new),
             o_perp: std::array::from_fn(|k| o[k] - h[k] * h[k].dot(&o[k])),
             h_x_o: std::array::from_fn(|k| h[k].cross(&o[k])),
@@ -277,7 +336,126 @@ impl Chain {
             },
             wrist_basis: None,
             m,
-        })
+        }
+    }
+
+    /// How far the lines of `other` (the same joints) are from this chain's: the largest
+    /// change of a unit axis direction, or of a point of `other`'s line from this chain's
+    /// line over `scale` (both dimensionless). 0 for the same lines.
+    pub(crate) fn line_deviation(&self, other: &Chain, scale: f64) -> f64 {
+        (0..6)
+            .map(|k| {
+                let dh = (other.h[k] - self.h[k]).norm();
+                let dp = line_distance(&other.o[k], &self.o[k], &self.h[k]) / scale;
+                dh.max(dp)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The body's pose at `q` by the general product `E1 ... E6 M` (each joint through its
+    /// own origin, no shortcut), with the geometric Jacobian for the polish: column `k` is
+    /// `(w_k, w_k x (p - x_k) / scale)`, `w_k` and `x_k` joint `k`'s axis and origin moved by
+    /// the joints before it. Returns `(R, p, J)` with `R` the rotation of `E1 ... E6` (the
+    /// body's is `R R_M`).
+    fn pose_and_jacobian(
+        &self,
+        q: &[f64; 6],
+        scale: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>, Matrix6<f64>) {
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        let mut w = [Vector3::zeros(); 6];
+        let mut x = [Vector3::zeros(); 6];
+        for k in 0..6 {
+            w[k] = r * self.h[k];
+            x[k] = r * self.o[k] + p;
+            let (s, c) = q[k].sin_cos();
+            let rk = self.axes[k].rot(s, c);
+            p += r * (self.o[k] - rk * self.o[k]);
+            r *= rk;
+        }
+        let pb = r * self.m.translation.vector + p;
+        let mut j = Matrix6::zeros();
+        for k in 0..6 {
+            let v = w[k].cross(&(pb - x[k])) / scale;
+            j.fixed_view_mut::<3, 1>(0, k).copy_from(&w[k]);
+            j.fixed_view_mut::<3, 1>(3, k).copy_from(&v);
+        }
+        (r, pb, j)
+    }
+
+    /// The pose error of this chain at `q` against the target (`r_g = R_d R_M^T`, `p_d`):
+    /// the residual `e = (vee(R_g R^T) small-angle, (p_d - p) / scale)`, its squared norm,
+    /// `(position error, orientation error)` (the solve's check's measures), and `J`.
+    fn residual(
+        &self,
+        q: &[f64; 6],
+        r_g: &Matrix3<f64>,
+        p_d: &Vector3<f64>,
+        scale: f64,
+    ) -> (Vector6<f64>, f64, (f64, f64), Matrix6<f64>) {
+        let (r, p, j) = self.pose_and_jacobian(q, scale);
+        let dp = p_d - p;
+        let e_r = r_g * r.transpose();
+        let dpn = dp / scale;
+        let e = Vector6::new(
+            0.5 * (e_r.m32 - e_r.m23),
+            0.5 * (e_r.m13 - e_r.m31),
+            0.5 * (e_r.m21 - e_r.m12),
+            dpn.x,
+            dpn.y,
+            dpn.z,
+        );
+        let errs = (dp.norm(), rotation_angle_from_frobenius((r_g - r).norm()));
+        // The rotation part of e is sin(theta) k: add the part it misses for large errors.
+        let m2 = e.norm_squared() + errs.1 * errs.1 * 1e-3;
+        (e, m2, errs, j)
+    }
+
+    /// Newton's method on the pose error of this chain, from `q` (Gauss-Newton on the 6x6
+    /// system `J dq = e`, `e` the orientation error `vee(R_g R^T)` (small-angle) over the
+    /// position error `(p_d - p) / scale`, solved as `(J^T J + mu I) dq = J^T e`; `mu` starts
+    /// at `1e-12`, so a regular `J` gives Newton's step, and a step that does not reduce
+    /// `|e|` is retried with ten times the `mu` (Levenberg-Marquardt), which keeps the
+    /// iteration from jumping across a fold of the workspace). At most
+    /// [`POLISH_MAX_STEPS`] steps; stops when the larger of `position error / scale` and
+    /// the orientation error is below [`POLISH_GOAL`], or nothing reduces the error. `q`
+    /// becomes the best iterate, and the return value is its `(position error, orientation
+    /// error)` against the target (`r_g = R_d R_M^T`, `p_d`), the same measures as the
+    /// solve's check. Fixed-size arithmetic: no allocation.
+    pub(crate) fn polish(
+        &self,
+        q: &mut [f64; 6],
+        r_g: &Matrix3<f64>,
+        p_d: &Vector3<f64>,
+        scale: f64,
+    ) -> (f64, f64) {
+        let (mut e, mut m2, mut errs, mut j) = self.residual(q, r_g, p_d, scale);
+        let mut mu = POLISH_DAMPING;
+        let mut tries = 0;
+        while tries < POLISH_MAX_STEPS && (errs.0 / scale).max(errs.1) > POLISH_GOAL {
+            tries += 1;
+            let a = j.tr_mul(&j) + Matrix6::identity() * mu;
+            let Some(ch) = nalgebra::Cholesky::new(a) else {
+                break;
+            };
+            let dq = ch.solve(&j.tr_mul(&e));
+            if !dq.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            let qt: [f64; 6] = std::array::from_fn(|k| q[k] + dq[k]);
+            let (et, m2t, errst, jt) = self.residual(&qt, r_g, p_d, scale);
+            if m2t < m2 {
+                (*q, e, m2, errs, j) = (qt, et, m2t, errst, jt);
+                mu = (mu * 0.1).max(POLISH_DAMPING);
+            } else {
+                mu *= 10.0;
+                if mu > 1e6 {
+                    break;
+                }
+            }
+        }
+        errs
     }
 
     /// `E1(q1)` and the target (rotation `r_g = R_d R_M^T`, position `p_d`) seen from it; the

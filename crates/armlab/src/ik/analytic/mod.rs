@@ -59,10 +59,11 @@ mod position;
 mod solution;
 mod solver;
 mod subproblems;
+mod three_parallel;
 mod wrist;
 
 pub use chain::{Arrangement, Unsupported};
 pub use solution::{
     Branch, Elbow, Shoulder, Singularities, Solution, Solutions, Wrist, MAX_SOLUTIONS,
 };
-pub use solver::{AnalyticSolver, VERIFY_TOLERANCE};
+pub use solver::{AnalyticSolver, EXACT_TOL, FAMILY_TOL, POLISHED_TOLERANCE, VERIFY_TOLERANCE};

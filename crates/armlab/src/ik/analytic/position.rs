@@ -2,7 +2,7 @@
 
 use super::solution::*;
 use super::solver::*;
-use super::subproblems::{rotate, sp1, sp4_coefficients, trig_roots, Angle, Roots};
+use super::subproblems::{rotate, sp1, sp4_coefficients, Angle, Harmonic, Roots};
 
 impl AnalyticSolver {
     /// Axes 1 and 2 meet at `c`: `|E3 w - c| = |w_d - c|` gives `q3`; then
@@ -16,7 +16,7 @@ impl AnalyticSolver {
         let (a, b) = (self.a_perp, self.b_perp);
         let e = (y.norm_squared() - self.ab2) * 0.5 - self.elbow_c0;
         let mut sing = Singularities::default();
-        let (q3s, nq3) = match self.elbow.roots(e, tol * tol, MERGE_TOL) {
+        let (q3s, nq3) = match self.roots(&self.elbow, e, tol * tol) {
             Roots::None | Roots::Any => return,
             Roots::One(t) => {
                 sing.elbow_stretched = true;
@@ -87,7 +87,7 @@ impl AnalyticSolver {
         let p = w_d - o[0];
         let (a, b, e) = sp4_coefficients(&h[1], &h[0], &p, self.d1);
         let mut sing = Singularities::default();
-        let (q1s, nq1) = match trig_roots(a, b, e, tol, MERGE_TOL) {
+        let (q1s, nq1) = match self.roots(&Harmonic::new(a, b), e, tol) {
             Roots::None => return,
             Roots::One(t) => {
                 sing.shoulder_boundary = true;
@@ -117,10 +117,7 @@ impl AnalyticSolver {
             // Elbow: |a + R(h2, phi) b|^2 = |t|^2, phi = s3 q3.
             let t2 = t.norm_squared();
             let mut sing1 = sing;
-            let (phis, nphi) = match self
-                .elbow
-                .roots((t2 - self.ab2) * 0.5, tol * tol, MERGE_TOL)
-            {
+            let (phis, nphi) = match self.roots(&self.elbow, (t2 - self.ab2) * 0.5, tol * tol) {
                 Roots::None | Roots::Any => continue,
                 Roots::One(x) => {
                     sing1.elbow_stretched = true;

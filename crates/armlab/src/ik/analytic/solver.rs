@@ -5,7 +5,7 @@
 use super::angles::*;
 use super::chain::{Arrangement, Chain};
 use super::solution::*;
-use super::subproblems::{Angle, Harmonic};
+use super::subproblems::{Angle, Harmonic, Roots};
 use crate::error::{Error, Result};
 use crate::ik::IkParams;
 use crate::model::{FrameId, Model, Workspace};
@@ -18,12 +18,50 @@ use std::sync::Arc;
 /// where a branch exists only in the least-squares sense.
 pub const VERIFY_TOLERANCE: f64 = 1e-6;
 
-/// Relative tolerance of the geometric tests at construction (axes parallel, lines meeting).
+/// A solution polished on the true chain (see
+/// [`AnalyticSolver::nominal_deviation`]) is kept only if its errors end below this (metres,
+/// radians). The polish reaches about `1e-15` where the true chain has the solution; at
+/// the edge of the workspace a branch of the nominal geometry may have no true counterpart,
+/// and Newton's method then ends at a least-squares point (on a Puma-like arm with a wrist
+/// `1e-5` off: about `1e-7`), which this drops.
+pub const POLISHED_TOLERANCE: f64 = 1e-10;
+
+/// Relative tolerance of the degenerate cases at construction (axes that coincide) and of
+/// the position subproblems' roots.
 pub(super) const GEOM_TOL: f64 = 1e-9;
+
+/// The tolerance to which a chain must be of a solved family: axes that must be parallel or
+/// perpendicular may be off by up to `1e-4` rad (the norm of the cross product, or the
+/// cosine), and axes that must meet may miss by up to `1e-4` times the arm's size (the
+/// largest distance of a joint origin or the end effector from joint 1's origin, at the
+/// zero configuration).
+///
+/// Why this value: descriptions write `pi/2` as `1.5708` (off by `3.7e-6` rad) or
+/// `1.57079632679` (`5e-12`), which this accepts with a margin of 27 or more; a start
+/// within `1e-4` of the true solution lets the polish's Newton steps (quadratic:
+/// `1e-4 -> 1e-8 -> 1e-16`) reach rounding in two to three steps, while
+/// two branches rarely lie close enough to fall onto one solution. A chain that misses by
+/// more is not of the family (for example `1.571` for `pi/2`, off by `2e-4`) and is refused
+/// with the measured miss. Below [`EXACT_TOL`] the chain is solved as it is.
+pub const FAMILY_TOL: f64 = 1e-4;
+
+/// A chain whose nominal geometry moves no line by more than this (unit directions, and
+/// points over the arm's size) is solved as it is, with no polish: the Mover6 (about
+/// `1e-16`), the UR5 of `example-robot-data` (`5e-12` in its rpy, but only about axes the
+/// family keeps).
+pub const EXACT_TOL: f64 = 1e-13;
 /// Tolerance below which a wrist is taken as aligned (`|sin(theta5 + beta)|`).
 pub(super) const WRIST_ALIGNED_TOL: f64 = 1e-10;
 /// Relative tolerance at which two roots of a position subproblem merge.
 pub(super) const MERGE_TOL: f64 = 1e-12;
+/// With a nominal geometry, the position subproblems also give the boundary's root for an
+/// equation up to `POLISH_MARGIN` times the chain's deviation beyond it
+/// ([`Harmonic::starts`]): about 100 times the shift of `e / amp` the deviation makes on
+/// the tested arms.
+pub(super) const POLISH_MARGIN: f64 = 100.0;
+/// With a nominal geometry, at most this many corrections of the target per solution
+/// ([`AnalyticSolver::refine`]).
+pub(super) const CORRECTIONS: usize = 8;
 
 /// Closed-form IK of one body of one model. Construction checks that the chain from the base
 /// to the body belongs to a solved family and explains why not; [`solve`](Self::solve) then
@@ -44,6 +82,12 @@ pub struct AnalyticSolver {
     /// direction (perpendicular to axes 1 and 2, towards the zero configuration's wrist centre).
     pub(super) d1: f64,
     pub(super) s3: f64,
+    /// Three parallel: the sign of `h4` against `h2`; `beta5`, the angle from `h2` to `h6`
+    /// about `h5` at zero (`h6 = cos(beta5) h2 + sin(beta5) h5 x h2`). The shoulder's point
+    /// (`w0`, `d1`) is where axes 5 and 6 meet, and `b_perp` goes from axis 3 to axis 4's
+    /// origin.
+    pub(super) s4: f64,
+    pub(super) beta5: Angle,
     pub(super) a_perp: Vector3<f64>,
     pub(super) b_perp: Vector3<f64>,
     pub(super) ab2: f64,
@@ -67,6 +111,11 @@ pub struct AnalyticSolver {
     pub(super) scale: f64,
     pub(super) lower: [f64; 6],
     pub(super) upper: [f64; 6],
+    /// The true chain when `chain` is its nominal geometry: each solution is polished on it
+    /// by Newton's method and checked against it. `None` when the chain is solved as it is.
+    pub(super) truth: Option<Chain>,
+    /// How far the nominal geometry is from the true chain ([`Chain::line_deviation`]).
+    pub(super) deviation: f64,
 }
 
 impl AnalyticSolver {
@@ -80,6 +129,41 @@ impl AnalyticSolver {
         self.arrangement
     }
 
+    /// How far the chain is from the ideal geometry of its family: the largest change of a
+    /// unit axis direction, or of a point of an axis over the arm's size, that snapping the
+    /// axes to meet, to be parallel or perpendicular makes (dimensionless; at most
+    /// [`FAMILY_TOL`], or the chain is refused). Above [`EXACT_TOL`] the solve works on the
+    /// snapped (nominal) chain and then polishes each solution by Newton's method on the
+    /// true chain to about `1e-15` ([`polished`](Self::polished)); the errors each
+    /// [`Solution`] reports are measured on the true chain.
+    pub fn nominal_deviation(&self) -> f64 {
+        self.deviation
+    }
+
+    /// Whether the solutions are polished on the true chain (the chain is of its family only
+    /// to [`FAMILY_TOL`], not to [`EXACT_TOL`]; see
+    /// [`nominal_deviation`](Self::nominal_deviation)).
+    pub fn polished(&self) -> bool {
+        self.truth.is_some()
+    }
+
+    /// The roots of `h` for `e` (the position subproblems): the exact roots, or with a
+    /// nominal geometry also the boundary's root just beyond it ([`Harmonic::starts`],
+    /// within `POLISH_MARGIN * deviation`).
+    #[inline(always)]
+    pub(super) fn roots(&self, h: &Harmonic, e: f64, amp_tol: f64) -> Roots {
+        if self.truth.is_none() {
+            h.roots(e, amp_tol, MERGE_TOL)
+        } else {
+            h.starts(e, amp_tol, MERGE_TOL, POLISH_MARGIN * self.deviation)
+        }
+    }
+
+    /// The chain whose kinematics are the model's: the true chain.
+    pub(super) fn kinematics(&self) -> &Chain {
+        self.truth.as_ref().unwrap_or(&self.chain)
+    }
+
     /// The configuration indices of the six chain joints, base first.
     pub fn q_indices(&self) -> [usize; 6] {
         self.chain.q_index
@@ -91,7 +175,8 @@ impl AnalyticSolver {
     }
 
     /// The wrist centre (where axes 4, 5 and 6 meet) in the base frame at the zero
-    /// configuration.
+    /// configuration; for [`Arrangement::ThreeParallel`] the point where axes 5 and 6 meet.
+    /// Of the nominal geometry when the solutions are [`polished`](Self::polished).
     pub fn wrist_center(&self) -> Vector3<f64> {
         self.w0
     }
@@ -114,7 +199,7 @@ impl AnalyticSolver {
     /// ```
     pub fn chain_pose(&self, q: &[f64; 6]) -> Pose {
         let a = q.map(Angle::of);
-        let (r, p) = self.chain.fk(&a);
+        let (r, p) = self.kinematics().fk(&a);
         Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
     }
 
@@ -199,20 +284,153 @@ impl AnalyticSolver {
         for k in 0..6 {
             qref[k] = q0[self.chain.q_index[k]];
         }
-        let ctx = Ctx {
+        let ctx = self.ctx(target, qref, verify);
+        let mut out = Solutions::default();
+        match self.arrangement {
+            Arrangement::TwoParallel => self.two_parallel(&ctx, &mut out),
+            Arrangement::TwoIntersecting => self.two_intersecting(&ctx, &mut out),
+            Arrangement::ThreeParallel => self.three_parallel(&ctx, &mut out),
+        }
+        if self.truth.is_some() {
+            out = self.refine_all(&ctx, target, &out);
+        }
+        Ok(out.sorted())
+    }
+
+    /// What one solve of `target` from the reference `qref` works on.
+    #[inline(always)]
+    pub(super) fn ctx(&self, target: &Pose, qref: [f64; 6], verify: bool) -> Ctx {
+        Ctx {
             w_d: target.rotation * self.w_body + target.translation.vector,
             r_g: target.rotation.matrix() * self.rm_t,
             p_d: target.translation.vector,
             qref,
             qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
             verify,
-        };
+        }
+    }
+
+    /// The nominal chain's solutions of `target` from `qref` (no check), unsorted.
+    fn solve_nominal(&self, target: &Pose, qref: [f64; 6]) -> Solutions {
+        let ctx = self.ctx(target, qref, false);
         let mut out = Solutions::default();
         match self.arrangement {
             Arrangement::TwoParallel => self.two_parallel(&ctx, &mut out),
             Arrangement::TwoIntersecting => self.two_intersecting(&ctx, &mut out),
+            Arrangement::ThreeParallel => self.three_parallel(&ctx, &mut out),
         }
-        Ok(out.sorted())
+        out
+    }
+
+    /// Every nominal solution carried to the true chain ([`refine`](Self::refine)), its
+    /// errors measured there, moved into the limits from the solve's reference; dropped
+    /// (when verifying) if it still misses by more than [`POLISHED_TOLERANCE`], and kept once
+    /// when two reach the same configuration.
+    #[cold]
+    #[inline(never)]
+    fn refine_all(&self, ctx: &Ctx, target: &Pose, nominal: &Solutions) -> Solutions {
+        let mut out = Solutions::default();
+        // A root at a fold of the nominal workspace (two branches merged) may be two
+        // solutions of the true chain: follow it under both names.
+        let mut starts = [Solution::default(); 2 * MAX_SOLUTIONS];
+        let mut n = 0;
+        for s in nominal {
+            starts[n] = *s;
+            n += 1;
+            let mut other = *s;
+            if s.singular.elbow_stretched {
+                other.branch.elbow = match s.branch.elbow {
+                    Elbow::Up => Elbow::Down,
+                    Elbow::Down => Elbow::Up,
+                };
+            } else if s.singular.shoulder_boundary {
+                other.branch.shoulder = match s.branch.shoulder {
+                    Shoulder::Front => Shoulder::Back,
+                    Shoulder::Back => Shoulder::Front,
+                };
+            } else {
+                continue;
+            }
+            if nominal.as_slice().iter().all(|t| t.branch != other.branch) {
+                starts[n] = other;
+                n += 1;
+            }
+        }
+        for s in &starts[..n] {
+            if out.len >= MAX_SOLUTIONS {
+                break;
+            }
+            let (q, singular, (pe, oe)) = self.refine(target, s);
+            if ctx.verify && !(pe <= POLISHED_TOLERANCE && oe <= POLISHED_TOLERANCE) {
+                continue;
+            }
+            let f: [Fit; 6] = std::array::from_fn(|k| self.fit(ctx, k, q[k]));
+            let same = |t: &Solution| (0..6).all(|k| (t.q[k] - f[k].v).abs() <= 1e-9);
+            if out.as_slice().iter().any(same) {
+                continue;
+            }
+            let (position_error, orientation_error) = if ctx.verify {
+                (pe, oe)
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            out.items[out.len] = Solution {
+                q: f.map(|f| f.v),
+                branch: s.branch,
+                within_limits: f.iter().all(|f| f.inside),
+                singular,
+                position_error,
+                orientation_error,
+                distance: f.iter().map(|f| f.d2).sum::<f64>().sqrt(),
+            };
+            out.len += 1;
+        }
+        out
+    }
+
+    /// One solution of the nominal chain carried to the true chain. The nominal geometry
+    /// misses the true pose by about the chain's deviation; the target is corrected by that
+    /// miss and solved again in closed form, keeping the branch (by name):
+    /// `T' = T_n(q) T_t(q)^-1 T_d`, whose nominal solution `q'` has `T_t(q') = T_d` at the
+    /// fixed point (`T_n`, `T_t` the nominal and true chains' forward kinematics), up to
+    /// [`CORRECTIONS`] times while the miss shrinks; then Newton's method on the true chain
+    /// ([`Chain::polish`]) for the last digits. The closed form follows the branch exactly
+    /// near a fold of the workspace (elbow stretched, shoulder boundary), where Newton's
+    /// method alone, from a start off by the square root of the deviation, may go astray.
+    /// Returns the configuration, its singularities (of the last nominal solve) and its
+    /// `(position error, orientation error)` on the true chain.
+    fn refine(&self, target: &Pose, s: &Solution) -> ([f64; 6], Singularities, (f64, f64)) {
+        let truth = self.kinematics();
+        let pose = |c: &Chain, q: &[f64; 6]| {
+            let (r, p) = c.fk(&q.map(Angle::of));
+            Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
+        };
+        let miss = |t: &Pose| {
+            let dp = (t.translation.vector - target.translation.vector).norm() / self.scale;
+            let dr = (t.rotation.matrix() - target.rotation.matrix()).norm();
+            dp.max(dr)
+        };
+        let (mut q, mut singular) = (s.q, s.singular);
+        let mut m = miss(&pose(truth, &q));
+        for _ in 0..CORRECTIONS {
+            if m < 1e-14 {
+                break;
+            }
+            let corrected = pose(&self.chain, &q) * pose(truth, &q).inverse() * target;
+            let next = self.solve_nominal(&corrected, q);
+            let Some(n) = next.as_slice().iter().find(|n| n.branch == s.branch) else {
+                break;
+            };
+            let mn = miss(&pose(truth, &n.q));
+            // Stop unless the miss shrinks (a NaN stops too).
+            if mn.partial_cmp(&m) != Some(std::cmp::Ordering::Less) {
+                break;
+            }
+            (q, singular, m) = (n.q, n.singular, mn);
+        }
+        let r_g = target.rotation.matrix() * self.rm_t;
+        let errs = truth.polish(&mut q, &r_g, &target.translation.vector, self.scale);
+        (q, singular, errs)
     }
 }
 

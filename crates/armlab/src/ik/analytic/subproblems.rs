@@ -249,8 +249,22 @@ impl Harmonic {
     }
 }
 
+impl Harmonic {
+    /// [`roots`](Self::roots), and within `margin` beyond the boundary (`1 < |e / amp| <=
+    /// 1 + margin`) the boundary's double root: starts for a solve on a nominal geometry that
+    /// is then corrected to the true chain, whose equation differs from this one by about the
+    /// chain's deviation (its roots may exist where these just do not).
+    #[inline(always)]
+    pub(crate) fn starts(&self, e: f64, amp_tol: f64, merge_tol: f64, margin: f64) -> Roots {
+        if self.amp > amp_tol && e.abs() > self.amp && e.abs() <= self.amp * (1.0 + margin) {
+            return self.roots(self.amp.copysign(e), amp_tol, merge_tol);
+        }
+        self.roots(e, amp_tol, merge_tol)
+    }
+}
+
 /// Solves `a cos(theta) + b sin(theta) = e` (see [`Harmonic::roots`]).
-#[inline(always)]
+#[cfg(test)]
 pub(crate) fn trig_roots(a: f64, b: f64, e: f64, amp_tol: f64, merge_tol: f64) -> Roots {
     Harmonic::new(a, b).roots(e, amp_tol, merge_tol)
 }

@@ -187,7 +187,9 @@ impl AnalyticSolver {
         if out.len >= MAX_SOLUTIONS {
             return;
         }
-        let (position_error, orientation_error) = if ctx.verify {
+        // With a nominal geometry the check is made on the true chain after the
+        // correction (`refine_all`).
+        let (position_error, orientation_error) = if ctx.verify && self.truth.is_none() {
             let (p, o) = self.check(arm, a4, a5, a6);
             if !(o <= VERIFY_TOLERANCE && p <= VERIFY_TOLERANCE) {
                 return;
