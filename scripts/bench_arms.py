@@ -153,8 +153,11 @@ def main():
     print("|---|---|---|---|---|---|")
     print(f"| TRAC-IK (Speed, 5 ms) | {100 * t_rate:.2f} % | - | {t_med:.1f} us | {t_mean:.1f} us"
           " | 1 |")
-    for name in ("bfgs", "lm"):
-        ss = [next(s for s in run["solvers"] if s["solver"] == name) for run in arm_runs]
+    # The closed form where the arm has one (the UR5: the three-parallel family).
+    for name in ("bfgs", "lm", "analytic"):
+        ss = [s for run in arm_runs for s in run["solvers"] if s["solver"] == name]
+        if not ss:
+            continue
         rate = med(s["verified_rate"] for s in ss)
         fs = max(s["false_successes"] for s in ss)
         m, mean = med(s["median_us"] for s in ss), med(s["mean_us"] for s in ss)

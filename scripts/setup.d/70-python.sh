@@ -27,5 +27,11 @@ fi
 # --no-build-isolation: use the venv's maturin (on PATH for the build backend) rather than
 # download one per build.
 export PATH="$PWD/$VENV/bin:$PATH"
+# ARMLAB_PY_PROFILE=dev (set by .ci/run): build in the dev profile, whose settings are the test
+# profile's (Cargo.toml), so `cargo test` reuses the build, instead of pyproject.toml's release
+# profile. (Not `test`: maturin's `cargo rustc --profile test` builds a test harness.)
+if [ -n "${ARMLAB_PY_PROFILE:-}" ]; then
+  export MATURIN_PEP517_ARGS="--profile $ARMLAB_PY_PROFILE"
+fi
 "${PIP[@]}" install --no-build-isolation --no-deps --force-reinstall ./crates/armlab-py
 "$VENV/bin/python" -c "import armlab"
