@@ -1,7 +1,8 @@
 //! Construction: reading the chain and deciding which solved family it belongs to.
 
 use super::angles::*;
-use super::chain::{closest_points, line_distance, Arrangement, Chain, Unsupported};
+use super::chain::{closest_points, line_distance, Chain};
+use super::family::{Arrangement, Unsupported};
 use super::solver::*;
 use super::subproblems::{sp4_coefficients, Angle, Harmonic};
 use crate::error::{Error, Result};

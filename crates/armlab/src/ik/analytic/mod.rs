@@ -54,6 +54,7 @@ mod angles;
 mod atan;
 mod chain;
 mod classify;
+mod family;
 mod interface;
 mod position;
 mod solution;
@@ -62,7 +63,7 @@ mod subproblems;
 mod three_parallel;
 mod wrist;
 
-pub use chain::{Arrangement, Unsupported};
+pub use family::{Arrangement, Unsupported};
 pub use solution::{
     Branch, Elbow, Shoulder, Singularities, Solution, Solutions, Wrist, MAX_SOLUTIONS,
 };

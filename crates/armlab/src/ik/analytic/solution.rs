@@ -15,7 +15,7 @@ pub enum Shoulder {
     Back,
 }
 
-/// The elbow branch. For [`Arrangement::TwoIntersecting`] the names only tell the two roots of
+/// The elbow branch. For [`Arrangement::TwoIntersecting`](super::Arrangement::TwoIntersecting) the names only tell the two roots of
 /// `q3` apart (up: `phi + alpha`, down: `phi - alpha`), since no line plays the part of the
 /// shoulder-to-wrist line there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -134,7 +134,7 @@ impl std::fmt::Display for Singularities {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Solution {
     /// The six chain joints, base first (their configuration indices are
-    /// [`AnalyticSolver::q_indices`]). Each value is the `2 pi` equivalent inside the joint's
+    /// [`AnalyticSolver::q_indices`](super::AnalyticSolver::q_indices)). Each value is the `2 pi` equivalent inside the joint's
     /// limits when there is one (the nearest to the reference if several), otherwise the one
     /// nearest the reference.
     pub q: [f64; 6],
@@ -144,7 +144,7 @@ pub struct Solution {
     pub within_limits: bool,
     /// Singularities of this configuration.
     pub singular: Singularities,
-    /// `|p_d - p|` by forward kinematics of the chain ([`AnalyticSolver::chain_pose`], the
+    /// `|p_d - p|` by forward kinematics of the chain ([`AnalyticSolver::chain_pose`](super::AnalyticSolver::chain_pose), the
     /// model's kinematics to rounding), metres.
     pub position_error: f64,
     /// The rotation angle of `R_d R^T`, radians.

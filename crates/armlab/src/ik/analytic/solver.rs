@@ -3,7 +3,8 @@
 //! the wrist and each solution's check in `wrist`.
 
 use super::angles::*;
-use super::chain::{Arrangement, Chain};
+use super::chain::Chain;
+use super::family::Arrangement;
 use super::solution::*;
 use super::subproblems::{Angle, Harmonic, Roots};
 use crate::error::{Error, Result};
@@ -64,7 +65,7 @@ pub(super) const POLISH_MARGIN: f64 = 100.0;
 pub(super) const CORRECTIONS: usize = 8;
 
 /// Closed-form IK of one body of one model. Construction checks that the chain from the base
-/// to the body belongs to a solved family and explains why not; [`solve`](Self::solve) then
+/// to the body belongs to a solved family and explains why not; [`solve_all`](Self::solve_all) then
 /// returns every solution of a pose without allocating.
 #[derive(Debug, Clone)]
 pub struct AnalyticSolver {
@@ -183,7 +184,7 @@ impl AnalyticSolver {
 
     /// Forward kinematics of the chain alone: the body's pose at chain joint values `q` (base
     /// first), as the product of exponentials `E1(q1) ... E6(q6) M` read from the model at
-    /// construction. Every solution of [`solve`](Self::solve) is checked with these same
+    /// construction. Every solution of [`solve_all`](Self::solve_all) is checked with these same
     /// steps (from the sines and cosines the solve computed, with no further trigonometry);
     /// construction refuses a chain where this misses the model's forward kinematics.
     ///
