@@ -9,6 +9,9 @@ for s in scripts/setup.d/*.sh; do
   echo "== setup: $s"
   bash "$s"
 done
+# The setup above made the peers' venvs: a test that compares with a peer fails, rather than
+# skips, when its venv is missing.
+export ARMLAB_REQUIRE_PEERS=1
 cargo test --workspace --all-targets --no-fail-fast
 cargo test --workspace --doc
 # pytest exits 5 when it collects no test: that is a failure here too, as is any failing test.

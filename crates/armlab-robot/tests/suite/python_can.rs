@@ -41,6 +41,11 @@ fn venv_python() -> PathBuf {
 #[test]
 fn python_can_socketcand_client_talks_to_the_sim_server() {
     if Command::new("python3").arg("--version").output().is_err() {
+        // scripts/test.sh runs the setup first and sets this: there python-can must be present.
+        assert!(
+            std::env::var_os("ARMLAB_REQUIRE_PEERS").is_none(),
+            "python3 is not installed (scripts/setup.d/40-robot.sh failed?)"
+        );
         eprintln!("\n\n*** SKIPPED: python3 is not installed, so the socketcand framing was NOT checked against python-can ***\n");
         return;
     }

@@ -71,6 +71,11 @@ fn page_in_headless_chromium() {
             .join("node_modules/playwright-core/package.json")
             .exists()
     {
+        // scripts/test.sh runs the setup first and sets this: there the browser must be present.
+        assert!(
+            std::env::var_os("ARMLAB_REQUIRE_PEERS").is_none(),
+            "needs {chromium}, node and playwright-core (scripts/setup.d/80-browser.sh failed?)"
+        );
         eprintln!(
             "skipped: needs {chromium}, node and playwright-core (run scripts/setup.d/80-browser.sh)"
         );

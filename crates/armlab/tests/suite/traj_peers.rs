@@ -84,6 +84,12 @@ fn compare_traj(name: &str, tr: &Trajectory, res: &Value, skip: &dyn Fn(usize) -
 fn trajectories_agree_with_scipy_and_robotics_toolbox() {
     let py = root().join("target/venv-traj/bin/python");
     if !py.exists() {
+        // scripts/test.sh runs the setup first and sets this: there the peers must be present.
+        assert!(
+            std::env::var_os("ARMLAB_REQUIRE_PEERS").is_none(),
+            "{} is missing (scripts/setup.d/60-traj-peers.sh failed?)",
+            py.display()
+        );
         eprintln!(
             "\n\n*** SKIPPED: {} is missing, so armlab::traj was NOT compared with SciPy and \
              Robotics Toolbox for Python: run scripts/setup.d/60-traj-peers.sh (scripts/test.sh does) ***\n",
