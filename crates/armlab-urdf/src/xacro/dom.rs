@@ -115,6 +115,17 @@ fn qualified(
     }
 }
 
+/// Whether element `n` is written as `prefix:name` in its source.
+fn written_with_prefix(n: XNode) -> bool {
+    let text = n.document().input_text();
+    text.get(n.range().start + 1..)
+        .and_then(|t| {
+            t.split(|c: char| c.is_whitespace() || c == '>' || c == '/')
+                .next()
+        })
+        .is_some_and(|qname| qname.contains(':'))
+}
+
 fn convert(
     n: XNode,
     file: u32,
@@ -122,7 +133,13 @@ fn convert(
     namespaces: &mut BTreeMap<String, String>,
 ) -> Elem {
     let tag = n.tag_name();
-    let name = qualified(n, tag.namespace(), tag.name(), namespaces);
+    // An unprefixed name is never xacro's, even where the default namespace (`xmlns="..."`)
+    // is a xacro URI: xacro itself reads the prefix (found by the xacro fuzz target: the root
+    // became `<xacro:robot>` in an output that no longer declared the prefix).
+    let uri = tag
+        .namespace()
+        .filter(|u| !is_xacro_uri(u) || written_with_prefix(n));
+    let name = qualified(n, uri, tag.name(), namespaces);
     let attrs = n
         .attributes()
         .map(|a| Attr {

@@ -514,3 +514,38 @@ fn expanded_lines_map_back_to_the_source() {
         }
     }
 }
+
+/// The default namespace may be a xacro URI (`xmlns="http://www.ros.org/wiki/xacro"`): the
+/// unprefixed elements stay plain URDF, as xacro (which reads the prefix) keeps them, and the
+/// prefixed ones are still directives. Found by the xacro fuzz target, whose output had a
+/// `<xacro:robot>` root with the prefix no longer declared.
+#[test]
+fn unprefixed_elements_in_a_default_xacro_namespace_are_urdf() {
+    let text = format!(
+        "<robot name=\"r\" xmlns=\"http://www.ros.org/wiki/xacro\" {NS}>\n\
+         <xacro:property name=\"w\" value=\"2\"/>\n<link name=\"l${{w}}\"/>\n</robot>"
+    );
+    let exp = expand_str(
+        &text,
+        "t.xacro",
+        &SearchPath::new(),
+        &XacroOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        canon(&exp.urdf),
+        canon("<robot name=\"r\"><link name=\"l2\"/></robot>")
+    );
+    // The fuzz target's input: the xacro prefix bound to another URI that names xacro.
+    let text = "<robot name=\"m\" xmlns:xacro=\"http://example.org/xacroX\" \
+                xmlns=\"http://example.org/xacro\">\ntext\n</robot>";
+    let exp = expand_str(
+        text,
+        "t.xacro",
+        &SearchPath::new(),
+        &XacroOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(exp.urdf.starts_with("<robot"), "{}", exp.urdf);
+    roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
+}
