@@ -57,6 +57,9 @@ pub(crate) enum Node {
 pub(crate) struct Doc {
     pub root: Rc<Elem>,
     pub namespaces: BTreeMap<String, String>,
+    /// Every prefix the root element has in scope (used or not), other than xacro's: those a
+    /// name made by `xacro:element` or `xacro:attribute` may use.
+    pub declared: BTreeMap<String, String>,
 }
 
 /// A namespace URI is xacro's when it names xacro (`http://www.ros.org/wiki/xacro` and its
@@ -90,9 +93,16 @@ pub(crate) fn parse_doc(text: &str, file: u32) -> Result<Doc, (Pos, String)> {
     let lines = LineIndex::new(text);
     let mut namespaces = BTreeMap::new();
     let root = convert(doc.root_element(), file, &lines, &mut namespaces);
+    let declared = doc
+        .root_element()
+        .namespaces()
+        .filter_map(|ns| Some((ns.name()?.to_string(), ns.uri().to_string())))
+        .filter(|(_, u)| !is_xacro_uri(u))
+        .collect();
     Ok(Doc {
         root: Rc::new(root),
         namespaces,
+        declared,
     })
 }
 

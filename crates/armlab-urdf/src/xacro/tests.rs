@@ -549,3 +549,55 @@ fn unprefixed_elements_in_a_default_xacro_namespace_are_urdf() {
     assert!(exp.urdf.starts_with("<robot"), "{}", exp.urdf);
     roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
 }
+
+/// A name made by `xacro:element` or `xacro:attribute` may carry a prefix only where the
+/// document declares it (and the output then declares it too): found by the xacro fuzz
+/// target, whose `xacro:name="l:nk"` made an output that was not namespace-well-formed.
+#[test]
+fn made_names_with_a_prefix_need_its_declaration() {
+    let e = error(r#"<xacro:element xacro:name="l:nk" name="e"/>"#).to_string();
+    assert!(
+        e.contains("\"l:nk\"") && e.contains("prefix 'l' is not declared"),
+        "{e}"
+    );
+    let e = error(r#"<link name="a"><xacro:attribute name="x:y:z" value="1"/></link>"#).to_string();
+    assert!(e.contains("not a qualified name"), "{e}");
+    let e = error(r#"<xacro:element xacro:name="xacro:foo"/>"#).to_string();
+    assert!(e.contains("prefix 'xacro' is xacro's"), "{e}");
+    // Declared on the root but used nowhere else: the output declares it.
+    let text = format!(
+        "<robot name=\"r\" xmlns:g=\"http://example.org/g\" {NS}>\n\
+         <xacro:element xacro:name=\"g:plugin\" name=\"p\"/>\n</robot>"
+    );
+    let exp = expand_str(
+        &text,
+        "t.xacro",
+        &SearchPath::new(),
+        &XacroOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let doc = roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
+    let p = doc.root_element().first_element_child().unwrap();
+    assert_eq!(p.tag_name().namespace(), Some("http://example.org/g"));
+    assert_eq!(p.tag_name().name(), "plugin");
+}
+
+/// A prefix the main text uses (here `g:` on an element) is declared in the output of
+/// `expand_str` as it is in that of a file's expansion.
+#[test]
+fn prefixes_of_the_main_text_are_declared_in_the_output() {
+    let text = format!(
+        "<robot name=\"r\" xmlns:g=\"http://example.org/g\" {NS}>\n\
+         <link name=\"a\"><g:foo/></link>\n</robot>"
+    );
+    let exp = expand_str(
+        &text,
+        "t.xacro",
+        &SearchPath::new(),
+        &XacroOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let doc = roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
+    let foo = doc.descendants().find(|n| n.has_tag_name("foo")).unwrap();
+    assert_eq!(foo.tag_name().namespace(), Some("http://example.org/g"));
+}

@@ -67,6 +67,8 @@ pub(crate) struct Expander<'a> {
     ctx: u32,
     pub args: BTreeMap<String, String>,
     pub namespaces: BTreeMap<String, String>,
+    /// Every non-xacro prefix the documents' roots declare ([`Doc::declared`]).
+    pub declared: BTreeMap<String, String>,
     pub warnings: Vec<Warning>,
     macro_stack: Vec<String>,
     evaluating: Vec<String>,
@@ -97,6 +99,7 @@ impl<'a> Expander<'a> {
             ctx: 0,
             args,
             namespaces: BTreeMap::new(),
+            declared: BTreeMap::new(),
             warnings: Vec::new(),
             macro_stack: Vec::new(),
             evaluating: Vec::new(),
@@ -184,18 +187,27 @@ impl<'a> Expander<'a> {
             // Report the XML error at its own place: a nested error carries it.
             K::Xml(format!("{}:{}: {msg}", display, pos))
         })?;
-        for (p, u) in &doc.namespaces {
-            self.namespaces
-                .entry(p.clone())
-                .or_insert_with(|| u.clone());
-        }
+        self.add_namespaces(&doc);
         let doc = Rc::new(doc);
         self.docs.insert(real, doc.clone());
         Ok((idx, doc))
     }
 
     /// Expands the top file's root element.
+    /// Keeps the prefixes `doc` uses (the output declares them) and those it declares.
+    fn add_namespaces(&mut self, doc: &Doc) {
+        for (p, u) in &doc.namespaces {
+            self.namespaces
+                .entry(p.clone())
+                .or_insert_with(|| u.clone());
+        }
+        for (p, u) in &doc.declared {
+            self.declared.entry(p.clone()).or_insert_with(|| u.clone());
+        }
+    }
+
     pub(crate) fn run(&mut self, top: u32, doc: &Doc) -> XResult<Elem> {
+        self.add_namespaces(doc);
         self.file_stack.push(top);
         let scope = Rc::new(Scope::default());
         let macros = Rc::new(Macros::default());
@@ -350,6 +362,12 @@ impl<'a> Expander<'a> {
                         K::Invalid(format!("xacro:element: invalid element name \"{name}\"")),
                     ));
                 }
+                if let Err(why) = self.declared_prefix(&name) {
+                    return Err(self.at(
+                        e,
+                        K::Invalid(format!("xacro:element: element name \"{name}\": {why}")),
+                    ));
+                }
                 let renamed = Rc::new(Elem {
                     name,
                     attrs: e
@@ -378,6 +396,12 @@ impl<'a> Expander<'a> {
                         K::Invalid(format!(
                             "xacro:attribute: invalid attribute name \"{name}\""
                         )),
+                    ));
+                }
+                if let Err(why) = self.declared_prefix(&name) {
+                    return Err(self.at(
+                        e,
+                        K::Invalid(format!("xacro:attribute: attribute name \"{name}\": {why}")),
                     ));
                 }
                 // Like xacro, the attribute goes to the enclosing element; directly inside a macro
@@ -490,6 +514,41 @@ impl<'a> Expander<'a> {
 }
 
 /// Whether a namespace URI is xacro's (re-exported for the serializer).
+impl Expander<'_> {
+    /// A name that `xacro:element` or `xacro:attribute` makes must be a qualified name the
+    /// output can declare: no colon, or one colon after a prefix that the document declares
+    /// (and that is not xacro's, whose declaration the output drops). Found by the xacro fuzz
+    /// target: `xacro:name="l:nk"` made an output that was not namespace-well-formed XML.
+    /// A prefix declared but not used elsewhere is then declared in the output.
+    fn declared_prefix(&mut self, name: &str) -> Result<(), String> {
+        let Some((prefix, local)) = name.split_once(':') else {
+            return Ok(());
+        };
+        if prefix.is_empty() || local.is_empty() || local.contains(':') {
+            return Err("not a qualified name (prefix:name)".into());
+        }
+        if prefix == "xacro" {
+            return Err("the prefix 'xacro' is xacro's".into());
+        }
+        if let Some(u) = self.namespaces.get(prefix) {
+            return if xacro_uri(u) {
+                Err(format!("the prefix '{prefix}' is xacro's"))
+            } else {
+                Ok(())
+            };
+        }
+        match self.declared.get(prefix) {
+            Some(u) => {
+                self.namespaces.insert(prefix.to_string(), u.clone());
+                Ok(())
+            }
+            None => Err(format!(
+                "the prefix '{prefix}' is not declared in the document"
+            )),
+        }
+    }
+}
+
 pub(crate) fn xacro_uri(u: &str) -> bool {
     is_xacro_uri(u)
 }
