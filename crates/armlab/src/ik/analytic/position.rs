@@ -3,6 +3,7 @@
 use super::solution::*;
 use super::solver::*;
 use super::subproblems::{rotate, sp1, sp4_coefficients, Angle, Harmonic, Roots};
+use nalgebra::Vector3;
 
 impl AnalyticSolver {
     /// Axes 1 and 2 meet at `c`: `|E3 w - c| = |w_d - c|` gives `q3`; then
@@ -141,22 +142,41 @@ impl AnalyticSolver {
                     c: phi.c,
                 };
                 let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
-                // Elbow label: the elbow point against the shoulder-to-wrist line, both in the
-                // arm plane (perpendicular to axis 2), where the two elbow roots are mirror
-                // images across that line. Turned back by joint 1 the line is `t` and the
-                // elbow `de = R2 a_perp`.
-                let de = rotate(&h2, a2.s, a2.c, ab);
-                let nrm = de - t * (t.dot(&de) / t2.max(f64::MIN_POSITIVE));
-                let nz = up_arm.dot(&nrm);
-                let up = if nz.abs() > tol {
-                    nz > 0.0
-                } else {
-                    h2.dot(&t.cross(&de)) >= 0.0
-                };
-                let elbow = if up { Elbow::Up } else { Elbow::Down };
+                let elbow = elbow_label(&h2, a2, ab, &t, t2, &up_arm, tol);
                 let f = [f1, self.fit(ctx, 1, a2.q), self.fit(ctx, 2, a3.q)];
                 self.wrist(ctx, out, &arm, f, shoulder, elbow, sing1);
             }
         }
+    }
+}
+
+/// The elbow's name: the elbow point against the shoulder-to-wrist line (for the
+/// three-parallel family: to axis 4's origin), both in the arm plane (perpendicular to axis
+/// 2), where the two elbow roots are mirror images across that line. Turned back by joint 1
+/// the line is `t` (`t2 = |t|^2`) and the elbow `de = R2 a_perp`; up is the side of `up_arm`
+/// (the base's z seen from the arm plane), or by the turn from `t` to `de` about `h2` when
+/// the line is vertical to within `tol`.
+#[inline(always)]
+pub(super) fn elbow_label(
+    h2: &Vector3<f64>,
+    a2: Angle,
+    a_perp: &Vector3<f64>,
+    t: &Vector3<f64>,
+    t2: f64,
+    up_arm: &Vector3<f64>,
+    tol: f64,
+) -> Elbow {
+    let de = rotate(h2, a2.s, a2.c, a_perp);
+    let nrm = de - t * (t.dot(&de) / t2.max(f64::MIN_POSITIVE));
+    let nz = up_arm.dot(&nrm);
+    let up = if nz.abs() > tol {
+        nz > 0.0
+    } else {
+        h2.dot(&t.cross(&de)) >= 0.0
+    };
+    if up {
+        Elbow::Up
+    } else {
+        Elbow::Down
     }
 }

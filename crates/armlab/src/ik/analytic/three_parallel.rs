@@ -25,6 +25,7 @@
 //! solutions are flagged [`Singularities::wrist_aligned`]; no angle there is NaN (every
 //! angle comes from `atan2` of finite values, `0` when both vanish).
 
+use super::position::elbow_label;
 use super::solution::*;
 use super::solver::*;
 use super::subproblems::{rotate, sp1, sp4_coefficients, Angle, Harmonic, Roots};
@@ -133,17 +134,9 @@ impl AnalyticSolver {
                         c: p4.c,
                     };
                     let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
-                    // Elbow label: as for the spherical arms, the elbow point (axis 3)
-                    // against the line from axis 2 to the carried point (axis 4's origin).
-                    let de = rotate(&h2, a2.s, a2.c, ab);
-                    let nrm = de - t * (t.dot(&de) / t2.max(f64::MIN_POSITIVE));
-                    let nz = up_arm.dot(&nrm);
-                    let up = if nz.abs() > tol {
-                        nz > 0.0
-                    } else {
-                        h2.dot(&t.cross(&de)) >= 0.0
-                    };
-                    let elbow = if up { Elbow::Up } else { Elbow::Down };
+                    // As for the spherical arms, against the line from axis 2 to axis 4's
+                    // origin.
+                    let elbow = elbow_label(&h2, a2, ab, &t, t2, &up_arm, tol);
                     let f = [f1, self.fit(ctx, 1, a2.q), self.fit(ctx, 2, a3.q)];
                     let branch = Branch {
                         shoulder,
