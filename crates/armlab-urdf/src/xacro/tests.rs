@@ -515,6 +515,18 @@ fn expanded_lines_map_back_to_the_source() {
     }
 }
 
+/// The expansion of a whole xacro text (not wrapped by [`body`]), which must succeed.
+fn expand_whole(text: &str) -> String {
+    expand_str(
+        text,
+        "t.xacro",
+        &SearchPath::new(),
+        &XacroOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .urdf
+}
+
 /// The default namespace may be a xacro URI (`xmlns="http://www.ros.org/wiki/xacro"`): the
 /// unprefixed elements stay plain URDF, as xacro (which reads the prefix) keeps them, and the
 /// prefixed ones are still directives. Found by the xacro fuzz target, whose output had a
@@ -525,29 +537,17 @@ fn unprefixed_elements_in_a_default_xacro_namespace_are_urdf() {
         "<robot name=\"r\" xmlns=\"http://www.ros.org/wiki/xacro\" {NS}>\n\
          <xacro:property name=\"w\" value=\"2\"/>\n<link name=\"l${{w}}\"/>\n</robot>"
     );
-    let exp = expand_str(
-        &text,
-        "t.xacro",
-        &SearchPath::new(),
-        &XacroOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let urdf = expand_whole(&text);
     assert_eq!(
-        canon(&exp.urdf),
+        canon(&urdf),
         canon("<robot name=\"r\"><link name=\"l2\"/></robot>")
     );
     // The fuzz target's input: the xacro prefix bound to another URI that names xacro.
     let text = "<robot name=\"m\" xmlns:xacro=\"http://example.org/xacroX\" \
                 xmlns=\"http://example.org/xacro\">\ntext\n</robot>";
-    let exp = expand_str(
-        text,
-        "t.xacro",
-        &SearchPath::new(),
-        &XacroOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert!(exp.urdf.starts_with("<robot"), "{}", exp.urdf);
-    roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
+    let urdf = expand_whole(text);
+    assert!(urdf.starts_with("<robot"), "{urdf}");
+    roxmltree::Document::parse(&urdf).unwrap_or_else(|e| panic!("{e}: {urdf}"));
 }
 
 /// A name made by `xacro:element` or `xacro:attribute` may carry a prefix only where the
@@ -569,14 +569,8 @@ fn made_names_with_a_prefix_need_its_declaration() {
         "<robot name=\"r\" xmlns:g=\"http://example.org/g\" {NS}>\n\
          <xacro:element xacro:name=\"g:plugin\" name=\"p\"/>\n</robot>"
     );
-    let exp = expand_str(
-        &text,
-        "t.xacro",
-        &SearchPath::new(),
-        &XacroOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let doc = roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
+    let urdf = expand_whole(&text);
+    let doc = roxmltree::Document::parse(&urdf).unwrap_or_else(|e| panic!("{e}: {urdf}"));
     let p = doc.root_element().first_element_child().unwrap();
     assert_eq!(p.tag_name().namespace(), Some("http://example.org/g"));
     assert_eq!(p.tag_name().name(), "plugin");
@@ -590,14 +584,8 @@ fn prefixes_of_the_main_text_are_declared_in_the_output() {
         "<robot name=\"r\" xmlns:g=\"http://example.org/g\" {NS}>\n\
          <link name=\"a\"><g:foo/></link>\n</robot>"
     );
-    let exp = expand_str(
-        &text,
-        "t.xacro",
-        &SearchPath::new(),
-        &XacroOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let doc = roxmltree::Document::parse(&exp.urdf).unwrap_or_else(|e| panic!("{e}: {}", exp.urdf));
+    let urdf = expand_whole(&text);
+    let doc = roxmltree::Document::parse(&urdf).unwrap_or_else(|e| panic!("{e}: {urdf}"));
     let foo = doc.descendants().find(|n| n.has_tag_name("foo")).unwrap();
     assert_eq!(foo.tag_name().namespace(), Some("http://example.org/g"));
 }

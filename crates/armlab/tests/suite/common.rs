@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 
-use armlab::spatial::rotm2axang;
-use armlab::Model;
+use armlab::spatial::{rotm2axang, Pose};
+use armlab::{Model, Workspace};
 use nalgebra::{Matrix6xX, Vector3};
 
 /// The Jacobian by central finite differences of FK: linear rows from the origin's motion,
@@ -28,4 +28,15 @@ pub fn fd_jacobian(model: &Model, q: &[f64], body: &str) -> Matrix6xX<f64> {
         }
     }
     j
+}
+
+/// The pose of `body` at `q` by the model's FK.
+pub fn pose_of(model: &Model, ws: &mut Workspace, q: &[f64], body: &str) -> Pose {
+    let f = model.frame(body).unwrap();
+    *model.forward_kinematics(ws, q).unwrap().pose(f)
+}
+
+/// Largest entry difference of the two 4x4 matrices.
+pub fn pose_diff(a: &Pose, b: &Pose) -> f64 {
+    (a.to_homogeneous() - b.to_homogeneous()).abs().max()
 }

@@ -6,10 +6,11 @@
 
 use armlab::ik::analytic::{AnalyticSolver, Elbow, Shoulder, Solution, Unsupported, Wrist};
 use armlab::spatial::{angdiff, pose_from_xyz_rpy, wrap_to_pi, Pose};
-use armlab::{Error, Joint, Model, RigidBody, RigidBodyTree, Workspace};
+use armlab::{Error, Joint, Model, RigidBody, RigidBodyTree};
 use rand::SeedableRng;
 
 use crate::alloc::allocations;
+use crate::common::{pose_diff, pose_of};
 
 fn mover6() -> Model {
     armlab::robots::mover6().unwrap().compile().unwrap()
@@ -90,16 +91,6 @@ fn puma_like() -> Model {
         [0.3, 0.2, 0.1],
     );
     t.compile().unwrap()
-}
-
-fn pose_of(model: &Model, ws: &mut Workspace, q: &[f64], body: &str) -> Pose {
-    let f = model.frame(body).unwrap();
-    *model.forward_kinematics(ws, q).unwrap().pose(f)
-}
-
-/// Largest entry difference of the two 4x4 matrices.
-fn pose_diff(a: &Pose, b: &Pose) -> f64 {
-    (a.to_homogeneous() - b.to_homogeneous()).abs().max()
 }
 
 /// Whether `sol` equals the chain part of `q` modulo 2 pi (at an aligned wrist, only the sum or

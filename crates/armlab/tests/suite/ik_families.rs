@@ -16,21 +16,12 @@ use armlab::ik::analytic::{
 };
 use armlab::ik::{IkSolver, IkStatus, Weights};
 use armlab::spatial::{angdiff, pose_from_xyz_rpy, wrap_to_pi, Pose};
-use armlab::{Error, Joint, Model, RigidBody, RigidBodyTree, Workspace};
+use armlab::{Error, Joint, Model, RigidBody, RigidBodyTree};
 use rand::SeedableRng;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use crate::alloc::allocations;
-
-fn pose_of(model: &Model, ws: &mut Workspace, q: &[f64], body: &str) -> Pose {
-    let f = model.frame(body).unwrap();
-    *model.forward_kinematics(ws, q).unwrap().pose(f)
-}
-
-/// Largest entry difference of the two 4x4 matrices.
-fn pose_diff(a: &Pose, b: &Pose) -> f64 {
-    (a.to_homogeneous() - b.to_homogeneous()).abs().max()
-}
+use crate::common::{pose_diff, pose_of};
 
 /// Whether the solution equals the chain part of `q`, joint by joint, modulo 2 pi.
 fn same_config(solver: &AnalyticSolver, sol: &Solution, q: &[f64], tol: f64) -> bool {
