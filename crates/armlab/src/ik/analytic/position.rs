@@ -78,18 +78,22 @@ impl AnalyticSolver {
         }
     }
 
-    /// Axes 2 and 3 parallel.
-    pub(super) fn two_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
-        let (h, o) = (&self.chain.h, &self.chain.o);
-        let tol = GEOM_TOL * self.scale;
-        let w_d = ctx.w_d;
-
-        // Shoulder: h2 . R(h1, theta) p = d with theta = -q1.
-        let p = w_d - o[0];
-        let (a, b, e) = sp4_coefficients(&h[1], &h[0], &p, self.d1);
+    /// The shoulder's roots `q1` (at most two) and its singularities: axes 2 to 4 (or 2 and
+    /// 3) keep the component along `h2` of `p = x_d - o1`, the target of the point they carry
+    /// seen from joint 1's origin, so `h2 . R(h1, theta) p = d1` with `theta = -q1`
+    /// (subproblem 4). `None` when no `q1` reaches.
+    #[inline(always)]
+    pub(super) fn shoulder_roots(
+        &self,
+        ctx: &Ctx,
+        p: &Vector3<f64>,
+        tol: f64,
+    ) -> Option<([Angle; 2], usize, Singularities)> {
+        let h = &self.chain.h;
+        let (a, b, e) = sp4_coefficients(&h[1], &h[0], p, self.d1);
         let mut sing = Singularities::default();
-        let (q1s, nq1) = match self.roots(&Harmonic::new(a, b), e, tol) {
-            Roots::None => return,
+        let (q1s, n) = match self.roots(&Harmonic::new(a, b), e, tol) {
+            Roots::None => return None,
             Roots::One(t) => {
                 sing.shoulder_boundary = true;
                 ([t.neg(), t], 1)
@@ -100,6 +104,19 @@ impl AnalyticSolver {
                 let a1 = Angle::of_singular(ctx.qfit[0]);
                 ([a1, a1], 1)
             }
+        };
+        Some((q1s, n, sing))
+    }
+
+    /// Axes 2 and 3 parallel.
+    pub(super) fn two_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
+        let (h, o) = (&self.chain.h, &self.chain.o);
+        let tol = GEOM_TOL * self.scale;
+        let w_d = ctx.w_d;
+
+        let p = w_d - o[0];
+        let Some((q1s, nq1, sing)) = self.shoulder_roots(ctx, &p, tol) else {
+            return;
         };
         let h2 = h[1];
         let (ab, bb, hxb) = (&self.a_perp, &self.b_perp, &self.hxb);

@@ -28,7 +28,7 @@
 use super::position::elbow_label;
 use super::solution::*;
 use super::solver::*;
-use super::subproblems::{rotate, sp1, sp4_coefficients, Angle, Harmonic, Roots};
+use super::subproblems::{rotate, sp1, Angle, Roots};
 
 impl AnalyticSolver {
     /// Every solution of the three-parallel family (see the module's documentation), each
@@ -36,22 +36,10 @@ impl AnalyticSolver {
     pub(super) fn three_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
         let (h, o) = (&self.chain.h, &self.chain.o);
         let tol = GEOM_TOL * self.scale;
-        // Shoulder: h2 . R(h1, theta) p = d with theta = -q1, p = b_d - o1.
+        // Shoulder: p = b_d - o1, b the point where axes 5 and 6 meet.
         let p = ctx.w_d - o[0];
-        let (a, b, e) = sp4_coefficients(&h[1], &h[0], &p, self.d1);
-        let mut sing = Singularities::default();
-        let (q1s, nq1) = match self.roots(&Harmonic::new(a, b), e, tol) {
-            Roots::None => return,
-            Roots::One(t) => {
-                sing.shoulder_boundary = true;
-                ([t.neg(), t], 1)
-            }
-            Roots::Two(t1, t2) => ([t1.neg(), t2.neg()], 2),
-            Roots::Any => {
-                sing.shoulder_on_axis = true;
-                let a1 = Angle::of_singular(ctx.qfit[0]);
-                ([a1, a1], 1)
-            }
+        let Some((q1s, nq1, sing)) = self.shoulder_roots(ctx, &p, tol) else {
+            return;
         };
         let h2 = h[1];
         let (ab, bb, hxb) = (&self.a_perp, &self.b_perp, &self.hxb);
