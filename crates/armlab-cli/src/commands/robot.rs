@@ -320,11 +320,11 @@ fn parse_pose(s: &str, degrees: bool) -> Result<armlab::spatial::Pose> {
     Ok(armlab::spatial::pose_from_xyz_rpy(xyz, rpy))
 }
 
-/// A trajectory file in either of `armlab robot follow`'s JSON forms (armlab-robot's
-/// `driver::parse_trajectory_json`), the error naming the file.
 /// The largest trajectory file `robot follow --file` reads, bytes.
 pub const MAX_TRAJECTORY_BYTES: u64 = 64 << 20;
 
+/// A trajectory file in either of `armlab robot follow`'s JSON forms (armlab-robot's
+/// `driver::parse_trajectory_json`), the error naming the file.
 fn read_trajectory(file: &std::path::Path, text: &str) -> Result<Vec<TrajectoryPoint>> {
     armlab_robot::driver::parse_trajectory_json(text)
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))

@@ -9,7 +9,8 @@ use super::residuals::{resolve, Term};
 use super::{Constraint, ConstraintKind, ConstraintViolation, ConstraintViolations};
 use crate::error::{join_names, Error, Result};
 use crate::ik::numeric::{
-    restart_window, ARMIJO_BETA, ARMIJO_SIGMA, POLISH_BELOW, POLISH_BIAS, POLISH_ITERATIONS,
+    restart_window, StallTest, ARMIJO_BETA, ARMIJO_SIGMA, POLISH_BELOW, POLISH_BIAS,
+    POLISH_ITERATIONS,
 };
 use crate::ik::{
     check_target, Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkSolver, IkStatus,
@@ -25,8 +26,6 @@ use std::time::Instant;
 
 /// Iterations between two clock reads.
 const CLOCK_EVERY: usize = 4;
-/// LM: iterations over which the cost must at least halve (as the numeric solver's stall test).
-const STALL_WINDOW: usize = 50;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Var {
@@ -451,7 +450,7 @@ fn run_lm(
     pb.gradient(&st.state, &mut st.g);
     let mut bias = p.damping_bias;
     let mut iterations = 0;
-    let mut f_window = cur.f;
+    let mut stall = StallTest::new(cur.f);
     loop {
         if need_jacobian {
             cur = pb.eval(st.x.as_slice(), true);
@@ -517,11 +516,8 @@ fn run_lm(
             }
             bias = (bias / 2.5).max(p.damping_bias);
             need_jacobian = true;
-            if iterations % STALL_WINDOW == 0 {
-                if cur.f > 0.5 * f_window {
-                    return (ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
-                }
-                f_window = cur.f;
+            if stall.stalled(iterations, cur.f) {
+                return (ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
             }
         } else {
             bias *= 2.5;

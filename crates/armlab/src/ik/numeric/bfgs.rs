@@ -24,14 +24,13 @@
 //! iterations cannot improve the answer's status.
 //!
 //! armlab adds LM's stall test (the toolbox has none for BFGS): a run whose cost does not at
-//! least halve over [`STALL_WINDOW`] iterations ends with flag 5 and leaves the rest of the
+//! least halve over `STALL_WINDOW` (50) iterations ends with flag 5 and leaves the rest of the
 //! budget to a random restart. Without it, a run creeping along a valley or a bound could spend
 //! all 1500 iterations of a solve: on the peer-bench kit's 10,000 Mover6 poses from q = 0 that
 //! was 29 of the 34 failures.
 
-use super::core::{Budget, Core, RunOutcome, VarState};
+use super::core::{Budget, Core, RunOutcome, StallTest, VarState};
 use super::cost::Evaluator;
-use super::lm::STALL_WINDOW;
 use crate::ik::{ExitFlag, IkParams};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, U6};
 
@@ -87,17 +86,13 @@ where
         return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm);
     }
     ev.gradient(&cur, &mut c.g);
-    let mut f_window = cur.f;
+    let mut stall = StallTest::new(cur.f);
     loop {
         if let Some(flag) = budget.stop_reason(iterations) {
             return RunOutcome::new(flag, iterations, cur.norm);
         }
-        if iterations > 0 && iterations % STALL_WINDOW == 0 {
-            // The stall test: less than halving the cost in a whole window.
-            if cur.f > 0.5 * f_window {
-                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
-            }
-            f_window = cur.f;
+        if stall.stalled(iterations, cur.f) {
+            return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
         }
         iterations += 1;
 

@@ -115,6 +115,39 @@ impl Budget {
     }
 }
 
+/// Iterations over which the cost must at least halve (armlab's stall test, [`StallTest`]).
+pub(crate) const STALL_WINDOW: usize = 50;
+
+/// armlab's stall test, shared by BFGS, LM and the generalized IK's LM (the toolbox has none):
+/// a run whose cost does not at least halve over [`STALL_WINDOW`] iterations is crawling along
+/// a valley or a bound, and ends with flag 5, leaving the budget to a restart.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StallTest {
+    /// The cost at the start of the current window.
+    f_window: f64,
+}
+
+impl StallTest {
+    /// A test whose first window starts at cost `f`.
+    pub fn new(f: f64) -> Self {
+        StallTest { f_window: f }
+    }
+
+    /// Whether the run has stalled, checked when `iterations` (above 0) closes a window: the
+    /// cost `f` is more than half the window's first; otherwise a new window starts at `f`.
+    #[inline]
+    pub fn stalled(&mut self, iterations: usize, f: f64) -> bool {
+        if iterations == 0 || iterations % STALL_WINDOW != 0 {
+            return false;
+        }
+        if f > 0.5 * self.f_window {
+            return true;
+        }
+        self.f_window = f;
+        false
+    }
+}
+
 /// How one run ended.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RunOutcome {

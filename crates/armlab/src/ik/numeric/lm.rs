@@ -10,13 +10,10 @@
 //! `PoseErrorNorm < SolutionTolerance` (1). armlab adds a stall test: a run whose cost does not
 //! at least halve over 50 iterations ends with flag 5, leaving the budget to a restart.
 
-use super::core::{Budget, Core, RunOutcome, VarState};
+use super::core::{Budget, Core, RunOutcome, StallTest, VarState};
 use super::cost::Evaluator;
 use crate::ik::{ExitFlag, IkParams};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U6};
-
-/// Iterations over which the cost must at least halve (armlab's stall test).
-pub(crate) const STALL_WINDOW: usize = 50;
 
 /// Solves `A x = b` in place for symmetric positive definite `A` (Cholesky, lower triangle
 /// overwritten); `b` becomes `x`. False when `A` is not positive definite.
@@ -80,7 +77,7 @@ where
     let mut need_jacobian = true;
     let mut bias = p.damping_bias;
     let mut iterations = 0;
-    let mut f_window = cur.f;
+    let mut stall = StallTest::new(cur.f);
     loop {
         if need_jacobian {
             // The workspace holds the FK of c.x (the last point evaluated and accepted).
@@ -149,17 +146,9 @@ where
             }
             bias = (bias / 2.5).max(p.damping_bias);
             need_jacobian = true;
-            if iterations % STALL_WINDOW == 0 {
-                // Less than halving the cost in a whole window: a crawl along a valley or a
-                // limit. The error change is too small to matter; end the run (flag 5).
-                if cur.f > 0.5 * f_window {
-                    return RunOutcome::new(
-                        ExitFlag::ChangeInErrorBelowMinimum,
-                        iterations,
-                        cur.norm,
-                    );
-                }
-                f_window = cur.f;
+            if stall.stalled(iterations, cur.f) {
+                // A crawl along a valley or a limit: the error change is too small to matter.
+                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
             }
         } else {
             bias *= 2.5;

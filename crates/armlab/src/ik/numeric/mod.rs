@@ -65,6 +65,7 @@ mod lm;
 mod path;
 
 pub use bfgs::{BETA as ARMIJO_BETA, SIGMA as ARMIJO_SIGMA};
+pub(crate) use core::StallTest;
 pub(crate) use lm::cholesky_solve;
 
 use self::core::{Budget, Core, RunFn, RunOutcome};
