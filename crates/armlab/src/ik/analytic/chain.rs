@@ -14,6 +14,11 @@
 //! By instruction count (callgrind), the chain's check costs about 1,690 instructions per pose
 //! for its 8 solutions (`solve` 8,773 minus `solve_unverified` 7,081), where one model FK is
 //! 1,196, about 9,600 for 8. See `docs/ik-analytic.md`, "The check".
+//!
+//! The polish of a chain solved through its nominal geometry ([`Chain::polish`]) evaluates the
+//! same product once more, with its Jacobian, in `pose_and_jacobian`: each joint through its own
+//! origin, for the few Newton steps of the rare chains that are of their family only to a
+//! tolerance.
 
 use super::angles::rotation_angle_from_frobenius;
 use super::family::Unsupported;
@@ -585,6 +590,12 @@ impl Chain {
     ) -> (Matrix3<f64>, Vector3<f64>) {
         let (r456, x) = self.wrist_part(a4, a5, a6);
         (pre.r * (r456 * self.rm), pre.p + pre.r * x)
+    }
+
+    /// The pose of [`fk`](Self::fk) at joint values `q`.
+    pub(crate) fn pose(&self, q: &[f64; 6]) -> Pose {
+        let (r, p) = self.fk(&q.map(Angle::of));
+        Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
     }
 
     /// Forward kinematics of the chain alone, `E1 ... E6 M`, from each joint's sine and

@@ -199,9 +199,7 @@ impl AnalyticSolver {
     /// assert!((by_model.to_homogeneous() - by_chain.to_homogeneous()).abs().max() < 1e-12);
     /// ```
     pub fn chain_pose(&self, q: &[f64; 6]) -> Pose {
-        let a = q.map(Angle::of);
-        let (r, p) = self.kinematics().fk(&a);
-        Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
+        self.kinematics().pose(q)
     }
 
     /// `q0` with the chain joints replaced by the solution's: a full configuration.
@@ -286,12 +284,7 @@ impl AnalyticSolver {
             qref[k] = q0[self.chain.q_index[k]];
         }
         let ctx = self.ctx(target, qref, verify);
-        let mut out = Solutions::default();
-        match self.arrangement {
-            Arrangement::TwoParallel => self.two_parallel(&ctx, &mut out),
-            Arrangement::TwoIntersecting => self.two_intersecting(&ctx, &mut out),
-            Arrangement::ThreeParallel => self.three_parallel(&ctx, &mut out),
-        }
+        let mut out = self.family_solutions(&ctx);
         if self.truth.is_some() {
             out = self.refine_all(&ctx, target, &out);
         }
@@ -313,12 +306,17 @@ impl AnalyticSolver {
 
     /// The nominal chain's solutions of `target` from `qref` (no check), unsorted.
     fn solve_nominal(&self, target: &Pose, qref: [f64; 6]) -> Solutions {
-        let ctx = self.ctx(target, qref, false);
+        self.family_solutions(&self.ctx(target, qref, false))
+    }
+
+    /// The solutions of the chain `self.chain` by its family's method, unsorted.
+    #[inline(always)]
+    fn family_solutions(&self, ctx: &Ctx) -> Solutions {
         let mut out = Solutions::default();
         match self.arrangement {
-            Arrangement::TwoParallel => self.two_parallel(&ctx, &mut out),
-            Arrangement::TwoIntersecting => self.two_intersecting(&ctx, &mut out),
-            Arrangement::ThreeParallel => self.three_parallel(&ctx, &mut out),
+            Arrangement::TwoParallel => self.two_parallel(ctx, &mut out),
+            Arrangement::TwoIntersecting => self.two_intersecting(ctx, &mut out),
+            Arrangement::ThreeParallel => self.three_parallel(ctx, &mut out),
         }
         out
     }
@@ -361,7 +359,7 @@ impl AnalyticSolver {
             if out.len >= MAX_SOLUTIONS {
                 break;
             }
-            let (q, singular, (pe, oe)) = self.refine(target, s);
+            let (q, singular, (pe, oe)) = self.refine(ctx, target, s);
             if ctx.verify && !(pe <= POLISHED_TOLERANCE && oe <= POLISHED_TOLERANCE) {
                 continue;
             }
@@ -398,39 +396,40 @@ impl AnalyticSolver {
     /// ([`Chain::polish`]) for the last digits. The closed form follows the branch exactly
     /// near a fold of the workspace (elbow stretched, shoulder boundary), where Newton's
     /// method alone, from a start off by the square root of the deviation, may go astray.
-    /// Returns the configuration, its singularities (of the last nominal solve) and its
-    /// `(position error, orientation error)` on the true chain.
-    fn refine(&self, target: &Pose, s: &Solution) -> ([f64; 6], Singularities, (f64, f64)) {
+    /// `ctx` is the solve of `target` (its `r_g` and `p_d`). Returns the configuration, its
+    /// singularities (of the last nominal solve) and its `(position error, orientation
+    /// error)` on the true chain.
+    fn refine(
+        &self,
+        ctx: &Ctx,
+        target: &Pose,
+        s: &Solution,
+    ) -> ([f64; 6], Singularities, (f64, f64)) {
         let truth = self.kinematics();
-        let pose = |c: &Chain, q: &[f64; 6]| {
-            let (r, p) = c.fk(&q.map(Angle::of));
-            Pose::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
-        };
         let miss = |t: &Pose| {
             let dp = (t.translation.vector - target.translation.vector).norm() / self.scale;
             let dr = (t.rotation.matrix() - target.rotation.matrix()).norm();
             dp.max(dr)
         };
         let (mut q, mut singular) = (s.q, s.singular);
-        let mut m = miss(&pose(truth, &q));
+        let mut m = miss(&truth.pose(&q));
         for _ in 0..CORRECTIONS {
             if m < 1e-14 {
                 break;
             }
-            let corrected = pose(&self.chain, &q) * pose(truth, &q).inverse() * target;
+            let corrected = self.chain.pose(&q) * truth.pose(&q).inverse() * target;
             let next = self.solve_nominal(&corrected, q);
             let Some(n) = next.as_slice().iter().find(|n| n.branch == s.branch) else {
                 break;
             };
-            let mn = miss(&pose(truth, &n.q));
+            let mn = miss(&truth.pose(&n.q));
             // Stop unless the miss shrinks (a NaN stops too).
             if mn.partial_cmp(&m) != Some(std::cmp::Ordering::Less) {
                 break;
             }
             (q, singular, m) = (n.q, n.singular, mn);
         }
-        let r_g = target.rotation.matrix() * self.rm_t;
-        let errs = truth.polish(&mut q, &r_g, &target.translation.vector, self.scale);
+        let errs = truth.polish(&mut q, &ctx.r_g, &ctx.p_d, self.scale);
         (q, singular, errs)
     }
 }
