@@ -592,6 +592,13 @@ impl Chain {
         (pre.r * (r456 * self.rm), pre.p + pre.r * x)
     }
 
+    /// Where axes `a` and `b` (0-based) meet, or come closest: the midpoint of their closest
+    /// points (the axes must not be parallel).
+    pub(crate) fn meeting_point(&self, a: usize, b: usize) -> Vector3<f64> {
+        let (pa, pb) = closest_points(&self.o[a], &self.h[a], &self.o[b], &self.h[b]);
+        (pa + pb) * 0.5
+    }
+
     /// The pose of [`fk`](Self::fk) at joint values `q`.
     pub(crate) fn pose(&self, q: &[f64; 6]) -> Pose {
         let (r, p) = self.fk(&q.map(Angle::of));
@@ -608,7 +615,7 @@ impl Chain {
     }
 }
 
-/// The closest points of two non-parallel lines `p + s u` and `q + t v`, and their midpoint.
+/// The closest points of two non-parallel lines `p + s u` and `q + t v`.
 pub(crate) fn closest_points(
     p: &Vector3<f64>,
     u: &Vector3<f64>,
@@ -671,8 +678,7 @@ mod tests {
         let model = crate::robots::mover6().unwrap().compile().unwrap();
         let body = model.frame("link6").unwrap();
         let mut chain = Chain::extract(&model, body).unwrap();
-        let (p4, p5) = closest_points(&chain.o[3], &chain.h[3], &chain.o[4], &chain.h[4]);
-        let centre = (p4 + p5) * 0.5;
+        let centre = chain.meeting_point(3, 4);
         chain.set_wrist_point(centre, 1e-12);
         (chain, centre)
     }

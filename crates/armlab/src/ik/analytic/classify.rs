@@ -85,7 +85,7 @@ impl AnalyticSolver {
     ) -> std::result::Result<Self, Unsupported> {
         let name = |k: usize| names[k].clone();
         let tol = GEOM_TOL * scale;
-        let (h, o) = (&chain.h, &chain.o);
+        let h = &chain.h;
         let arrangement_err = |why| Unsupported::Arrangement {
             j1: name(0),
             j2: name(1),
@@ -94,11 +94,9 @@ impl AnalyticSolver {
         };
         // The wrist centre (spherical wrists), or where axes 5 and 6 meet (three parallel).
         let w0 = if arrangement == Arrangement::ThreeParallel {
-            let (p5, p6) = closest_points(&o[4], &h[4], &o[5], &h[5]);
-            (p5 + p6) * 0.5
+            chain.meeting_point(4, 5)
         } else {
-            let (p4, p5) = closest_points(&o[3], &h[3], &o[4], &h[4]);
-            (p4 + p5) * 0.5
+            chain.meeting_point(3, 4)
         };
         let n54 = h[4].cross(&h[3]).normalize();
         let beta = if arrangement == Arrangement::ThreeParallel {
@@ -178,8 +176,7 @@ impl AnalyticSolver {
                 }
             }
             Arrangement::TwoIntersecting => {
-                let (p1, p2) = closest_points(&o[0], &h[0], &o[1], &h[1]);
-                let c = (p1 + p2) * 0.5;
+                let c = s.chain.meeting_point(0, 1);
                 let (a, b) = (o[2] - c, w0 - o[2]);
                 let perp3 = |v: Vector3<f64>| (v - h[2] * h[2].dot(&v)).norm();
                 if perp3(a) * perp3(b) < tol * tol {
@@ -356,8 +353,7 @@ fn nominal_lines(c: &Chain, arrangement: Arrangement) -> ([Vector3<f64>; 6], [Ve
     let perp_to = |v: Vector3<f64>, k: Vector3<f64>| (v - k * k.dot(&v)).normalize();
     match arrangement {
         Arrangement::ThreeParallel => {
-            let (p5, p6) = closest_points(&c.o[4], &c.h[4], &c.o[5], &c.h[5]);
-            let b = (p5 + p6) * 0.5;
+            let b = c.meeting_point(4, 5);
             h[2] = h[1] * sign(&h[1], &h[2]);
             h[3] = h[1] * sign(&h[1], &h[3]);
             h[4] = perp_to(h[4], h[1]);
@@ -366,8 +362,7 @@ fn nominal_lines(c: &Chain, arrangement: Arrangement) -> ([Vector3<f64>; 6], [Ve
             o[5] = b;
         }
         _ => {
-            let (p4, p5) = closest_points(&c.o[3], &c.h[3], &c.o[4], &c.h[4]);
-            let w = (p4 + p5) * 0.5;
+            let w = c.meeting_point(3, 4);
             h[4] = perp_to(h[4], h[3]);
             h[5] = perp_to(h[5], h[4]);
             o[3] = w;
@@ -376,8 +371,7 @@ fn nominal_lines(c: &Chain, arrangement: Arrangement) -> ([Vector3<f64>; 6], [Ve
             if arrangement == Arrangement::TwoParallel {
                 h[2] = h[1] * sign(&h[1], &h[2]);
             } else {
-                let (p1, p2) = closest_points(&c.o[0], &c.h[0], &c.o[1], &c.h[1]);
-                let m = (p1 + p2) * 0.5;
+                let m = c.meeting_point(0, 1);
                 o[0] = m;
                 o[1] = m;
             }
