@@ -179,13 +179,28 @@ pub fn one_line(text: &str) -> String {
             out.push_str("...");
             break;
         }
-        if c.is_control() {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
+        push_escaped(c, &mut out);
     }
     out
+}
+
+/// `text` with its control characters escaped as in [`one_line`], not cut: what every
+/// `error` message to the page goes through, whatever part of the request (a body name, say)
+/// its error echoes.
+pub fn escape_controls(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        push_escaped(c, &mut out);
+    }
+    out
+}
+
+fn push_escaped(c: char, out: &mut String) {
+    if c.is_control() {
+        out.extend(c.escape_default());
+    } else {
+        out.push(c);
+    }
 }
 
 /// Checks that every entry of `values` (named `what`) is finite.

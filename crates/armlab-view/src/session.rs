@@ -22,7 +22,8 @@ impl Drop for Slot {
 }
 
 fn error_json(e: &ViewError, id: Option<u64>) -> Value {
-    json!({"type": "error", "code": e.code(), "message": e.to_string(), "id": id})
+    let message = crate::protocol::escape_controls(&e.to_string());
+    json!({"type": "error", "code": e.code(), "message": message, "id": id})
 }
 
 async fn send_json(ws: &mut WebSocket, v: &Value) -> bool {

@@ -279,6 +279,12 @@ async fn bad_input_gets_a_clear_error_and_the_server_keeps_serving() {
             "kinematics",
             "nope",
         ),
+        // A name with a newline, echoed by the kinematics error: still one line.
+        (
+            r#"{"type":"set_marker_body","body":"no\npe"}"#.into(),
+            "kinematics",
+            "no\\npe",
+        ),
         (
             r#"{"type":"choose_branch","index":99}"#.into(),
             "out_of_range",
