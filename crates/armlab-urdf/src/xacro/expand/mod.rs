@@ -193,7 +193,6 @@ impl<'a> Expander<'a> {
         Ok((idx, doc))
     }
 
-    /// Expands the top file's root element.
     /// Keeps the prefixes `doc` uses (the output declares them) and those it declares.
     fn add_namespaces(&mut self, doc: &Doc) {
         for (p, u) in &doc.namespaces {
@@ -206,6 +205,7 @@ impl<'a> Expander<'a> {
         }
     }
 
+    /// Expands the top file's root element.
     pub(crate) fn run(&mut self, top: u32, doc: &Doc) -> XResult<Elem> {
         self.add_namespaces(doc);
         self.file_stack.push(top);
@@ -513,7 +513,6 @@ impl<'a> Expander<'a> {
     }
 }
 
-/// Whether a namespace URI is xacro's (re-exported for the serializer).
 impl Expander<'_> {
     /// A name that `xacro:element` or `xacro:attribute` makes must be a qualified name the
     /// output can declare: no colon, or one colon after a prefix that the document declares
@@ -530,12 +529,9 @@ impl Expander<'_> {
         if prefix == "xacro" {
             return Err("the prefix 'xacro' is xacro's".into());
         }
-        if let Some(u) = self.namespaces.get(prefix) {
-            return if xacro_uri(u) {
-                Err(format!("the prefix '{prefix}' is xacro's"))
-            } else {
-                Ok(())
-            };
+        // The prefixes in use (never a xacro URI's: those elements are directives).
+        if self.namespaces.contains_key(prefix) {
+            return Ok(());
         }
         match self.declared.get(prefix) {
             Some(u) => {
@@ -549,6 +545,7 @@ impl Expander<'_> {
     }
 }
 
+/// Whether a namespace URI is xacro's (re-exported for the serializer).
 pub(crate) fn xacro_uri(u: &str) -> bool {
     is_xacro_uri(u)
 }
