@@ -16,14 +16,8 @@ impl AnalyticSolver {
         let y = ctx.w_d - self.c12;
         let (a, b) = (self.a_perp, self.b_perp);
         let e = (y.norm_squared() - self.ab2) * 0.5 - self.elbow_c0;
-        let mut sing = Singularities::default();
-        let (q3s, nq3) = match self.roots(&self.elbow, e, tol * tol) {
-            Roots::None | Roots::Any => return,
-            Roots::One(t) => {
-                sing.elbow_stretched = true;
-                ([t, t], 1)
-            }
-            Roots::Two(t1, t2) => ([t1, t2], 2),
+        let Some((q3s, nq3, sing)) = self.elbow_roots(e, tol, Singularities::default()) else {
+            return;
         };
         let k12 = h[0].dot(&h[1]);
         let det = 1.0 - k12 * k12;
@@ -108,6 +102,27 @@ impl AnalyticSolver {
         Some((q1s, n, sing))
     }
 
+    /// The elbow's roots (at most two) of `self.elbow` for `e`, with the singularities `sing`
+    /// of the shoulder and the elbow stretched at a double root; `None` when no elbow
+    /// reaches (or every angle does, which no solved arm allows).
+    #[inline(always)]
+    pub(super) fn elbow_roots(
+        &self,
+        e: f64,
+        tol: f64,
+        mut sing: Singularities,
+    ) -> Option<([Angle; 2], usize, Singularities)> {
+        let (roots, n) = match self.roots(&self.elbow, e, tol * tol) {
+            Roots::None | Roots::Any => return None,
+            Roots::One(x) => {
+                sing.elbow_stretched = true;
+                ([x, x], 1)
+            }
+            Roots::Two(x, y) => ([x, y], 2),
+        };
+        Some((roots, n, sing))
+    }
+
     /// Axes 2 and 3 parallel.
     pub(super) fn two_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
         let (h, o) = (&self.chain.h, &self.chain.o);
@@ -134,14 +149,9 @@ impl AnalyticSolver {
             };
             // Elbow: |a + R(h2, phi) b|^2 = |t|^2, phi = s3 q3.
             let t2 = t.norm_squared();
-            let mut sing1 = sing;
-            let (phis, nphi) = match self.roots(&self.elbow, (t2 - self.ab2) * 0.5, tol * tol) {
-                Roots::None | Roots::Any => continue,
-                Roots::One(x) => {
-                    sing1.elbow_stretched = true;
-                    ([x, x], 1)
-                }
-                Roots::Two(x, y) => ([x, y], 2),
+            let Some((phis, nphi, sing1)) = self.elbow_roots((t2 - self.ab2) * 0.5, tol, sing)
+            else {
+                continue;
             };
             let sf = self
                 .chain
@@ -153,11 +163,7 @@ impl AnalyticSolver {
             for &phi in phis.iter().take(nphi) {
                 let pp = ab + bb * phi.c + hxb * phi.s;
                 let a2 = sp1(&h2, &pp, &t);
-                let a3 = Angle {
-                    q: self.s3 * phi.q,
-                    s: self.s3 * phi.s,
-                    c: phi.c,
-                };
+                let a3 = phi.times_sign(self.s3);
                 let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
                 let elbow = elbow_label(&h2, a2, ab, &t, t2, &up_arm, tol);
                 let f = [f1, self.fit(ctx, 1, a2.q), self.fit(ctx, 2, a3.q)];

@@ -80,6 +80,16 @@ impl Angle {
         }
     }
 
+    /// `sign * q` for `sign = +-1` (the sine follows the sign, the cosine stays).
+    #[inline(always)]
+    pub(crate) fn times_sign(self, sign: f64) -> Angle {
+        Angle {
+            q: sign * self.q,
+            s: sign * self.s,
+            c: self.c,
+        }
+    }
+
     /// `self - other` (angle difference identities, no trigonometry).
     #[inline(always)]
     pub(crate) fn minus(self, o: Angle) -> Angle {

@@ -28,7 +28,7 @@
 use super::position::elbow_label;
 use super::solution::*;
 use super::solver::*;
-use super::subproblems::{rotate, sp1, Angle, Roots};
+use super::subproblems::{rotate, sp1, Angle};
 
 impl AnalyticSolver {
     /// Every solution of the three-parallel family (see the module's documentation), each
@@ -98,29 +98,16 @@ impl AnalyticSolver {
                     d - h2 * h2.dot(&d)
                 };
                 let t2 = t.norm_squared();
-                let mut sing2 = sing1;
-                let (phis, nphi) = match self.roots(&self.elbow, (t2 - self.ab2) * 0.5, tol * tol) {
-                    Roots::None | Roots::Any => continue,
-                    Roots::One(x) => {
-                        sing2.elbow_stretched = true;
-                        ([x, x], 1)
-                    }
-                    Roots::Two(x, y) => ([x, y], 2),
+                let Some((phis, nphi, sing2)) = self.elbow_roots((t2 - self.ab2) * 0.5, tol, sing1)
+                else {
+                    continue;
                 };
                 for &p3 in phis.iter().take(nphi) {
                     let pp = ab + bb * p3.c + hxb * p3.s;
                     let a2 = sp1(&h2, &pp, &t);
-                    let a3 = Angle {
-                        q: self.s3 * p3.q,
-                        s: self.s3 * p3.s,
-                        c: p3.c,
-                    };
+                    let a3 = p3.times_sign(self.s3);
                     let p4 = phi.minus(a2).minus(p3);
-                    let a4 = Angle {
-                        q: self.s4 * p4.q,
-                        s: self.s4 * p4.s,
-                        c: p4.c,
-                    };
+                    let a4 = p4.times_sign(self.s4);
                     let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
                     // As for the spherical arms, against the line from axis 2 to axis 4's
                     // origin.
