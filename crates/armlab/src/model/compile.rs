@@ -150,6 +150,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         steps: Vec::with_capacity(n),
         motion: Vec::with_capacity(n),
         qsrc: Vec::with_capacity(n),
+        has_mimic: false,
         q_frame: Vec::new(),
         lower: Vec::new(),
         upper: Vec::new(),
@@ -249,5 +250,6 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
             ctj_identity: m.ctj_identity[i],
         })
         .collect();
+    m.has_mimic = m.qsrc.iter().any(|s| matches!(s, QSource::Mimic { .. }));
     Ok(m)
 }

@@ -225,18 +225,28 @@ impl Model {
     }
 
     /// Fills `ws.jac` with the Jacobian of `body` (poses already computed): the
-    /// [`jacobian_column`]s of the frames from `body` to the base.
+    /// [`jacobian_column`]s of the frames from `body` to the base. Without mimic joints each
+    /// column has one contribution and is written once (stores only: reading back the zeros
+    /// just written stalls on store forwarding); with them the contributions are summed.
     pub(crate) fn jacobian_unchecked(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
-        ws.jac.fill(0.0);
+        // Column-major 6 x nq: column `k` is `jac[6k..6k + 6]`.
+        let jac = ws.jac.as_mut_slice();
+        jac.fill(0.0);
         let pb = ws.poses[body].translation.vector;
         let mut i = body;
         while i != 0 {
             let st = &self.steps[i];
             if let Some((k, scale, ang, lin)) = jacobian_column(st, &ws.poses[i], &pb) {
-                let mut col = ws.jac.column_mut(k);
-                for r in 0..3 {
-                    col[r] += scale * ang[r];
-                    col[r + 3] += scale * lin[r];
+                if let Some(col) = jac.get_mut(6 * k..6 * k + 6) {
+                    if self.has_mimic {
+                        for r in 0..3 {
+                            col[r] += scale * ang[r];
+                            col[r + 3] += scale * lin[r];
+                        }
+                    } else {
+                        col[..3].copy_from_slice(ang.as_slice());
+                        col[3..].copy_from_slice(lin.as_slice());
+                    }
                 }
             }
             i = st.parent;

@@ -101,6 +101,8 @@ pub struct Model {
     pub(crate) steps: Vec<compile::Step>,
     pub(crate) motion: Vec<Motion>,
     pub(crate) qsrc: Vec<QSource>,
+    /// Whether any joint is a mimic joint (then two frames may write one Jacobian column).
+    pub(crate) has_mimic: bool,
     // Per configuration index.
     pub(crate) q_frame: Vec<usize>,
     pub(crate) lower: Vec<f64>,
