@@ -398,6 +398,59 @@ fn out_of_reach_has_no_solution() {
     assert!(sols.is_empty() && sols.nearest().is_none());
 }
 
+/// Through the one IK interface the closed form answers the solution nearest the initial guess
+/// (within the limits, or of all with `enforce_joint_limits` off): the nearest found here by
+/// computing every solution's distance from the guess, on guesses inside and far outside the
+/// limits. (The interface picks it without sorting the solutions.)
+#[test]
+fn the_interface_answers_the_nearest_solution() {
+    use armlab::ik::{new_solver, Algorithm, IkParams, IkSolution, Weights};
+    use rand::Rng;
+    let model = std::sync::Arc::new(mover6());
+    let mut ws = model.workspace();
+    let body = model.frame("link6").unwrap();
+    let solver = AnalyticSolver::new((*model).clone(), "link6").unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+    let mut out = IkSolution::new(6);
+    let weights = Weights::new([1.0; 6]).unwrap();
+    for enforce in [true, false] {
+        let params = IkParams {
+            enforce_joint_limits: enforce,
+            ..IkParams::for_algorithm(Algorithm::Analytic)
+        };
+        let mut ik = new_solver(model.clone(), Algorithm::Analytic, params, body).unwrap();
+        let mut picked = 0;
+        for _ in 0..300 {
+            let q = model.random_configuration(&mut rng);
+            let target = pose_of(&model, &mut ws, &q, "link6");
+            let guess: Vec<f64> = (0..6).map(|_| rng.random_range(-5.0..5.0)).collect();
+            ik.solve_into(body, &target, &weights, &guess, &mut out).unwrap();
+            let sols = solver.solve_all(&mut ws, &target, &guess).unwrap();
+            let dist = |s: &Solution| -> f64 {
+                s.q.iter()
+                    .zip(&guess)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt()
+            };
+            let best = sols
+                .as_slice()
+                .iter()
+                .filter(|s| !enforce || s.within_limits)
+                .map(|s| (dist(s), s))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let Some((_, best)) = best else {
+                assert!(out.branch.is_none());
+                continue;
+            };
+            picked += 1;
+            assert_eq!(out.branch.map(|b| b.branch), Some(best.branch));
+            assert!(same_config(&solver, best, &out.config, 1e-12));
+        }
+        assert!(picked > 250, "{picked} of 300 targets had a solution");
+    }
+}
+
 #[test]
 fn nearest_seeds_from_the_reference() {
     let model = mover6();

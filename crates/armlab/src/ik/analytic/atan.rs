@@ -38,12 +38,14 @@ const ATAN_SIXTEENTHS: [f64; 17] = [
 pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, PI};
     let (ax, ay) = (x.abs(), y.abs());
-    let swap = ay > ax;
-    let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+    // Selections by arithmetic, not branches: on the solver's angles each of these would be
+    // a branch mispredicted about half the time.
+    let swap = f64::from(u8::from(ay > ax));
+    let (num, den) = (ax.min(ay), ax.max(ay));
     let t = num / den;
-    // 0/0, inf/inf and NaN give NaN here: the library's conventions then. (Otherwise
-    // t is in [0, 1].)
-    if t.is_nan() {
+    // 0/0, inf/inf and NaN give NaN here (`min` and `max` drop a NaN operand, the sum keeps
+    // it): the library's conventions then. (Otherwise t is in [0, 1].)
+    if (t + x + y).is_nan() {
         return y.atan2(x);
     }
     // 16 t rounded: the shifted sum holds the integer in its low mantissa bits.
@@ -58,9 +60,9 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
         * (-1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0 + z * (1.0 / 9.0 + z * (-1.0 / 11.0)))));
     let r = ATAN_SIXTEENTHS[j.min(16)] + series;
     // Octant, then half plane: r, pi/2 - r; then r or pi - r. The sign is y's.
-    let (o1, s1) = if swap { (FRAC_PI_2, -1.0) } else { (0.0, 1.0) };
-    let r = o1 + s1 * r;
-    let (o2, s2) = if x < 0.0 { (PI, -1.0) } else { (0.0, 1.0) };
+    let r = swap * FRAC_PI_2 + (1.0 - 2.0 * swap) * r;
+    let west = f64::from(u8::from(x < 0.0));
+    let (o2, s2) = (west * PI, 1.0 - 2.0 * west);
     (o2 + s2 * r).copysign(y)
 }
 

@@ -66,16 +66,13 @@ impl IkSolver for AnalyticSolver {
         }
         check_target(target)?;
         let weights = Weights::new(weights.0)?;
-        let sols = self.solve_impl(true, target, q0)?;
+        // Only the nearest is wanted: picked without sorting (the same one).
+        let sols = self.solve_unsorted(true, target, q0)?;
         let n = self.model.nq();
         out.reset(n);
         out.config.copy_from_slice(q0);
         let enforce = self.params.enforce_joint_limits;
-        let pick = if enforce {
-            sols.nearest()
-        } else {
-            sols.nearest_any()
-        };
+        let pick = sols.nearest_unsorted(enforce);
         match pick {
             Some(s) => {
                 for (k, &i) in self.chain.q_index.iter().enumerate() {

@@ -206,10 +206,36 @@ impl Solutions {
             .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
-    /// The sorted copy: insertion sort of the indices by (outside the limits, distance),
-    /// then one permuted copy (at most 8 items, no allocation). The key is one integer: the
-    /// bits of the distance (non-negative, so its bits order as the values do) with the top
-    /// bit set outside the limits.
+    /// What [`nearest`](Self::nearest) (`within_limits_only`) or
+    /// [`nearest_any`](Self::nearest_any) returns on the [sorted](Self::sorted) solutions,
+    /// picked from these in any order without sorting them: the least key of
+    /// [`sorted`](Self::sorted) (outside the limits, distance, place), and for `nearest_any`
+    /// the least (distance, outside the limits, place).
+    pub(super) fn nearest_unsorted(&self, within_limits_only: bool) -> Option<&Solution> {
+        // One integer per item, compared without branches: distance bits (non-negative, so
+        // they order as the values do), then outside the limits, then the place; excluded
+        // items get the largest key.
+        let best = (0..self.len.min(MAX_SOLUTIONS))
+            .map(|i| {
+                let s = &self.items[i];
+                let d = u128::from(s.distance.abs().to_bits() & !(1 << 63));
+                let outside = u128::from(!s.within_limits);
+                let key = (d << 8) | (outside << 4) | i as u128;
+                if within_limits_only && !s.within_limits {
+                    u128::MAX
+                } else {
+                    key
+                }
+            })
+            .fold(u128::MAX, u128::min);
+        (best != u128::MAX).then(|| &self.items[(best & 0xf) as usize])
+    }
+
+    /// The sorted copy: each item's rank by (outside the limits, distance, index) counted
+    /// without branches (at most 8 x 8 comparisons: a data-dependent sort would mispredict
+    /// about one branch per item on random poses), then one permuted copy (no allocation).
+    /// The key is one integer: the bits of the distance (non-negative, so its bits order as
+    /// the values do) with the top bit set outside the limits.
     #[inline(always)]
     pub(super) fn sorted(&self) -> Solutions {
         let n = self.len.min(MAX_SOLUTIONS);
@@ -217,16 +243,15 @@ impl Solutions {
             let s = &self.items[i];
             (s.distance.abs().to_bits() & !(1 << 63)) | (u64::from(!s.within_limits) << 63)
         });
-        let mut idx: [u8; MAX_SOLUTIONS] = std::array::from_fn(|i| i as u8);
-        for i in 1..n {
-            let x = idx[i];
-            let kx = keys[x as usize];
-            let mut j = i;
-            while j > 0 && keys[idx[j - 1] as usize] > kx {
-                idx[j] = idx[j - 1];
-                j -= 1;
-            }
-            idx[j] = x;
+        let mut idx = [0u8; MAX_SOLUTIONS];
+        for i in 0..n {
+            let rank: usize = (0..n)
+                .map(|j| {
+                    usize::from(keys[j] < keys[i])
+                        | (usize::from(keys[j] == keys[i]) & usize::from(j < i))
+                })
+                .sum();
+            idx[rank] = i as u8;
         }
         Solutions {
             items: std::array::from_fn(|i| {

@@ -266,6 +266,19 @@ impl AnalyticSolver {
 
     #[inline(always)]
     pub(super) fn solve_impl(&self, verify: bool, target: &Pose, q0: &[f64]) -> Result<Solutions> {
+        Ok(self.solve_unsorted(verify, target, q0)?.sorted())
+    }
+
+    /// [`solve_impl`](Self::solve_impl) before the sort: the same solutions in the order the
+    /// family's method found them (for a caller that wants only the nearest,
+    /// [`Solutions::nearest_unsorted`]).
+    #[inline(always)]
+    pub(super) fn solve_unsorted(
+        &self,
+        verify: bool,
+        target: &Pose,
+        q0: &[f64],
+    ) -> Result<Solutions> {
         self.model.check_config(q0)?;
         if let Some(v) = target
             .translation
@@ -288,7 +301,7 @@ impl AnalyticSolver {
         if self.truth.is_some() {
             out = self.refine_all(&ctx, target, &out);
         }
-        Ok(out.sorted())
+        Ok(out)
     }
 
     /// What one solve of `target` from the reference `qref` works on.
