@@ -1,6 +1,8 @@
 //! Every closed-form solution of one Mover6 pose: armlab against the `ik-geo` crate (IK-Geo,
-//! Elias and Wen 2022, `spherical_two_parallel`) on the same 256 poses, which both solve
-//! completely (2048 solutions each, counted before timing).
+//! Elias and Wen 2022, `spherical_two_parallel`) on the same 10,000 poses, which both solve
+//! completely (80,000 solutions each, counted before timing). Each call takes the next pose,
+//! as the peer-bench kit's protocol does: a short cycle would let the branch predictor learn
+//! the poses and flatter both.
 //!
 //! - `armlab/solve`: [`AnalyticSolver::solve`]: all branches, each checked by forward
 //!   kinematics (the chain's product of exponentials from the solve's sines and cosines, with
@@ -19,8 +21,8 @@
 //!
 //! Instruction counts (repeatable where wall times are not, on a shared machine): with
 //! `ARMLAB_ANALYTIC_LOOP=VARIANT:N` (`solve`, `unverified` or `ik-geo`) the binary skips
-//! criterion, checks the solutions as above, and runs that variant `N` times over the 256 poses;
-//! under `valgrind --tool=callgrind`, `(count at N) - (count at 0)` over `256 N` is the count
+//! criterion, checks the solutions as above, and runs that variant `N` times over the 10,000 poses;
+//! under `valgrind --tool=callgrind`, `(count at N) - (count at 0)` over `10,000 N` is the count
 //! per pose.
 
 // criterion's macros generate undocumented functions.
@@ -32,7 +34,7 @@ use criterion::{black_box, Criterion};
 use ik_geo::nalgebra as na32;
 use ik_geo::robot::IKSolver;
 
-const POSES: usize = 256;
+const POSES: usize = 10_000;
 
 fn bench(c: &mut Criterion) {
     let model = armlab::robots::mover6().unwrap().compile().unwrap();
