@@ -424,7 +424,8 @@ fn the_interface_answers_the_nearest_solution() {
             let q = model.random_configuration(&mut rng);
             let target = pose_of(&model, &mut ws, &q, "link6");
             let guess: Vec<f64> = (0..6).map(|_| rng.random_range(-5.0..5.0)).collect();
-            ik.solve_into(body, &target, &weights, &guess, &mut out).unwrap();
+            ik.solve_into(body, &target, &weights, &guess, &mut out)
+                .unwrap();
             let sols = solver.solve_all(&mut ws, &target, &guess).unwrap();
             let dist = |s: &Solution| -> f64 {
                 s.q.iter()
