@@ -142,6 +142,15 @@ pub enum IkWarning {
         /// How many solutions reach the pose outside the limits.
         outside_limits: usize,
     },
+    /// The chain is of no closed-form family and the answer comes from the general search
+    /// ([`Arrangement::GeneralSearch`](super::analytic::Arrangement::GeneralSearch)): it
+    /// found `found` solutions of the pose (each checked by forward kinematics) and may have
+    /// missed others, so a solution nearer the initial guess, or within the limits when none
+    /// found is, may exist.
+    SearchMayMissSolutions {
+        /// How many solutions the search found.
+        found: usize,
+    },
 }
 
 impl std::fmt::Display for IkWarning {
@@ -161,6 +170,10 @@ impl std::fmt::Display for IkWarning {
             IkWarning::NoClosedFormWithinLimits { outside_limits } => write!(
                 f,
                 "none of the {outside_limits} closed-form solutions is within the joint limits"
+            ),
+            IkWarning::SearchMayMissSolutions { found } => write!(
+                f,
+                "no closed-form family: the general search found {found} solutions and may have missed others"
             ),
         }
     }

@@ -454,6 +454,20 @@ fn reason(r: Result<AnalyticSolver, Error>) -> Unsupported {
     }
 }
 
+/// Why a chain is of no closed-form family, for a chain the solver then takes to the general
+/// search (since issue 14: a 6R chain of no family is no longer refused).
+fn searched(r: Result<AnalyticSolver, Error>) -> Unsupported {
+    let s = r.unwrap();
+    assert_eq!(
+        s.arrangement(),
+        armlab::ik::analytic::Arrangement::GeneralSearch
+    );
+    assert!(s.may_miss_solutions());
+    s.closed_form_refusal()
+        .expect("a searched chain says why no family applies")
+        .clone()
+}
+
 /// A UR5-like arm (axes 2, 3, 4 parallel, offsets in the wrist) with joint 6's origin
 /// `j6_x` along x off axis 5. It has no spherical wrist; on axis 5 (`j6_x = 0`) it is of the
 /// three-parallel family (solved since issue 14, round trips in `ik_families`), off it not.
@@ -480,7 +494,8 @@ fn ur_like(j6_x: f64) -> Model {
 }
 
 /// The UR-like arm is solved by the three-parallel family; with axis 6 moved 0.01 m off axis
-/// 5 it is in no family, and the refusal names the joints and the measured miss.
+/// 5 it is in no family (it goes to the general search), and the reason names the joints
+/// and the measured miss.
 #[test]
 fn ur_like_arm_is_three_parallel_and_off_axis_is_refused() {
     let s = AnalyticSolver::new(ur_like(0.0), "l6").unwrap();
@@ -489,18 +504,14 @@ fn ur_like_arm_is_three_parallel_and_off_axis_is_refused() {
         armlab::ik::analytic::Arrangement::ThreeParallel
     );
     let model = ur_like(0.01);
-    let r = reason(AnalyticSolver::new(model.clone(), "l6"));
+    let r = searched(AnalyticSolver::new(model.clone(), "l6"));
     match &r {
         Unsupported::ThreeParallelAxesMiss { miss, .. } => assert!((miss - 0.01).abs() < 1e-12),
         other => panic!("{other:?}"),
     }
-    let msg = AnalyticSolver::new(model.clone(), "l6")
-        .unwrap_err()
-        .to_string();
+    let msg = r.to_string();
     assert!(
-        msg.contains("'l6'")
-            && msg.contains("'j5' and 'j6' do not meet")
-            && msg.contains("1.000e-2 m"),
+        msg.contains("'j5' and 'j6' do not meet") && msg.contains("1.000e-2 m"),
         "{msg}"
     );
 }
@@ -520,7 +531,8 @@ fn five_joint_chain_is_refused() {
         .contains("joint1, joint2, joint3, joint4, joint5"));
 }
 
-/// A prismatic joint in place of joint 3; and axes 2 and 3 made perpendicular.
+/// A prismatic joint in place of joint 3 (refused); and axes 2 and 3 made perpendicular
+/// (another family, then no family: the general search, with the reason).
 #[test]
 fn other_chains_are_refused_with_a_reason() {
     let base = armlab::robots::mover6().unwrap();
@@ -541,7 +553,7 @@ fn other_chains_are_refused_with_a_reason() {
 
     // Joint 3 about x: axes 2 and 3 perpendicular, but axes 1 and 2 still meet (on the base
     // axis at z = 0.1925), so it is the other solved arrangement. With joint 2 moved 0.05 m
-    // off the base axis as well, axes 1 and 2 miss each other: refused.
+    // off the base axis as well, axes 1 and 2 miss each other: no family.
     let mut t = base.clone();
     let mut j = t.body("link3").unwrap().joint().clone();
     j.set_axis([1.0, 0.0, 0.0]).unwrap();
@@ -559,7 +571,7 @@ fn other_chains_are_refused_with_a_reason() {
     );
     t.replace_joint("link2", j).unwrap();
     let m = t.compile().unwrap();
-    let r = reason(AnalyticSolver::new(m.clone(), "link6"));
+    let r = searched(AnalyticSolver::new(m.clone(), "link6"));
     assert!(matches!(r, Unsupported::Arrangement { .. }), "{r:?}");
     assert!(r.to_string().contains("do not intersect"), "{r}");
 
@@ -570,7 +582,7 @@ fn other_chains_are_refused_with_a_reason() {
     j.set_axis([0.0, 0.0, 1.0]).unwrap();
     t.replace_joint("link5", j).unwrap();
     let m = t.compile().unwrap();
-    let r = reason(AnalyticSolver::new(m.clone(), "link6"));
+    let r = searched(AnalyticSolver::new(m.clone(), "link6"));
     assert!(matches!(r, Unsupported::WristAxesParallel { .. }), "{r:?}");
 }
 

@@ -16,7 +16,7 @@ use armlab::ik::analytic::{
 };
 use armlab::ik::{IkSolver, IkStatus, Weights};
 use armlab::spatial::{angdiff, pose_from_xyz_rpy, wrap_to_pi, Pose};
-use armlab::{Error, Joint, Model, RigidBody, RigidBodyTree};
+use armlab::{Joint, Model, RigidBody, RigidBodyTree};
 use rand::SeedableRng;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -30,11 +30,11 @@ fn same_config(solver: &AnalyticSolver, sol: &Solution, q: &[f64], tol: f64) -> 
 }
 
 /// One row of a serial chain: body, joint (`None`: fixed), origin xyz and rpy in the parent.
-type Row<'a> = (&'a str, Option<([f64; 3], f64)>, [f64; 3], [f64; 3]);
+pub type Row<'a> = (&'a str, Option<([f64; 3], f64)>, [f64; 3], [f64; 3]);
 
 /// A serial chain from the base `base`, each body the child of the one before; revolute
 /// joints `j1`, `j2`, ... with the given axis and symmetric limits, fixed joints `fix<k>`.
-fn serial(rows: &[Row]) -> Model {
+pub fn serial(rows: &[Row]) -> Model {
     let mut t = RigidBodyTree::new("base").unwrap();
     let mut parent = "base".to_string();
     let mut n = 0;
@@ -61,7 +61,7 @@ fn serial(rows: &[Row]) -> Model {
 /// flange), with its wrist perturbed by `eps`: axis 5 tilted by `eps` rad towards axis 4
 /// (joint 5's frame turned `eps` about x), axis 6 tilted by `eps` about y, and joint 6's
 /// origin moved `0.2 eps` m off the axes' common point.
-fn puma_perturbed(eps: f64) -> Model {
+pub fn puma_perturbed(eps: f64) -> Model {
     let z = [0.0, 0.0, 1.0];
     let y = [0.0, 1.0, 0.0];
     serial(&[
@@ -245,24 +245,20 @@ fn exact_chains_are_not_polished() {
     }
 }
 
-/// Beyond the family's tolerance (1e-3 rad, 10x `FAMILY_TOL`) the wrist is refused, with the
-/// measured miss.
+/// Beyond the family's tolerance (1e-3 rad, 10x `FAMILY_TOL`) the wrist is of no family, with
+/// the measured miss: the chain goes to the general search.
 #[test]
 fn wrists_beyond_the_tolerance_are_refused_with_the_miss() {
-    let r = AnalyticSolver::new(puma_perturbed(1e-3), "tool");
-    let Err(Error::NoClosedForm { reason, .. }) = &r else {
-        panic!("{r:?}")
-    };
+    let s = AnalyticSolver::new(puma_perturbed(1e-3), "tool").unwrap();
+    assert_eq!(s.arrangement(), Arrangement::GeneralSearch);
+    let reason = s.closed_form_refusal().unwrap();
     // Joint 6 is 0.2 eps = 2e-4 m off the point where axes 4 and 5 meet.
     assert!(
         matches!(reason, Unsupported::NotSphericalWrist { miss, .. } if (miss - 2e-4).abs() < 1e-9),
         "{reason:?}"
     );
-    let msg = r.unwrap_err().to_string();
-    assert!(
-        msg.contains("'tool'") && msg.contains("2.000e-4 m"),
-        "{msg}"
-    );
+    let msg = reason.to_string();
+    assert!(msg.contains("2.000e-4 m"), "{msg}");
 }
 
 /// The polished solve through the IK interface and without allocation.
@@ -296,8 +292,8 @@ fn polished_solves_through_the_interface_without_allocating() {
 
 /// Standard DH parameters `(d1, a2, a3, d4, d5, d6)` of a UR arm (alpha = pi/2, 0, 0, pi/2,
 /// -pi/2, 0), as Universal Robots publishes them.
-type UrDh = [f64; 6];
-const UR5: UrDh = [0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823];
+pub type UrDh = [f64; 6];
+pub const UR5: UrDh = [0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823];
 const UR10: UrDh = [0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922];
 const UR3: UrDh = [0.1519, -0.24365, -0.21325, 0.11235, 0.08535, 0.0819];
 const UR5E: UrDh = [0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996];
@@ -305,7 +301,7 @@ const UR5E: UrDh = [0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996];
 /// A UR arm from its DH table: joint `k` turns about the z axis of DH frame `k - 1`, each
 /// link's fixed part `Tz(d) Tx(a) Rx(alpha)`; the flange `tool` is DH frame 6. Limits
 /// +-2 pi, as on the real arms.
-fn ur(dh: UrDh) -> Model {
+pub fn ur(dh: UrDh) -> Model {
     let [d1, a2, a3, d4, d5, d6] = dh;
     let z = [0.0, 0.0, 1.0];
     let link = |a: f64, d: f64, alpha: f64| ([a, 0.0, d], [alpha, 0.0, 0.0]);
@@ -579,7 +575,8 @@ fn ur5_through_the_interface_without_allocating() {
     }
 }
 
-/// The family's rules, each broken once: refused with the joints and the measured numbers.
+/// The family's rules, each broken once: of no family (the general search takes the chain),
+/// the reason naming the joints and the measured numbers.
 #[test]
 fn three_parallel_refusals_name_the_joints() {
     let base = ur(UR5);
@@ -595,7 +592,12 @@ fn three_parallel_refusals_name_the_joints() {
         j.set_transforms(p, Pose::identity());
         t.replace_joint("l6", j).unwrap();
     });
-    let r = AnalyticSolver::new(m, "tool").unwrap_err().to_string();
+    let why = |m: Model| {
+        let s = AnalyticSolver::new(m, "tool").unwrap();
+        assert_eq!(s.arrangement(), Arrangement::GeneralSearch);
+        s.closed_form_refusal().unwrap().to_string()
+    };
+    let r = why(m);
     assert!(
         r.contains("'j6'") && r.contains("perpendicular") && r.contains("cosine"),
         "{r}"
@@ -607,7 +609,7 @@ fn three_parallel_refusals_name_the_joints() {
         j.set_transforms(p, Pose::identity());
         t.replace_joint("l4", j).unwrap();
     });
-    let r = AnalyticSolver::new(m, "tool").unwrap_err().to_string();
+    let r = why(m);
     assert!(r.contains("do not meet in one point"), "{r}");
 }
 

@@ -9,6 +9,7 @@ mod errors;
 mod gik;
 mod ik_analytic;
 mod ik_families;
+mod ik_general;
 mod ik_interface;
 mod ik_numeric;
 mod jacobian;

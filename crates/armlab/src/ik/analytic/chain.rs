@@ -195,7 +195,7 @@ impl Chain {
         Chain::from_lines(self.body, self.frames, self.q_index, h, o, self.m)
     }
 
-    fn from_lines(
+    pub(crate) fn from_lines(
         body: FrameId,
         frames: [FrameId; 6],
         q_index: [usize; 6],

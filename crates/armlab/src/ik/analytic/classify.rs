@@ -3,6 +3,7 @@
 use super::angles::*;
 use super::chain::{closest_points, line_distance, Chain};
 use super::family::{Arrangement, Unsupported};
+use super::search::Search;
 use super::solver::*;
 use super::subproblems::{sp4_coefficients, Angle, Harmonic};
 use crate::error::{Error, Result};
@@ -57,17 +58,42 @@ impl AnalyticSolver {
             ))
             .fold(0.0, f64::max)
             .max(1e-3);
-        let arrangement = classify(&truth, scale, &names).map_err(err)?;
-        let (h, o) = nominal_lines(&truth, arrangement);
-        let nominal = truth.with_lines(h, o);
-        let deviation = truth.line_deviation(&nominal, scale);
-        let (chain, truth) = if deviation <= EXACT_TOL {
-            (truth, None)
-        } else {
-            (nominal, Some(truth))
+        let family = classify(&truth, scale, &names).and_then(|arrangement| {
+            let (h, o) = nominal_lines(&truth, arrangement);
+            let nominal = truth.with_lines(h, o);
+            let deviation = truth.line_deviation(&nominal, scale);
+            let (chain, exact) = if deviation <= EXACT_TOL {
+                (truth.clone(), None)
+            } else {
+                (nominal, Some(truth.clone()))
+            };
+            let no_refusal = None;
+            Self::construct(
+                model.clone(),
+                chain,
+                exact,
+                arrangement,
+                scale,
+                deviation,
+                &names,
+                no_refusal,
+            )
+        });
+        // A chain of no family (or a degenerate member of one) goes to the general search.
+        let s = match family {
+            Ok(s) => s,
+            Err(why) => Self::construct(
+                model,
+                truth,
+                None,
+                Arrangement::GeneralSearch,
+                scale,
+                0.0,
+                &names,
+                Some(why),
+            )
+            .map_err(err)?,
         };
-        let s = Self::construct(model, chain, truth, arrangement, scale, deviation, &names)
-            .map_err(err)?;
         s.self_check()?;
         Ok(s)
     }
@@ -82,6 +108,7 @@ impl AnalyticSolver {
         scale: f64,
         deviation: f64,
         names: &[String; 6],
+        refusal: Option<Unsupported>,
     ) -> std::result::Result<Self, Unsupported> {
         let name = |k: usize| names[k].clone();
         let tol = GEOM_TOL * scale;
@@ -132,6 +159,8 @@ impl AnalyticSolver {
             truth,
             deviation,
             chain,
+            search: None,
+            refusal,
         };
         for k in 0..6 {
             let i = s.chain.q_index[k];
@@ -197,8 +226,24 @@ impl AnalyticSolver {
                 }
                 s.front = f;
             }
+            Arrangement::GeneralSearch => {
+                let search =
+                    Search::new(&s.chain, scale).map_err(|why| Unsupported::SearchDegenerate {
+                        family: Box::new(s.refusal.clone().unwrap_or(Unsupported::Arrangement {
+                            j1: name(0),
+                            j2: name(1),
+                            j3: name(2),
+                            why: "no closed-form family",
+                        })),
+                        why,
+                    })?;
+                s.search = Some(Box::new(search));
+            }
         }
-        if arrangement != Arrangement::ThreeParallel {
+        if matches!(
+            arrangement,
+            Arrangement::TwoParallel | Arrangement::TwoIntersecting
+        ) {
             s.chain.set_wrist_point(w0, 1e-12 * scale);
         }
         Ok(s)

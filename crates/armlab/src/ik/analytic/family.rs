@@ -1,5 +1,6 @@
-//! The families the closed form solves ([`Arrangement`]) and why a chain is of none
-//! ([`Unsupported`], with the joints and the measured miss).
+//! The families the closed form solves ([`Arrangement`]), the general search for any other
+//! 6R chain, and why a chain is of no family ([`Unsupported`], with the joints and the
+//! measured miss).
 
 /// Why a chain has no closed form here.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -89,6 +90,15 @@ pub enum Unsupported {
         /// The cosine of the angle between the axes.
         cos: f64,
     },
+    /// The chain is of no closed-form family (`family` says why), and the general search
+    /// cannot take it either (`why`).
+    #[error("{family}; and the general search cannot solve the chain either: {why}")]
+    SearchDegenerate {
+        /// Why no closed-form family applies.
+        family: Box<Unsupported>,
+        /// Why the search does not apply.
+        why: &'static str,
+    },
     /// The chain's product of exponentials does not reproduce the model's forward
     /// kinematics (a check at construction; it would mean a model the extraction misreads).
     #[error("the chain read from the model misses the model's forward kinematics by {miss:.3e} at a test configuration")]
@@ -98,7 +108,8 @@ pub enum Unsupported {
     },
 }
 
-/// How the first three axes are arranged (the position subproblem the solver uses).
+/// How the chain is solved: the arrangement of a closed-form family (the position subproblem
+/// the solver uses), or the general search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Arrangement {
@@ -118,4 +129,13 @@ pub enum Arrangement {
     /// `q2 + q3 + q4` from the orientation, then the planar two-link problem of joints 2 and
     /// 3 carrying axis 4's origin, and `q4` by difference.
     ThreeParallel,
+    /// Any other six-revolute chain (of no family above; why is
+    /// [`AnalyticSolver::closed_form_refusal`](super::AnalyticSolver::closed_form_refusal)):
+    /// a search over two joints on a uniform grid, the other four in closed form, each
+    /// candidate polished by Newton's method and checked by forward kinematics. It returns
+    /// every solution it finds (at most [`MAX_SOLUTIONS`](super::MAX_SOLUTIONS) = 16) and
+    /// may miss some ([`Solutions::may_miss_solutions`](super::Solutions::may_miss_solutions));
+    /// a few milliseconds per pose. Method, limits and measured completeness: the module
+    /// `search` (private; its documentation is in `docs/ik-analytic.md`).
+    GeneralSearch,
 }

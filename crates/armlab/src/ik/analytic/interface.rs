@@ -48,7 +48,10 @@ impl IkSolver for AnalyticSolver {
     /// chain's forward kinematics (from the solve's own check for isotropic weights). With no
     /// solution (out of reach, or none within the limits) the answer is `q0` (clamped into the
     /// limits when they are enforced), `best available`, with
-    /// [`IkWarning::NoClosedFormWithinLimits`].
+    /// [`IkWarning::NoClosedFormWithinLimits`]. A chain of no closed-form family is solved by
+    /// the general search ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)),
+    /// which may miss solutions: its answers carry [`IkWarning::SearchMayMissSolutions`] and
+    /// their `branch` names the search's solution ([`Branch::search`](super::Branch::search)).
     ///
     /// A body other than the solver's re-reads the chain for that body (allocating once); it
     /// is an error if that chain has no closed form.
@@ -71,6 +74,10 @@ impl IkSolver for AnalyticSolver {
         out.reset(n);
         out.config.copy_from_slice(q0);
         let enforce = self.params.enforce_joint_limits;
+        if sols.may_miss_solutions() {
+            out.warnings
+                .push(IkWarning::SearchMayMissSolutions { found: sols.len() });
+        }
         let pick = if enforce {
             sols.nearest()
         } else {

@@ -57,6 +57,7 @@ mod classify;
 mod family;
 mod interface;
 mod position;
+mod search;
 mod solution;
 mod solver;
 mod subproblems;
@@ -64,7 +65,11 @@ mod three_parallel;
 mod wrist;
 
 pub use family::{Arrangement, Unsupported};
+pub use search::{
+    SEARCH_GRID, SEARCH_INNER_SAMPLES, SEARCH_INNER_STEPS, SEARCH_MATCH, SEARCH_MAX_POLISH,
+    SEARCH_MAX_RESIDUAL,
+};
 pub use solution::{
-    Branch, Elbow, Shoulder, Singularities, Solution, Solutions, Wrist, MAX_SOLUTIONS,
+    Branch, Elbow, SearchRoot, Shoulder, Singularities, Solution, Solutions, Wrist, MAX_SOLUTIONS,
 };
 pub use solver::{AnalyticSolver, EXACT_TOL, FAMILY_TOL, POLISHED_TOLERANCE, VERIFY_TOLERANCE};

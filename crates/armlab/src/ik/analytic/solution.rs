@@ -1,8 +1,11 @@
 //! What a closed-form solve returns: branch names, singularities, one solution, and every
 //! solution of a pose in a fixed-size array.
 
-/// At most this many solutions per pose (2 shoulder x 2 elbow x 2 wrist).
-pub const MAX_SOLUTIONS: usize = 8;
+/// At most this many solutions per pose: 16, the most a 6R chain can have (Lee and Liang
+/// 1988, Raghavan and Roth 1993), for the general search
+/// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)). The closed-form
+/// families have at most 8 (2 shoulder x 2 elbow x 2 wrist).
+pub const MAX_SOLUTIONS: usize = 16;
 
 /// The shoulder branch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -39,19 +42,51 @@ pub enum Wrist {
     Flipped,
 }
 
-/// The branch of a solution: one of the up to 8 ways a 6R spherical-wrist arm reaches a pose.
+/// The branch of a solution: one of the up to 8 ways an arm of a closed-form family reaches a
+/// pose, or for the general search the solution's rank among those it found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Branch {
-    /// Shoulder front or back.
+    /// Shoulder front or back (the default, `Front`, for a search's solution).
     pub shoulder: Shoulder,
-    /// Elbow up or down.
+    /// Elbow up or down (the default, `Up`, for a search's solution).
     pub elbow: Elbow,
-    /// Wrist flipped or not.
+    /// Wrist flipped or not (the default, `NotFlipped`, for a search's solution).
     pub wrist: Wrist,
+    /// `Some` for a solution of the general search
+    /// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)), whose
+    /// solutions have no shoulder, elbow or wrist: then only this names it. `None` for the
+    /// closed-form families.
+    pub search: Option<SearchRoot>,
+}
+
+/// The name of one solution of the general search: its rank among the solutions found for
+/// the pose, ordered by their joint values wrapped into `(-pi, pi]` (by `q1`, then `q2`,
+/// ...), so the same pose gives the same names whatever the reference. The search may miss
+/// solutions ([`Solutions::may_miss_solutions`]): `found` counts those it found, not those
+/// that exist.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct SearchRoot {
+    /// 1-based rank.
+    pub index: u8,
+    /// How many solutions the search found for the pose.
+    pub found: u8,
+}
+
+impl std::fmt::Display for SearchRoot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "search solution {} of {} found (the search may miss others)",
+            self.index, self.found
+        )
+    }
 }
 
 impl std::fmt::Display for Branch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(r) = &self.search {
+            return r.fmt(f);
+        }
         let s = match self.shoulder {
             Shoulder::Front => "shoulder front",
             Shoulder::Back => "shoulder back",
@@ -162,10 +197,17 @@ impl Solution {
 
 /// Every solution of one pose, in a fixed-size array: within the limits first, each group
 /// sorted by [`Solution::distance`] from the reference.
+///
+/// From a closed-form family these are all the solutions. From the general search
+/// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)) they are every
+/// solution it found, and it may have missed some: see
+/// [`may_miss_solutions`](Self::may_miss_solutions).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Solutions {
     pub(super) items: [Solution; MAX_SOLUTIONS],
     pub(super) len: usize,
+    /// Made by the general search.
+    pub(super) searched: bool,
 }
 
 impl Solutions {
@@ -179,9 +221,19 @@ impl Solutions {
         self.len
     }
 
-    /// Whether there is none (the pose is out of reach).
+    /// Whether there is none (the pose is out of reach; after the general search, possibly
+    /// only as far as the search can tell).
     pub fn is_empty(&self) -> bool {
         self.len == 0
+    }
+
+    /// Whether these solutions may be incomplete: `true` when the general search
+    /// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)) made them (it
+    /// returns every solution it finds, each polished and checked by forward kinematics, but
+    /// may miss some: see `docs/ik-analytic.md`), `false` for a closed-form family (all
+    /// solutions).
+    pub fn may_miss_solutions(&self) -> bool {
+        self.searched
     }
 
     /// The solutions inside the joint limits, nearest first.
@@ -237,6 +289,7 @@ impl Solutions {
                 }
             }),
             len: n,
+            searched: self.searched,
         }
     }
 }

@@ -4,7 +4,8 @@
 
 use super::angles::*;
 use super::chain::Chain;
-use super::family::Arrangement;
+use super::family::{Arrangement, Unsupported};
+use super::search::Search;
 use super::solution::*;
 use super::subproblems::{Angle, Harmonic, Roots};
 use crate::error::{Error, Result};
@@ -117,6 +118,9 @@ pub struct AnalyticSolver {
     pub(super) truth: Option<Chain>,
     /// How far the nominal geometry is from the true chain ([`Chain::line_deviation`]).
     pub(super) deviation: f64,
+    /// [`Arrangement::GeneralSearch`]: the search's tables, and why no family applies.
+    pub(super) search: Option<Box<Search>>,
+    pub(super) refusal: Option<Unsupported>,
 }
 
 impl AnalyticSolver {
@@ -125,9 +129,25 @@ impl AnalyticSolver {
         self.chain.body
     }
 
-    /// The arrangement of the first three axes that was detected.
+    /// The arrangement of the first three axes that was detected, or
+    /// [`Arrangement::GeneralSearch`] for a chain of no closed-form family.
     pub fn arrangement(&self) -> Arrangement {
         self.arrangement
+    }
+
+    /// Why the chain is of no closed-form family, when it is solved by the general search
+    /// ([`Arrangement::GeneralSearch`]; the refusal the closed form alone would give);
+    /// `None` for a chain of a family.
+    pub fn closed_form_refusal(&self) -> Option<&Unsupported> {
+        self.refusal.as_ref()
+    }
+
+    /// Whether the solutions of this solver may be incomplete: the general search
+    /// ([`Arrangement::GeneralSearch`]) returns every solution it finds and may miss some;
+    /// the closed-form families return all. Each [`Solutions`] says so too
+    /// ([`Solutions::may_miss_solutions`]).
+    pub fn may_miss_solutions(&self) -> bool {
+        self.arrangement == Arrangement::GeneralSearch
     }
 
     /// How far the chain is from the ideal geometry of its family: the largest change of a
@@ -301,6 +321,7 @@ impl AnalyticSolver {
             qref,
             qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
             verify,
+            target: *target,
         }
     }
 
@@ -317,6 +338,7 @@ impl AnalyticSolver {
             Arrangement::TwoParallel => self.two_parallel(ctx, &mut out),
             Arrangement::TwoIntersecting => self.two_intersecting(ctx, &mut out),
             Arrangement::ThreeParallel => self.three_parallel(ctx, &mut out),
+            Arrangement::GeneralSearch => self.general_search(ctx, &mut out),
         }
         out
     }
@@ -456,4 +478,6 @@ pub(super) struct Ctx {
     /// value a continuum's free joint keeps (equal to `qref` for any meaningful reference).
     pub(super) qfit: [f64; 6],
     pub(super) verify: bool,
+    /// The body's target pose.
+    pub(super) target: Pose,
 }

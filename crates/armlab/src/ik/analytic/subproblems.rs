@@ -189,6 +189,26 @@ pub(crate) enum Roots {
     Any,
 }
 
+impl Roots {
+    /// The isolated roots, as an array and a count: none for `None` and for `Any` (a
+    /// continuum, which the caller treats on its own), the double root once.
+    #[inline(always)]
+    pub(crate) fn isolated(self) -> ([Angle; 2], usize) {
+        match self {
+            Roots::None | Roots::Any => {
+                let zero = Angle {
+                    q: 0.0,
+                    s: 0.0,
+                    c: 1.0,
+                };
+                ([zero; 2], 0)
+            }
+            Roots::One(x) => ([x, x], 1),
+            Roots::Two(x, y) => ([x, y], 2),
+        }
+    }
+}
+
 /// The left side of `a cos(theta) + b sin(theta) = e` as `amp cos(theta - phi)`, with
 /// `amp = hypot(a, b)` and `phi = atan2(b, a)`: built once when `a` and `b` are constants of
 /// the chain, solved for each `e`.
@@ -216,6 +236,11 @@ impl Harmonic {
             }
         };
         Harmonic { amp, phi }
+    }
+
+    /// `hypot(a, b)`, the largest value of the left side.
+    pub(crate) fn amplitude(&self) -> f64 {
+        self.amp
     }
 
     /// The roots for `e`. `amp <= amp_tol` is the degenerate case (`Any` when

@@ -117,6 +117,7 @@ impl AnalyticSolver {
                         shoulder,
                         elbow,
                         wrist,
+                        search: None,
                     };
                     self.emit(ctx, out, &arm, f, [a4, a5, a6], branch, sing2);
                 }

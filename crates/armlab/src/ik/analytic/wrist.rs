@@ -90,6 +90,7 @@ impl AnalyticSolver {
             shoulder,
             elbow,
             wrist: Wrist::NotFlipped,
+            search: None,
         };
         let f = [f1, f2, f3];
         self.emit(ctx, out, arm, f, [a4, a5, a6], branch, sing2);

@@ -1,0 +1,317 @@
+//! The general search of the closed-form solver ([`Arrangement::GeneralSearch`], issue 14
+//! item 4): 6R chains of no closed-form family, solved by a search over two joints with the
+//! other four in closed form.
+//!
+//! Every solution is checked with the model's own `forward_kinematics` (not the solver's
+//! error fields), entry by entry of the 4x4 matrices; completeness is measured as the fraction
+//! of targets whose generating configuration is among the solutions.
+
+use armlab::ik::analytic::{AnalyticSolver, Arrangement, Solution, Solutions, Unsupported};
+use armlab::ik::{new_solver, Algorithm, IkParams, IkStatus, IkWarning, Weights};
+use armlab::spatial::{angdiff, pose_from_xyz_rpy, Pose};
+use armlab::{Error, Model, RigidBodyTree};
+use rand::{Rng, SeedableRng};
+use std::f64::consts::PI;
+
+use crate::common::{pose_diff, pose_of};
+use crate::ik_families::{puma_perturbed, serial, ur, Row, UR5};
+
+/// A random 6R chain: each joint's frame at a random offset (each coordinate in
+/// `[-0.3, 0.3]` m) and orientation (roll, pitch, yaw in `[-pi, pi]`) from the one before,
+/// turning about a random axis of its frame, limits `+-pi`; a tool at a random offset. No two
+/// axes meet or are parallel (checked: the least distance of two non-parallel axes and the
+/// least angle of two axes are reported by [`general_position`]).
+fn random_chain(rng: &mut impl Rng) -> Model {
+    let names = ["l1", "l2", "l3", "l4", "l5", "l6", "tool"];
+    let mut v = |r: f64| -> [f64; 3] { std::array::from_fn(|_| rng.random_range(-r..r)) };
+    let rows: Vec<Row> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            let xyz = v(0.3);
+            let rpy = v(PI);
+            let a = v(1.0);
+            let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-3);
+            let joint = (k < 6).then_some((a.map(|x| x / norm), PI));
+            (*n, joint, xyz, rpy)
+        })
+        .collect();
+    serial(&rows)
+}
+
+/// The least angle between two axes of the chain (radians) and the least distance between
+/// two consecutive axes (metres), at the zero configuration.
+fn general_position(model: &Model) -> (f64, f64) {
+    let mut ws = model.workspace();
+    let kin = model.forward_kinematics(&mut ws, &[0.0; 6]).unwrap();
+    let lines: Vec<_> = ["l1", "l2", "l3", "l4", "l5", "l6"]
+        .iter()
+        .map(|b| {
+            let (h, o) = kin.joint_axis_world(model.frame(b).unwrap());
+            (h.normalize(), o)
+        })
+        .collect();
+    let mut angle = f64::INFINITY;
+    let mut dist = f64::INFINITY;
+    for a in 0..6 {
+        for b in a + 1..6 {
+            let (ha, oa) = lines[a];
+            let (hb, ob) = lines[b];
+            let n = ha.cross(&hb);
+            angle = angle.min(n.norm().asin().min(PI - n.norm().asin()));
+            if b == a + 1 {
+                dist = dist.min((ob - oa).dot(&n.normalize()).abs());
+            }
+        }
+    }
+    (angle, dist)
+}
+
+/// Whether the solution equals the chain part of `q`, joint by joint, modulo 2 pi.
+fn same_config(solver: &AnalyticSolver, sol: &Solution, q: &[f64], tol: f64) -> bool {
+    let idx = solver.q_indices();
+    (0..6).all(|k| angdiff(sol.q[k], q[idx[k]]).abs() < tol)
+}
+
+/// The checks every searched pose passes: flagged as possibly incomplete, every solution
+/// reproduces the target by the model's FK to 1e-9 (entries of the 4x4 matrices), the
+/// solutions are distinct, named `1 .. n of n` once each, within the limits first then by
+/// distance.
+fn check_searched(
+    model: &Model,
+    solver: &AnalyticSolver,
+    body: &str,
+    target: &Pose,
+    q0: &[f64],
+    sols: &Solutions,
+) {
+    let mut ws = model.workspace();
+    assert!(sols.may_miss_solutions());
+    let n = sols.len();
+    let mut seen = vec![false; n];
+    for (i, s) in sols.as_slice().iter().enumerate() {
+        let p = pose_of(model, &mut ws, &solver.config(s, q0), body);
+        let d = pose_diff(&p, target);
+        assert!(d <= 1e-9, "{s:?} misses by {d:e}");
+        assert!(s.position_error <= 1e-10 && s.orientation_error <= 1e-10);
+        let r = s
+            .branch
+            .search
+            .expect("a searched solution is named by the search");
+        assert_eq!(usize::from(r.found), n);
+        assert!(!seen[usize::from(r.index) - 1], "{r:?} twice");
+        seen[usize::from(r.index) - 1] = true;
+        assert!(s.branch.to_string().contains("may miss"), "{}", s.branch);
+        for t in &sols.as_slice()[..i] {
+            assert!((0..6).any(|k| angdiff(s.q[k], t.q[k]).abs() > 1e-6));
+            assert!(
+                (t.within_limits, t.distance) <= (s.within_limits, s.distance)
+                    || (t.within_limits && !s.within_limits)
+            );
+        }
+    }
+}
+
+/// Round trips on `chains` random chains, `per` targets each made by the model's FK of random
+/// configurations within the limits: every solution checked ([`check_searched`]). Returns
+/// (targets, targets whose generating configuration was found, solutions).
+fn round_trips(seed: u64, chains: usize, per: usize) -> (usize, usize, usize) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (mut total, mut hit, mut nsol) = (0, 0, 0);
+    for _ in 0..chains {
+        let model = random_chain(&mut rng);
+        let (angle, dist) = general_position(&model);
+        assert!(angle > 1e-3 && dist > 1e-4, "{angle} {dist}");
+        let solver = AnalyticSolver::new(model.clone(), "tool").unwrap();
+        assert_eq!(solver.arrangement(), Arrangement::GeneralSearch);
+        assert!(solver.may_miss_solutions() && solver.closed_form_refusal().is_some());
+        let mut ws = model.workspace();
+        for i in 0..per {
+            let q = model.random_configuration(&mut rng);
+            let target = pose_of(&model, &mut ws, &q, "tool");
+            let q0 = if i % 2 == 0 {
+                model.home_configuration()
+            } else {
+                model.random_configuration(&mut rng)
+            };
+            let sols = solver.solve_all(&mut ws, &target, &q0).unwrap();
+            check_searched(&model, &solver, "tool", &target, &q0, &sols);
+            total += 1;
+            nsol += sols.len();
+            hit += usize::from(
+                sols.as_slice()
+                    .iter()
+                    .any(|s| same_config(&solver, s, &q, 1e-6)),
+            );
+        }
+    }
+    (total, hit, nsol)
+}
+
+/// 200 targets on 20 random chains in general position (no two axes meet or are parallel).
+/// Measured: the generating configuration found for 200 of 200 targets, 4.31 solutions per
+/// target (on 400 targets of 40 chains of another draw: 398, 99.5%); the floor is 97%.
+#[test]
+fn general_6r_round_trips_find_the_generating_configuration() {
+    let (total, hit, nsol) = round_trips(7, 20, 10);
+    let rate = hit as f64 / total as f64;
+    eprintln!(
+        "general 6R: generating configuration found for {hit} of {total} targets, {:.2} solutions per target",
+        nsol as f64 / total as f64
+    );
+    assert!(rate >= 0.97, "{hit} of {total}");
+    assert!(nsol as f64 / total as f64 >= 3.0, "{nsol} solutions");
+}
+
+/// Chains just beyond a family's tolerance (the closed form's refusals) are taken by the
+/// search: a Puma-like arm with its wrist 1e-3 off spherical, and a UR5 with axis 4 tilted
+/// 0.01 rad. Both have axes 2 and 3 parallel, which the search solves as such (joints 1
+/// and 6 searched, joints 2 to 4 in closed form at each grid point). Measured: the
+/// generating configuration found for 47 of 50 (Puma-like) and 50 of 50 (UR5); the floor is
+/// 44.
+#[test]
+fn chains_beyond_a_family_go_to_the_search() {
+    let tilted_ur5 = {
+        let mut t: RigidBodyTree = ur(UR5).description().clone();
+        let mut j = t.body("l4").unwrap().joint().clone();
+        let p = *j.joint_to_parent() * pose_from_xyz_rpy([0.0; 3], [0.01, 0.0, 0.0]);
+        j.set_transforms(p, Pose::identity());
+        t.replace_joint("l4", j).unwrap();
+        t.compile().unwrap()
+    };
+    for (model, want) in [
+        (puma_perturbed(1e-3), "do not meet in one point"),
+        (tilted_ur5, "do not meet in one point"),
+    ] {
+        let solver = AnalyticSolver::new(model.clone(), "tool").unwrap();
+        assert_eq!(solver.arrangement(), Arrangement::GeneralSearch);
+        let why = solver.closed_form_refusal().unwrap().to_string();
+        assert!(why.contains(want), "{why}");
+        let mut ws = model.workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut hit = 0;
+        for _ in 0..50 {
+            let q = model.random_configuration(&mut rng);
+            let target = pose_of(&model, &mut ws, &q, "tool");
+            let home = model.home_configuration();
+            let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
+            check_searched(&model, &solver, "tool", &target, &home, &sols);
+            hit += usize::from(
+                sols.as_slice()
+                    .iter()
+                    .any(|s| same_config(&solver, s, &q, 1e-6)),
+            );
+        }
+        eprintln!("{why}: generating configuration found for {hit} of 50");
+        assert!(hit >= 44, "{why}: {hit} of 50");
+    }
+}
+
+/// The families keep their own closed form: a UR5 and a Mover6 target is not sent to the
+/// search (their solutions have the family's names, all of them, and no warning).
+#[test]
+fn families_keep_their_own_path() {
+    let mover6 = armlab::robots::mover6().unwrap().compile().unwrap();
+    for (model, body, arrangement) in [
+        (ur(UR5), "tool", Arrangement::ThreeParallel),
+        (mover6, "link6", Arrangement::TwoParallel),
+    ] {
+        let model = std::sync::Arc::new(model);
+        let solver = AnalyticSolver::new(model.clone(), body).unwrap();
+        assert_eq!(solver.arrangement(), arrangement);
+        assert!(!solver.may_miss_solutions() && solver.closed_form_refusal().is_none());
+        let mut ws = model.workspace();
+        let q = model.random_configuration_seeded(5);
+        let target = pose_of(&model, &mut ws, &q, body);
+        let sols = solver
+            .solve_all(&mut ws, &target, &model.home_configuration())
+            .unwrap();
+        assert!(!sols.may_miss_solutions() && sols.len() == 8);
+        assert!(sols.as_slice().iter().all(|s| s.branch.search.is_none()));
+        let frame = model.frame(body).unwrap();
+        let mut ik =
+            new_solver(model.clone(), Algorithm::Analytic, IkParams::bfgs(), frame).unwrap();
+        let sol = ik
+            .solve(frame, &target, &Weights::ONES, &model.home_configuration())
+            .unwrap();
+        assert!(sol.warnings.is_empty(), "{:?}", sol.warnings);
+        assert!(sol.branch.unwrap().branch.search.is_none());
+    }
+}
+
+/// Through the one IK interface: a general chain is accepted by the analytic solver; the
+/// answer is a search solution (named so), with the warning that the search may miss
+/// solutions, and reproduces the target by the model's FK.
+#[test]
+fn general_chain_through_the_interface() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let model = std::sync::Arc::new(random_chain(&mut rng));
+    let tool = model.frame("tool").unwrap();
+    let mut ik = new_solver(model.clone(), Algorithm::Analytic, IkParams::bfgs(), tool).unwrap();
+    assert_eq!(ik.algorithm(), Algorithm::Analytic);
+    let mut ws = model.workspace();
+    let mut answered = 0;
+    for _ in 0..10 {
+        let q = model.random_configuration(&mut rng);
+        let target = pose_of(&model, &mut ws, &q, "tool");
+        let home = model.home_configuration();
+        let sol = ik.solve(tool, &target, &Weights::ONES, &home).unwrap();
+        let Some(IkWarning::SearchMayMissSolutions { found }) = sol.warnings.first().copied()
+        else {
+            panic!("{:?}", sol.warnings)
+        };
+        assert!(found >= 1, "the generating configuration at least");
+        if let Some(b) = sol.branch {
+            assert!(b.branch.search.is_some());
+            assert_eq!(sol.report.status, IkStatus::Success);
+            let d = pose_diff(&pose_of(&model, &mut ws, &sol.config, "tool"), &target);
+            assert!(d <= 1e-9, "{d:e}");
+            answered += 1;
+        }
+    }
+    assert!(answered >= 8, "{answered}");
+}
+
+/// No panic on bad input: a NaN target is an error; a target out of reach gives no solution
+/// (flagged as possibly incomplete); a chain whose axes are all parallel (no family, and the
+/// search's inner problem degenerate) is refused with both reasons.
+#[test]
+fn bad_targets_and_degenerate_chains() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+    let model = random_chain(&mut rng);
+    let solver = AnalyticSolver::new(model.clone(), "tool").unwrap();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    let mut nan = Pose::identity();
+    nan.translation.vector.x = f64::NAN;
+    assert!(matches!(
+        solver.solve_all(&mut ws, &nan, &home),
+        Err(Error::NonFinite { .. })
+    ));
+    let far = pose_from_xyz_rpy([50.0, 0.0, 0.0], [0.0; 3]);
+    let sols = solver.solve_all(&mut ws, &far, &home).unwrap();
+    assert!(sols.is_empty() && sols.may_miss_solutions());
+
+    let z = [0.0, 0.0, 1.0];
+    let rows: Vec<Row> = (0..6)
+        .map(|k| {
+            (
+                ["l1", "l2", "l3", "l4", "l5", "l6"][k],
+                Some((z, PI)),
+                [0.2, 0.0, 0.0],
+                [0.0; 3],
+            )
+        })
+        .chain(std::iter::once(("tool", None, [0.1, 0.0, 0.0], [0.0; 3])))
+        .collect();
+    let planar = serial(&rows);
+    match AnalyticSolver::new(planar, "tool") {
+        Err(Error::NoClosedForm {
+            reason: Unsupported::SearchDegenerate { family, why },
+            ..
+        }) => {
+            assert!(!family.to_string().is_empty() && why.contains("degenerate"));
+        }
+        other => panic!("{other:?}"),
+    }
+}
