@@ -308,7 +308,8 @@ impl AnalyticSolver {
         if self.truth.is_some() {
             out = self.refine_all(&ctx, target, &out);
         }
-        Ok(out.sorted())
+        out.sort();
+        Ok(out)
     }
 
     /// What one solve of `target` from the reference `qref` works on.
@@ -333,7 +334,7 @@ impl AnalyticSolver {
     /// The solutions of the chain `self.chain` by its family's method, unsorted.
     #[inline(always)]
     fn family_solutions(&self, ctx: &Ctx) -> Solutions {
-        let mut out = Solutions::default();
+        let mut out = Solutions::EMPTY;
         match self.arrangement {
             Arrangement::TwoParallel => self.two_parallel(ctx, &mut out),
             Arrangement::TwoIntersecting => self.two_intersecting(ctx, &mut out),
@@ -350,7 +351,7 @@ impl AnalyticSolver {
     #[cold]
     #[inline(never)]
     fn refine_all(&self, ctx: &Ctx, target: &Pose, nominal: &Solutions) -> Solutions {
-        let mut out = Solutions::default();
+        let mut out = Solutions::EMPTY;
         // A root at a fold of the nominal workspace (two branches merged) may be two
         // solutions of the true chain: follow it under both names.
         let mut starts = [Solution::default(); 2 * MAX_SOLUTIONS];
