@@ -1,5 +1,7 @@
 //! Closed-form inverse kinematics with every branch, for six-revolute arms with a spherical
-//! wrist (the Mover6, the Puma and most industrial arms).
+//! wrist (the Mover6, the Puma and most industrial arms) or three parallel axes (the UR
+//! arms); and for any other six-revolute chain a general search that returns every solution
+//! it finds and may miss some ([`Arrangement::GeneralSearch`]).
 //!
 //! [`AnalyticSolver::new`] reads the chain from the base to an end-effector body at the zero
 //! configuration, as a product of exponentials `T(q) = E1(q1) ... E6(q6) M` (axis `h_i` through
@@ -11,13 +13,21 @@
 //!   to 6;
 //! - and either axes 2 and 3 parallel with axis 1 not parallel to them, at any offsets
 //!   ([`Arrangement::TwoParallel`]: the Mover6, the Puma), or axes 1 and 2 intersecting with
-//!   axis 3 not parallel to axis 2 ([`Arrangement::TwoIntersecting`]).
+//!   axis 3 not parallel to axis 2 ([`Arrangement::TwoIntersecting`]);
+//! - or, with no spherical wrist, axes 2, 3 and 4 parallel with the conditions of
+//!   [`Arrangement::ThreeParallel`] (the UR arms).
 //!
-//! When it does not, the error ([`Error::NoClosedForm`](crate::Error::NoClosedForm)) says
-//! which joints break which rule ([`Unsupported`]).
+//! When it does not, [`AnalyticSolver::closed_form_refusal`] says which joints break which
+//! rule ([`Unsupported`]), and a six-revolute chain is solved by the general search
+//! ([`Arrangement::GeneralSearch`]: two joints on a 64 x 64 grid, the other four in closed
+//! form, each candidate polished by Newton's method and checked by forward kinematics; a few
+//! milliseconds per pose; [`Solutions::may_miss_solutions`] is then true and each solution is
+//! named by [`Branch::search`]). A chain that is not six revolute joints is refused
+//! ([`Error::NoClosedForm`](crate::Error::NoClosedForm)).
 //!
-//! [`AnalyticSolver::solve_all`] returns every solution of a pose (at most [`MAX_SOLUTIONS`] = 8) in
-//! a fixed-size [`Solutions`], without allocating: the position of the wrist centre gives `q1`
+//! For a family, [`AnalyticSolver::solve_all`] returns every solution of a pose (at most 8;
+//! [`MAX_SOLUTIONS`] = 16 is the room for the search) in a fixed-size [`Solutions`], without
+//! allocating: the position of the wrist centre gives `q1`
 //! (shoulder front/back), `q3` (elbow up/down) and `q2` (in the order of the arrangement) by
 //! the subproblems of Paden and Kahan
 //! (in the form of IK-Geo, Elias and Wen 2022); the orientation left gives `q5` up to sign

@@ -84,8 +84,9 @@ use std::f64::consts::{PI, TAU};
 /// spacing may show as one minimum.
 pub const SEARCH_GRID: usize = 64;
 /// Samples per turn of the inner joint (`q5` of the searched chain) at which the sign of the
-/// position condition `F` is tested: a spacing of `0.098` rad. Two roots closer than that
-/// (near a tangency) are missed.
+/// position condition `F` is tested: a spacing of `0.196` rad. Two roots closer than that
+/// (near a tangency) are missed. Measured on the suite's random chains: 64 samples found the
+/// same generating configurations (398 of 400) in about 1.8 times the time (one run each).
 pub const SEARCH_INNER_SAMPLES: usize = 32;
 /// At most this many refinement steps (Illinois) per bracketed root of `F`; they stop earlier
 /// at a bracket of `1e-8` rad. The root only needs to be good to a small fraction of the
@@ -251,7 +252,7 @@ impl Search {
         if let Some((_, s)) = general.filter(|(k, _)| *k > DEGENERATE) {
             return Ok(s);
         }
-        Err("the three-revolute position problem of joints 3 to 5 is degenerate in both orders of the chain (for example axes 3 to 5 meeting in one point, or joint 5 not moving the point of axis 6)")
+        Err("its three-revolute position subproblem is degenerate in all four decompositions (the chain or its reverse, joints 1 and 2 or 1 and 6 searched), as when every axis is parallel")
     }
 
     /// The search of `chain` (`reversed` if it is the solver's reverse, `M^-1` its `M`'s
