@@ -315,3 +315,169 @@ fn bad_targets_and_degenerate_chains() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Against an independent count: on 40 targets of 10 random chains, the numeric solver
+/// (Levenberg-Marquardt) from 40 random guesses each; every distinct configuration it finds
+/// reaching the target (to 1e-9 by FK) is looked for among the search's solutions. Measured:
+/// the search has all 124 distinct solutions LM found, and 166 in all (4.15 per target, LM
+/// 3.1); the floor is 95%.
+#[test]
+fn general_6r_has_what_numeric_ik_finds() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    // LM stops at its solution tolerance (1e-6 by default): asked for 1e-12 here, so that a
+    // converged answer is a solution to 1e-9 by FK.
+    let mut params = IkParams::levenberg_marquardt();
+    params.solution_tolerance = 1e-12;
+    let (mut numeric, mut missed, mut ours) = (0, 0, 0);
+    for _ in 0..10 {
+        let model = std::sync::Arc::new(random_chain(&mut rng));
+        let tool = model.frame("tool").unwrap();
+        let solver = AnalyticSolver::new(model.clone(), "tool").unwrap();
+        let mut num = new_solver(
+            model.clone(),
+            Algorithm::LevenbergMarquardt,
+            params.clone(),
+            tool,
+        )
+        .unwrap();
+        let mut ws = model.workspace();
+        for _ in 0..4 {
+            let q = model.random_configuration(&mut rng);
+            let target = pose_of(&model, &mut ws, &q, "tool");
+            let sols = solver
+                .solve_all(&mut ws, &target, &model.home_configuration())
+                .unwrap();
+            ours += sols.len();
+            let mut distinct: Vec<Vec<f64>> = Vec::new();
+            for _ in 0..40 {
+                let g = model.random_configuration(&mut rng);
+                let r = num.solve(tool, &target, &Weights::ONES, &g).unwrap();
+                let p = pose_of(&model, &mut ws, &r.config, "tool");
+                let same = |a: &[f64], b: &[f64]| (0..6).all(|k| angdiff(a[k], b[k]).abs() < 1e-4);
+                if pose_diff(&p, &target) > 1e-9 || distinct.iter().any(|d| same(d, &r.config)) {
+                    continue;
+                }
+                numeric += 1;
+                if !sols.as_slice().iter().any(|s| same(&s.q, &r.config)) {
+                    missed += 1;
+                }
+                distinct.push(r.config.clone());
+            }
+        }
+    }
+    eprintln!(
+        "general 6R vs LM: {} of {numeric} distinct numeric solutions found by the search; {ours} search solutions in all",
+        numeric - missed
+    );
+    assert!(numeric > 80, "{numeric}");
+    assert!(
+        (numeric - missed) as f64 >= 0.95 * numeric as f64,
+        "{missed} of {numeric} missed"
+    );
+}
+
+/// The SO-100 arm of `example-robot-data` (`so_arm_description/urdf/so100.urdf`) to its jaw:
+/// the five arm joints and the gripper's hinge make a real 6R chain of no family (axes 2, 3
+/// and 4 parallel, but the hinge misses the wrist roll's axis by 2 cm). Joint origins, axes
+/// and limits as in that file (its `1.57079` and `3.14158` kept as written).
+fn so100_to_jaw() -> Model {
+    use armlab::{Joint, RigidBody};
+    /// Joint, child body, origin xyz and rpy, axis, limits.
+    type JointRow<'a> = (&'a str, &'a str, [f64; 3], [f64; 3], [f64; 3], (f64, f64));
+    #[allow(clippy::approx_constant)]
+    let rows: [JointRow; 6] = [
+        (
+            "shoulder_pan",
+            "shoulder",
+            [0.0, -0.0452, 0.0165],
+            [1.57079, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            (-2.0, 2.0),
+        ),
+        (
+            "shoulder_lift",
+            "upper_arm",
+            [0.0, 0.1025, 0.0306],
+            [-1.8, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            (0.0, 3.5),
+        ),
+        (
+            "elbow_flex",
+            "lower_arm",
+            [0.0, 0.11257, 0.028],
+            [1.57079, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            (-3.14158, 0.0),
+        ),
+        (
+            "wrist_flex",
+            "wrist",
+            [0.0, 0.0052, 0.1349],
+            [-1.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            (-2.5, 1.2),
+        ),
+        (
+            "wrist_roll",
+            "gripper",
+            [0.0, -0.0601, 0.0],
+            [0.0, 1.57079, 0.0],
+            [0.0, 1.0, 0.0],
+            (-3.14158, 3.14158),
+        ),
+        (
+            "gripper",
+            "jaw",
+            [-0.0202, -0.0244, 0.0],
+            [0.0, 3.14158, 0.0],
+            [0.0, 0.0, 1.0],
+            (-0.2, 2.0),
+        ),
+    ];
+    let mut t = RigidBodyTree::new("base").unwrap();
+    let mut parent = "base";
+    for (joint, body, xyz, rpy, axis, (lo, hi)) in rows {
+        let mut b = RigidBody::new(body).unwrap();
+        let mut j = Joint::revolute(joint, axis).unwrap();
+        j.set_position_limits(lo, hi).unwrap();
+        j.set_transforms(pose_from_xyz_rpy(xyz, rpy), Pose::identity());
+        b.set_joint(j);
+        t.add_body(b, parent).unwrap();
+        parent = body;
+    }
+    t.compile().unwrap()
+}
+
+/// A real description: the SO-100 to its jaw is solved by the search (the closed form says
+/// why not: the hinge misses the roll axis by 2.020e-2 m). Measured: the generating
+/// configuration found for 100 of 100 targets; the floor is 95.
+#[test]
+fn so100_to_its_jaw_by_the_search() {
+    let model = so100_to_jaw();
+    let solver = AnalyticSolver::new(model.clone(), "jaw").unwrap();
+    assert_eq!(solver.arrangement(), Arrangement::GeneralSearch);
+    let why = solver.closed_form_refusal().unwrap().to_string();
+    assert!(
+        why.contains("'wrist_roll' and 'gripper' do not meet") && why.contains("2.020e-2 m"),
+        "{why}"
+    );
+    let mut ws = model.workspace();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(100);
+    let (mut hit, mut n) = (0, 0);
+    for _ in 0..100 {
+        let q = model.random_configuration(&mut rng);
+        let target = pose_of(&model, &mut ws, &q, "jaw");
+        let home = model.home_configuration();
+        let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
+        check_searched(&model, &solver, "jaw", &target, &home, &sols);
+        n += sols.len();
+        hit += usize::from(
+            sols.as_slice()
+                .iter()
+                .any(|s| same_config(&solver, s, &q, 1e-6)),
+        );
+    }
+    eprintln!("SO-100 to its jaw: generating configuration found for {hit} of 100, {n} solutions");
+    assert!(hit >= 95, "{hit} of 100");
+}
