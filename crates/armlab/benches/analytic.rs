@@ -15,6 +15,9 @@
 //!   least-squares (inexact) ones, in a `Vec`. It checks nothing by forward kinematics, and
 //!   does no limits, naming or sorting: the same solutions, less work than `armlab/solve`.
 //!
+//! - `general_6r/armlab/solve`: the general search for a 6R chain of no closed-form family
+//!   (a seeded random chain, 16 poses): every solution it finds, each polished and checked.
+//!
 //! Run: `cargo bench -p armlab --bench analytic`.
 //!
 //! Instruction counts (repeatable where wall times are not, on a shared machine): with
@@ -186,8 +189,88 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// A 6R chain of no closed-form family: each joint's frame at an offset and orientation
+/// drawn from a seeded generator (coordinates in `[-0.3, 0.3]` m, roll, pitch and yaw in
+/// `[-pi, pi]`), about a drawn unit axis; no two axes meet or are parallel.
+fn general_chain(seed: u64) -> armlab::Model {
+    use armlab::{Joint, RigidBody, RigidBodyTree};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut v = |r: f64| -> [f64; 3] { std::array::from_fn(|_| rng.random_range(-r..r)) };
+    let mut t = RigidBodyTree::new("base").unwrap();
+    let mut parent = "base".to_string();
+    for k in 0..7 {
+        let name = if k < 6 {
+            format!("l{}", k + 1)
+        } else {
+            "tool".into()
+        };
+        let (xyz, rpy, a) = (v(0.3), v(std::f64::consts::PI), v(1.0));
+        let mut b = RigidBody::new(&name).unwrap();
+        let mut j = if k < 6 {
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let mut j = Joint::revolute(format!("j{}", k + 1), a.map(|x| x / n)).unwrap();
+            j.set_position_limits(-std::f64::consts::PI, std::f64::consts::PI)
+                .unwrap();
+            j
+        } else {
+            Joint::fixed("flange").unwrap()
+        };
+        j.set_transforms(
+            armlab::spatial::pose_from_xyz_rpy(xyz, rpy),
+            Pose::identity(),
+        );
+        b.set_joint(j);
+        t.add_body(b, &parent).unwrap();
+        parent = name;
+    }
+    t.compile().unwrap()
+}
+
+/// The general search ([`armlab::ik::analytic::Arrangement::GeneralSearch`]) on one such
+/// chain: every solution it finds of one pose, 16 poses in turn (`general_6r/armlab/solve`).
+fn bench_general(c: &mut Criterion) {
+    let model = general_chain(7);
+    let solver = AnalyticSolver::new(model.clone(), "tool").unwrap();
+    assert!(solver.may_miss_solutions());
+    let body = solver.body();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    let poses: Vec<Pose> = (0..16)
+        .map(|s| {
+            let q = model.random_configuration_seeded(2000 + s);
+            *model.forward_kinematics(&mut ws, &q).unwrap().pose(body)
+        })
+        .collect();
+    let found: usize = poses
+        .iter()
+        .map(|t| solver.solve_all(&mut ws, t, &home).unwrap().len())
+        .sum();
+    eprintln!(
+        "general 6R: {found} solutions found over {} poses",
+        poses.len()
+    );
+    let mut g = c.benchmark_group("general_6r");
+    g.sample_size(20);
+    let mut i = 0;
+    g.bench_function("armlab/solve", |b| {
+        b.iter(|| {
+            i = (i + 1) % poses.len();
+            black_box(
+                solver
+                    .solve_all(&mut ws, black_box(&poses[i]), &home)
+                    .unwrap(),
+            )
+        })
+    });
+    g.finish();
+}
+
 fn main() {
     let mut c = Criterion::default().configure_from_args();
     bench(&mut c);
+    if std::env::var("ARMLAB_ANALYTIC_LOOP").is_err() {
+        bench_general(&mut c);
+    }
     c.final_summary();
 }
