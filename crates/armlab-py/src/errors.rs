@@ -5,7 +5,7 @@
 //! | `armlab.Error` | `Exception` | the base of everything below |
 //! | `armlab.InputError` | `armlab.Error`, `ValueError` | bad input: a wrong shape, dtype or length, a non-finite value, an unknown body, joint or robot, a non-rigid transform, bad weights, a tree rule broken (duplicate name, home outside limits, ...) |
 //! | `armlab.UrdfError` | `armlab.InputError` | a URDF file that cannot be read or imported (`FILE:LINE:COLUMN: <ELEMENT>: MESSAGE`) |
-//! | `armlab.NoClosedFormError` | `armlab.Error` | `solver="analytic"` on a chain outside the closed form's families |
+//! | `armlab.NoClosedFormError` | `armlab.Error` | `solver="analytic"` on a chain the analytic solver cannot take (not six revolute joints; any other 6R chain is solved, by the general search if it is of no closed-form family) |
 //! | `armlab.OutputError` | `armlab.Error` | a figure that cannot be rasterised or written |
 //!
 //! The message is always the library's own one-line message.

@@ -425,7 +425,9 @@ impl PyRobot {
     /// the joint limits come first, each group sorted by distance from `initial_guess`
     /// (default home); those outside the limits are left out unless
     /// `include_outside_limits=True`. Every solution is checked by forward kinematics. An
-    /// unreachable pose gives an empty list; a chain without a closed form raises
+    /// unreachable pose gives an empty list. A 6R chain of no closed-form family is solved
+    /// by the general search, which may miss solutions (its branches read "search solution
+    /// k of n found (the search may miss others)"); a chain that is not 6R raises
     /// `NoClosedFormError`.
     #[pyo3(signature = (body, T, initial_guess=None, include_outside_limits=false))]
     #[allow(non_snake_case)]

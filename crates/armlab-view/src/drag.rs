@@ -3,7 +3,8 @@
 //! closed-form branch for the ghosts.
 //!
 //! The solver is chosen once per marker body: the closed form when [`AnalyticSolver::new`]
-//! accepts the chain (exact, and the branch nearest the current configuration, so a drag
+//! finds the chain of a closed-form family (not the general search of other 6R chains; exact,
+//! and the branch nearest the current configuration, so a drag
 //! stays on its branch), otherwise Levenberg-Marquardt. When the closed form has no solution
 //! within the limits (an unreachable pose), a bounded Levenberg-Marquardt solve from the
 //! current configuration gives the best available pose, and the outcome says so. Numeric
@@ -82,7 +83,12 @@ impl DragSolver {
     /// The solver for `body` (a body frame, not the base).
     pub fn new(model: Arc<Model>, body: FrameId) -> armlab::Result<Self> {
         let name = model.frame_name(body).to_string();
-        let analytic = AnalyticSolver::new(model.clone(), &name).ok();
+        // A closed-form family only: the general search (any other 6R chain) takes
+        // milliseconds per pose and may miss the branch being dragged, where the warm-started
+        // numeric solve stays on it.
+        let analytic = AnalyticSolver::new(model.clone(), &name)
+            .ok()
+            .filter(|a| !a.may_miss_solutions());
         let lm = || {
             new_solver(
                 model.clone(),

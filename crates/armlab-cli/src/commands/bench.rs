@@ -410,7 +410,8 @@ pub fn run(a: Args) -> Result<()> {
     for alg in algorithms {
         match new_solver(model.clone(), alg, IkParams::for_algorithm(alg), frame) {
             Ok(s) => solvers.push(s),
-            // The closed form exists only for some chains: say why not and go on.
+            // The analytic solver takes 6R chains only (a closed-form family, or the general
+            // search): say why not and go on.
             Err(e) if alg == Algorithm::Analytic => analytic_refused = Some(e.to_string()),
             Err(e) => return Err(e.into()),
         }

@@ -14,7 +14,8 @@ pub enum Solver {
     Bfgs,
     /// Error-damped Levenberg-Marquardt.
     Lm,
-    /// The closed-form solver (every branch with --all).
+    /// The closed-form solver (every branch with --all); a 6R chain of no closed-form family
+    /// by the general search, which may miss solutions.
     Analytic,
 }
 

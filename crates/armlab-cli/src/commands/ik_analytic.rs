@@ -1,7 +1,13 @@
-//! `armlab ik ROBOT --solver analytic [--all]`: the closed form, called by the `ik` command.
+//! `armlab ik ROBOT --solver analytic [--all]`: the closed form, called by the `ik` command. A
+//! 6R chain of no closed-form family is solved by the general search
+//! ([`Arrangement::GeneralSearch`]), which may miss solutions: the output says so (text: a
+//! line naming the method and why no family applies; JSON: `"method": "general search"`,
+//! `"may_miss_solutions": true`; the branch names read `search solution k of n found (the
+//! search may miss others)`).
 //!
 //! JSON with `--all`:
-//! `{"solver": "analytic", "joints": [6 names], "solutions": [{"config": [nq values], "branch":
+//! `{"solver": "analytic", "method": "closed form"|"general search", "may_miss_solutions":
+//! false, "joints": [6 names], "solutions": [{"config": [nq values], "branch":
 //! "shoulder front, elbow up, wrist not flipped", "within_limits": true, "pose_error": e,
 //! "distance": d, "singularities": ["wrist aligned", ...]}, ...]}`, within the limits first,
 //! each group nearest the initial guess first; `pose_error` is the unweighted
@@ -10,11 +16,11 @@
 //!
 //! JSON without `--all`: the nearest solution within the limits, with the shared report fields:
 //! `{"solver": "analytic", "config", "branch", "within_limits", "pose_error", "distance",
-//! "singularities", "iterations": 0, "num_random_restarts": 0, "pose_error_norm",
-//! "exit_flag": 0, "status": "success"}`.
+//! "singularities", "may_miss_solutions", "iterations": 0, "num_random_restarts": 0,
+//! "pose_error_norm", "exit_flag": 0, "status": "success"}`.
 
 use anyhow::{bail, Result};
-use armlab::ik::analytic::{AnalyticSolver, Singularities, Solution, Solutions};
+use armlab::ik::analytic::{AnalyticSolver, Arrangement, Singularities, Solution, Solutions};
 use armlab::ik::{IkSolution, IkWarning};
 use armlab::spatial::Pose;
 use armlab::Model;
@@ -48,10 +54,21 @@ fn solution_json(config: &[f64], s: &Solution) -> Value {
     })
 }
 
+/// The name of the method that solved the chain.
+fn method(solver: &AnalyticSolver) -> &'static str {
+    if solver.arrangement() == Arrangement::GeneralSearch {
+        "general search"
+    } else {
+        "closed form"
+    }
+}
+
 /// The `--all` JSON document.
 pub fn all_json(solver: &AnalyticSolver, sols: &Solutions, q0: &[f64]) -> Value {
     json!({
         "solver": "analytic",
+        "method": method(solver),
+        "may_miss_solutions": sols.may_miss_solutions(),
         "joints": solver.joint_names(),
         "solutions": sols
             .as_slice()
@@ -69,12 +86,21 @@ pub fn nearest_json(sol: &IkSolution) -> Option<Value> {
     let r = &sol.report;
     let o = v.as_object_mut()?;
     o.insert("solver".into(), json!("analytic"));
+    o.insert("may_miss_solutions".into(), json!(searched(sol).is_some()));
     o.insert("iterations".into(), json!(r.iterations));
     o.insert("num_random_restarts".into(), json!(r.num_random_restarts));
     o.insert("pose_error_norm".into(), json!(r.pose_error_norm));
     o.insert("exit_flag".into(), json!(r.exit_flag.code()));
     o.insert("status".into(), json!(r.status.as_str()));
     Some(v)
+}
+
+/// `Some(found)` when the answer comes from the general search (its warning).
+fn searched(sol: &IkSolution) -> Option<usize> {
+    sol.warnings.iter().find_map(|w| match w {
+        IkWarning::SearchMayMissSolutions { found } => Some(*found),
+        _ => None,
+    })
 }
 
 fn fmt_config(q: &[f64]) -> String {
@@ -99,8 +125,17 @@ pub fn run_all(
     if json {
         return crate::common::print_json(&all_json(&solver, &sols, initial_guess));
     }
+    if let Some(why) = solver.closed_form_refusal() {
+        println!(
+            "no closed-form family ({why}): solved by the general search, which may miss solutions"
+        );
+    }
     if sols.is_empty() {
-        println!("no solution: the pose is out of reach of '{body}'");
+        if sols.may_miss_solutions() {
+            println!("no solution found for '{body}' (the pose may be out of reach)");
+        } else {
+            println!("no solution: the pose is out of reach of '{body}'");
+        }
         return Ok(());
     }
     let inside = sols.within_limits().count();
@@ -142,6 +177,9 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
             IkWarning::NoClosedFormWithinLimits { outside_limits } => Some(*outside_limits),
             _ => None,
         }) {
+            Some(0) | None if searched(sol) == Some(0) => {
+                bail!("the general search found no solution for '{body}' (the pose may be out of reach; the search may miss solutions)")
+            }
             Some(0) | None => {
                 bail!("the pose is out of reach of '{body}': no closed-form solution")
             }
@@ -158,6 +196,11 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
     let r = &sol.report;
     println!("config: [{}]", fmt_config(&sol.config));
     println!("branch: {}", s.branch);
+    if let Some(found) = searched(sol) {
+        println!(
+            "no closed-form family: the general search found {found} solutions and may have missed others"
+        );
+    }
     if s.singular.any() {
         println!("singular: {}", singularity_names(&s.singular).join(", "));
     }
@@ -247,6 +290,89 @@ mod tests {
         let e = print_nearest("link6", &nearest(&model, &far, &home), false).unwrap_err();
         assert!(e.to_string().contains("out of reach"), "{e}");
         run_all(model.clone(), "link6", &far, &home, true).unwrap();
+    }
+
+    /// A 6R chain of no closed-form family (axes tilted and offset every way): the general
+    /// search answers, and every document says it may miss solutions.
+    fn general_chain() -> Model {
+        use armlab::{Joint, RigidBody, RigidBodyTree};
+        let rows: [([f64; 3], [f64; 3], [f64; 3]); 6] = [
+            ([0.0, 0.0, 0.1], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+            ([0.05, 0.02, 0.2], [0.4, 0.1, 0.0], [0.0, 1.0, 0.2]),
+            ([0.25, -0.03, 0.05], [-0.3, 0.2, 0.5], [0.1, 1.0, 0.0]),
+            ([0.1, 0.04, 0.2], [0.2, -0.6, 0.1], [1.0, 0.0, 0.3]),
+            ([0.02, 0.1, 0.08], [0.7, 0.0, -0.2], [0.0, 0.3, 1.0]),
+            ([0.06, -0.02, 0.07], [0.0, 0.5, 0.3], [1.0, 0.2, 0.0]),
+        ];
+        let mut t = RigidBodyTree::new("base").unwrap();
+        let mut parent = "base".to_string();
+        for (k, (xyz, rpy, axis)) in rows.iter().enumerate() {
+            let name = format!("l{}", k + 1);
+            let mut b = RigidBody::new(&name).unwrap();
+            let mut j = Joint::revolute(format!("j{}", k + 1), *axis).unwrap();
+            j.set_position_limits(-3.0, 3.0).unwrap();
+            j.set_transforms(
+                armlab::spatial::pose_from_xyz_rpy(*xyz, *rpy),
+                Pose::identity(),
+            );
+            b.set_joint(j);
+            t.add_body(b, &parent).unwrap();
+            parent = name;
+        }
+        t.compile().unwrap()
+    }
+
+    #[test]
+    fn a_chain_of_no_family_is_searched_and_says_so() {
+        let model = general_chain();
+        let solver = AnalyticSolver::new(model.clone(), "l6").unwrap();
+        assert_eq!(solver.arrangement(), Arrangement::GeneralSearch);
+        let mut ws = model.workspace();
+        let q = [0.3, -0.2, 0.4, 0.5, 0.6, -0.7];
+        let f = model.frame("l6").unwrap();
+        let target = *model.forward_kinematics(&mut ws, &q).unwrap().pose(f);
+        let home = model.home_configuration();
+        let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
+        let v = all_json(&solver, &sols, &home);
+        assert_eq!(v["method"], json!("general search"));
+        assert_eq!(v["may_miss_solutions"], json!(true));
+        let arr = v["solutions"].as_array().unwrap();
+        assert!(!arr.is_empty());
+        for s in arr {
+            assert!(s["pose_error"].as_f64().unwrap() < 1e-9);
+            assert!(s["branch"]
+                .as_str()
+                .unwrap()
+                .starts_with("search solution "));
+        }
+        let mut ik = new_solver(
+            Arc::new(model.clone()),
+            Algorithm::Analytic,
+            IkParams::bfgs(),
+            f,
+        )
+        .unwrap();
+        let sol = ik.solve(f, &target, &Weights::ONES, &home).unwrap();
+        let n = nearest_json(&sol).unwrap();
+        assert_eq!(n["may_miss_solutions"], json!(true));
+        assert_eq!(n["status"], json!("success"));
+        for json in [false, true] {
+            print_nearest("l6", &sol, json).unwrap();
+            run_all(model.clone(), "l6", &target, &home, json).unwrap();
+        }
+        // The families' documents say the opposite.
+        let m6 = mover6();
+        let s6 = AnalyticSolver::new(m6.clone(), "link6").unwrap();
+        let t6 = *m6
+            .forward_kinematics(&mut m6.workspace(), &q)
+            .unwrap()
+            .pose(s6.body());
+        let sols6 = s6.solve_all(&mut m6.workspace(), &t6, &home).unwrap();
+        let v6 = all_json(&s6, &sols6, &home);
+        assert_eq!(v6["method"], json!("closed form"));
+        assert_eq!(v6["may_miss_solutions"], json!(false));
+        let n6 = nearest_json(&nearest(&m6, &t6, &home)).unwrap();
+        assert_eq!(n6["may_miss_solutions"], json!(false));
     }
 
     #[test]
