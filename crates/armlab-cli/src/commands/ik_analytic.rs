@@ -205,12 +205,17 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
         println!("singular: {}", singularity_names(&s.singular).join(", "));
     }
     println!(
-        "status: {}  pose error norm: {:.3e}  iterations: {}  restarts: {}  exit flag: {} (closed form)",
+        "status: {}  pose error norm: {:.3e}  iterations: {}  restarts: {}  exit flag: {} ({})",
         r.status,
         r.pose_error_norm,
         r.iterations,
         r.num_random_restarts,
-        r.exit_flag.code()
+        r.exit_flag.code(),
+        if searched(sol).is_some() {
+            "closed form: the general search"
+        } else {
+            "closed form"
+        }
     );
     Ok(())
 }
