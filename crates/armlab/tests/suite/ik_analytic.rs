@@ -497,7 +497,7 @@ fn ur_like(j6_x: f64) -> Model {
 /// 5 it is in no family (it goes to the general search), and the reason names the joints
 /// and the measured miss.
 #[test]
-fn ur_like_arm_is_three_parallel_and_off_axis_is_refused() {
+fn ur_like_arm_is_three_parallel_and_off_axis_is_searched() {
     let s = AnalyticSolver::new(ur_like(0.0), "l6").unwrap();
     assert_eq!(
         s.arrangement(),
@@ -534,7 +534,7 @@ fn five_joint_chain_is_refused() {
 /// A prismatic joint in place of joint 3 (refused); and axes 2 and 3 made perpendicular
 /// (another family, then no family: the general search, with the reason).
 #[test]
-fn other_chains_are_refused_with_a_reason() {
+fn other_chains_are_refused_or_searched_with_a_reason() {
     let base = armlab::robots::mover6().unwrap();
     let mut t = base.clone();
     let mut j = Joint::prismatic("joint3", [0.0, 0.0, 1.0]).unwrap();

@@ -248,7 +248,7 @@ fn exact_chains_are_not_polished() {
 /// Beyond the family's tolerance (1e-3 rad, 10x `FAMILY_TOL`) the wrist is of no family, with
 /// the measured miss: the chain goes to the general search.
 #[test]
-fn wrists_beyond_the_tolerance_are_refused_with_the_miss() {
+fn wrists_beyond_the_tolerance_are_of_no_family_with_the_miss() {
     let s = AnalyticSolver::new(puma_perturbed(1e-3), "tool").unwrap();
     assert_eq!(s.arrangement(), Arrangement::GeneralSearch);
     let reason = s.closed_form_refusal().unwrap();
@@ -578,7 +578,7 @@ fn ur5_through_the_interface_without_allocating() {
 /// The family's rules, each broken once: of no family (the general search takes the chain),
 /// the reason naming the joints and the measured numbers.
 #[test]
-fn three_parallel_refusals_name_the_joints() {
+fn three_parallel_rules_broken_name_the_joints() {
     let base = ur(UR5);
     let tree = |f: &dyn Fn(&mut RigidBodyTree)| {
         let mut t = base.description().clone();

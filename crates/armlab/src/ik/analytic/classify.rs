@@ -40,6 +40,13 @@ impl AnalyticSolver {
     /// the true chain ([`nominal_deviation`](Self::nominal_deviation)). A chain whose
     /// nominal geometry moves no axis by more than `1e-13` (directions, and points over the
     /// arm's size; the Mover6: about `1e-16`) is solved as it is, without a polish.
+    ///
+    /// A six-revolute chain of no family is solved by the general search
+    /// ([`Arrangement::GeneralSearch`]; why no family applies is
+    /// [`closed_form_refusal`](Self::closed_form_refusal)). A chain that is not six revolute
+    /// joints on the path (or one the search cannot take either,
+    /// [`Unsupported::SearchDegenerate`]) is an error
+    /// ([`Error::NoClosedForm`](crate::Error::NoClosedForm)).
     pub fn for_frame(model: impl Into<Arc<Model>>, body: FrameId) -> Result<Self> {
         let model: Arc<Model> = model.into();
         let truth = Chain::extract(&model, body)?;

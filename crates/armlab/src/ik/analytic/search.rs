@@ -69,7 +69,7 @@
 //! at most `SEARCH_INNER_STEPS` refinement steps per root (or the closed form of the special
 //! cases), then at most `SEARCH_MAX_POLISH` polishes of at most `POLISH_MAX_STEPS` steps: a
 //! few milliseconds per pose. One allocation per solve (the grid's roots, 4096 cells of
-//! 8 roots) and one for the candidates; none in the loops.
+//! 8 roots); none in the loops (the candidates are a fixed array of `SEARCH_MAX_POLISH`).
 
 use super::chain::{closest_points, Chain};
 use super::solution::*;
@@ -449,8 +449,10 @@ impl AnalyticSolver {
                 cells[i * n + j] = self.cell(search, &cp, &up);
             }
         }
-        // The local minima, lowest residual first.
-        let mut cands: Vec<(f64, [f64; 6])> = Vec::new();
+        // The local minima: the SEARCH_MAX_POLISH lowest, in a fixed array (the worst one
+        // replaced when it is full), then lowest residual first.
+        let mut cands = [(f64::INFINITY, [0.0; 6]); SEARCH_MAX_POLISH];
+        let mut nc = 0;
         for i in 0..n {
             for j in 0..n {
                 let cell = &cells[i * n + j];
@@ -463,16 +465,26 @@ impl AnalyticSolver {
                         } else {
                             [a, b, q3, q4, q5, 0.0]
                         };
-                        cands.push((r.e, q));
+                        if nc < SEARCH_MAX_POLISH {
+                            cands[nc] = (r.e, q);
+                            nc += 1;
+                        } else if let Some(worst) =
+                            cands.iter_mut().max_by(|a, b| a.0.total_cmp(&b.0))
+                        {
+                            if r.e < worst.0 {
+                                *worst = (r.e, q);
+                            }
+                        }
                     }
                 }
             }
         }
-        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let cands = &mut cands[..nc];
+        cands.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut found = [[0.0; 6]; MAX_SOLUTIONS];
         let mut errs = [(0.0, 0.0); MAX_SOLUTIONS];
         let mut nf = 0;
-        for (_, q) in cands.iter().take(SEARCH_MAX_POLISH) {
+        for (_, q) in cands.iter() {
             if nf >= MAX_SOLUTIONS {
                 break;
             }
@@ -492,7 +504,7 @@ impl AnalyticSolver {
         }
         // Names by rank in lexicographic order of the wrapped joints.
         let mut order: [usize; MAX_SOLUTIONS] = std::array::from_fn(|k| k);
-        order[..nf].sort_by(|&a, &b| {
+        order[..nf].sort_unstable_by(|&a, &b| {
             let (x, y) = (&found[a], &found[b]);
             (0..6)
                 .map(|k| x[k].total_cmp(&y[k]))
