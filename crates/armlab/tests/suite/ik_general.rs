@@ -13,6 +13,7 @@ use armlab::{Error, Model, RigidBodyTree};
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
 
+use crate::alloc::allocations;
 use crate::common::{pose_diff, pose_of};
 use crate::ik_families::{puma_perturbed, serial, ur, Row, UR5};
 
@@ -480,4 +481,39 @@ fn so100_to_its_jaw_by_the_search() {
     }
     eprintln!("SO-100 to its jaw: generating configuration found for {hit} of 100, {n} solutions");
     assert!(hit >= 95, "{hit} of 100");
+}
+
+/// Bounded work and memory: one solve of the search allocates once (the grid's roots),
+/// whatever the pose, and a family's solve (the Mover6's) not at all.
+#[test]
+fn the_search_allocates_once_per_solve() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let model = random_chain(&mut rng);
+    let solver = AnalyticSolver::new(model.clone(), "tool").unwrap();
+    let mut ws = model.workspace();
+    let home = model.home_configuration();
+    for i in 0..5 {
+        let q = model.random_configuration(&mut rng);
+        let target = if i == 4 {
+            pose_from_xyz_rpy([50.0, 0.0, 0.0], [0.0; 3])
+        } else {
+            pose_of(&model, &mut ws, &q, "tool")
+        };
+        let before = allocations();
+        let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
+        assert_eq!(allocations() - before, 1, "{} solutions", sols.len());
+    }
+    let mover6 = armlab::robots::mover6().unwrap().compile().unwrap();
+    let m6 = AnalyticSolver::new(mover6.clone(), "link6").unwrap();
+    let mut ws6 = mover6.workspace();
+    let target = pose_of(
+        &mover6,
+        &mut ws6,
+        &[0.3, -0.2, 0.4, 0.5, 0.6, -0.7],
+        "link6",
+    );
+    let home6 = mover6.home_configuration();
+    let before = allocations();
+    let sols = m6.solve_all(&mut ws6, &target, &home6).unwrap();
+    assert_eq!((allocations() - before, sols.len()), (0, 8));
 }
