@@ -46,7 +46,7 @@ impl AnalyticSolver {
     /// [`closed_form_refusal`](Self::closed_form_refusal)). A chain that is not six revolute
     /// joints on the path (or one the search cannot take either,
     /// [`Unsupported::SearchDegenerate`]) is an error
-    /// ([`Error::NoClosedForm`](crate::Error::NoClosedForm)).
+    /// ([`Error::NoClosedForm`]).
     pub fn for_frame(model: impl Into<Arc<Model>>, body: FrameId) -> Result<Self> {
         let model: Arc<Model> = model.into();
         let truth = Chain::extract(&model, body)?;
