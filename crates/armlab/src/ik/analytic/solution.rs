@@ -1,8 +1,11 @@
 //! What a closed-form solve returns: branch names, singularities, one solution, and every
 //! solution of a pose in a fixed-size array.
 
-/// At most this many solutions per pose (2 shoulder x 2 elbow x 2 wrist).
-pub const MAX_SOLUTIONS: usize = 8;
+/// At most this many solutions per pose: 16, the most a 6R chain can have (Lee and Liang
+/// 1988, Raghavan and Roth 1993), for the general search
+/// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)). The closed-form
+/// families have at most 8 (2 shoulder x 2 elbow x 2 wrist).
+pub const MAX_SOLUTIONS: usize = 16;
 
 /// The shoulder branch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -39,19 +42,51 @@ pub enum Wrist {
     Flipped,
 }
 
-/// The branch of a solution: one of the up to 8 ways a 6R spherical-wrist arm reaches a pose.
+/// The branch of a solution: one of the up to 8 ways an arm of a closed-form family reaches a
+/// pose, or for the general search the solution's rank among those it found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Branch {
-    /// Shoulder front or back.
+    /// Shoulder front or back (the default, `Front`, for a search's solution).
     pub shoulder: Shoulder,
-    /// Elbow up or down.
+    /// Elbow up or down (the default, `Up`, for a search's solution).
     pub elbow: Elbow,
-    /// Wrist flipped or not.
+    /// Wrist flipped or not (the default, `NotFlipped`, for a search's solution).
     pub wrist: Wrist,
+    /// `Some` for a solution of the general search
+    /// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)), whose
+    /// solutions have no shoulder, elbow or wrist: then only this names it. `None` for the
+    /// closed-form families.
+    pub search: Option<SearchRoot>,
+}
+
+/// The name of one solution of the general search: its rank among the solutions found for
+/// the pose, ordered by their joint values wrapped into `(-pi, pi]` (by `q1`, then `q2`,
+/// ...), so the same pose gives the same names whatever the reference. The search may miss
+/// solutions ([`Solutions::may_miss_solutions`]): `found` counts those it found, not those
+/// that exist.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct SearchRoot {
+    /// 1-based rank.
+    pub index: u8,
+    /// How many solutions the search found for the pose.
+    pub found: u8,
+}
+
+impl std::fmt::Display for SearchRoot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "search solution {} of {} found (the search may miss others)",
+            self.index, self.found
+        )
+    }
 }
 
 impl std::fmt::Display for Branch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(r) = &self.search {
+            return r.fmt(f);
+        }
         let s = match self.shoulder {
             Shoulder::Front => "shoulder front",
             Shoulder::Back => "shoulder back",
@@ -162,13 +197,50 @@ impl Solution {
 
 /// Every solution of one pose, in a fixed-size array: within the limits first, each group
 /// sorted by [`Solution::distance`] from the reference.
+///
+/// From a closed-form family these are all the solutions. From the general search
+/// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)) they are every
+/// solution it found, and it may have missed some: see
+/// [`may_miss_solutions`](Self::may_miss_solutions).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Solutions {
     pub(super) items: [Solution; MAX_SOLUTIONS],
     pub(super) len: usize,
+    /// Made by the general search.
+    pub(super) searched: bool,
 }
 
+/// A blank solution, all zeros (the value `Default` gives), as a constant.
+const BLANK: Solution = Solution {
+    q: [0.0; 6],
+    branch: Branch {
+        shoulder: Shoulder::Front,
+        elbow: Elbow::Up,
+        wrist: Wrist::NotFlipped,
+        search: None,
+    },
+    within_limits: false,
+    singular: Singularities {
+        wrist_aligned: false,
+        shoulder_on_axis: false,
+        shoulder_boundary: false,
+        elbow_stretched: false,
+    },
+    position_error: 0.0,
+    orientation_error: 0.0,
+    distance: 0.0,
+};
+
 impl Solutions {
+    /// No solution: the start of every solve. A constant, which the compiler writes as a
+    /// block of zeros (measured: the derived `Default` of the 16 entries, field by field,
+    /// cost about 320 instructions per Mover6 solve).
+    pub(super) const EMPTY: Solutions = Solutions {
+        items: [BLANK; MAX_SOLUTIONS],
+        len: 0,
+        searched: false,
+    };
+
     /// All solutions (within the limits first, then by distance).
     pub fn as_slice(&self) -> &[Solution] {
         &self.items[..self.len]
@@ -179,9 +251,19 @@ impl Solutions {
         self.len
     }
 
-    /// Whether there is none (the pose is out of reach).
+    /// Whether there is none (the pose is out of reach; after the general search, possibly
+    /// only as far as the search can tell).
     pub fn is_empty(&self) -> bool {
         self.len == 0
+    }
+
+    /// Whether these solutions may be incomplete: `true` when the general search
+    /// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)) made them (it
+    /// returns every solution it finds, each polished and checked by forward kinematics, but
+    /// may miss some: see `docs/ik-analytic.md`), `false` for a closed-form family (all
+    /// solutions).
+    pub fn may_miss_solutions(&self) -> bool {
+        self.searched
     }
 
     /// The solutions inside the joint limits, nearest first.
@@ -207,9 +289,9 @@ impl Solutions {
     }
 
     /// What [`nearest`](Self::nearest) (`within_limits_only`) or
-    /// [`nearest_any`](Self::nearest_any) returns on the [sorted](Self::sorted) solutions,
+    /// [`nearest_any`](Self::nearest_any) returns on the [sorted](Self::sort) solutions,
     /// picked from these in any order without sorting them: the least key of
-    /// [`sorted`](Self::sorted) (outside the limits, distance, place), and for `nearest_any`
+    /// [`sort`](Self::sort) (outside the limits, distance, place), and for `nearest_any`
     /// the least (distance, outside the limits, place).
     pub(super) fn nearest_unsorted(&self, within_limits_only: bool) -> Option<&Solution> {
         // One integer per item, compared without branches: distance bits (non-negative, so
@@ -231,37 +313,31 @@ impl Solutions {
         (best != u128::MAX).then(|| &self.items[(best & 0xf) as usize])
     }
 
-    /// The sorted copy: each item's rank by (outside the limits, distance, index) counted
-    /// without branches (at most 8 x 8 comparisons: a data-dependent sort would mispredict
-    /// about one branch per item on random poses), then one permuted copy (no allocation).
-    /// The key is one integer: the bits of the distance (non-negative, so its bits order as
-    /// the values do) with the top bit set outside the limits.
+    /// Sorts in place: an insertion sort of the solutions by (outside the limits, distance),
+    /// moving only the `len` filled entries (no copy of the whole array, which has room for
+    /// 16: measured, 2.7% fewer instructions per Mover6 solve than sorting indices and
+    /// copying the array). The key is one integer: the bits of the distance (non-negative, so
+    /// its bits order as the values do) with the top bit set outside the limits.
     #[inline(always)]
-    pub(super) fn sorted(&self) -> Solutions {
+    pub(super) fn sort(&mut self) {
         let n = self.len.min(MAX_SOLUTIONS);
-        let keys: [u64; MAX_SOLUTIONS] = std::array::from_fn(|i| {
-            let s = &self.items[i];
+        let key = |s: &Solution| {
             (s.distance.abs().to_bits() & !(1 << 63)) | (u64::from(!s.within_limits) << 63)
-        });
-        let mut idx = [0u8; MAX_SOLUTIONS];
-        for i in 0..n {
-            let rank: usize = (0..n)
-                .map(|j| {
-                    usize::from(keys[j] < keys[i])
-                        | (usize::from(keys[j] == keys[i]) & usize::from(j < i))
-                })
-                .sum();
-            idx[rank] = i as u8;
+        };
+        let mut keys = [0u64; MAX_SOLUTIONS];
+        for (k, s) in keys.iter_mut().zip(&self.items[..n]) {
+            *k = key(s);
         }
-        Solutions {
-            items: std::array::from_fn(|i| {
-                if i < n {
-                    self.items[idx[i] as usize]
-                } else {
-                    Solution::default()
-                }
-            }),
-            len: n,
+        for i in 1..n {
+            let (k, x) = (keys[i], self.items[i]);
+            let mut j = i;
+            while j > 0 && keys[j - 1] > k {
+                keys[j] = keys[j - 1];
+                self.items[j] = self.items[j - 1];
+                j -= 1;
+            }
+            keys[j] = k;
+            self.items[j] = x;
         }
     }
 }

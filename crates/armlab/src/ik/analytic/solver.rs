@@ -4,7 +4,8 @@
 
 use super::angles::*;
 use super::chain::Chain;
-use super::family::Arrangement;
+use super::family::{Arrangement, Unsupported};
+use super::search::Search;
 use super::solution::*;
 use super::subproblems::{Angle, Harmonic, Roots};
 use crate::error::{Error, Result};
@@ -117,6 +118,9 @@ pub struct AnalyticSolver {
     pub(super) truth: Option<Chain>,
     /// How far the nominal geometry is from the true chain ([`Chain::line_deviation`]).
     pub(super) deviation: f64,
+    /// [`Arrangement::GeneralSearch`]: the search's tables, and why no family applies.
+    pub(super) search: Option<Box<Search>>,
+    pub(super) refusal: Option<Unsupported>,
 }
 
 impl AnalyticSolver {
@@ -125,9 +129,25 @@ impl AnalyticSolver {
         self.chain.body
     }
 
-    /// The arrangement of the first three axes that was detected.
+    /// The arrangement of the first three axes that was detected, or
+    /// [`Arrangement::GeneralSearch`] for a chain of no closed-form family.
     pub fn arrangement(&self) -> Arrangement {
         self.arrangement
+    }
+
+    /// Why the chain is of no closed-form family, when it is solved by the general search
+    /// ([`Arrangement::GeneralSearch`]; the refusal the closed form alone would give);
+    /// `None` for a chain of a family.
+    pub fn closed_form_refusal(&self) -> Option<&Unsupported> {
+        self.refusal.as_ref()
+    }
+
+    /// Whether the solutions of this solver may be incomplete: the general search
+    /// ([`Arrangement::GeneralSearch`]) returns every solution it finds and may miss some;
+    /// the closed-form families return all. Each [`Solutions`] says so too
+    /// ([`Solutions::may_miss_solutions`]).
+    pub fn may_miss_solutions(&self) -> bool {
+        self.arrangement == Arrangement::GeneralSearch
     }
 
     /// How far the chain is from the ideal geometry of its family: the largest change of a
@@ -266,7 +286,9 @@ impl AnalyticSolver {
 
     #[inline(always)]
     pub(super) fn solve_impl(&self, verify: bool, target: &Pose, q0: &[f64]) -> Result<Solutions> {
-        Ok(self.solve_unsorted(verify, target, q0)?.sorted())
+        let mut out = self.solve_unsorted(verify, target, q0)?;
+        out.sort();
+        Ok(out)
     }
 
     /// [`solve_impl`](Self::solve_impl) before the sort: the same solutions in the order the
@@ -314,6 +336,7 @@ impl AnalyticSolver {
             qref,
             qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
             verify,
+            target: *target,
         }
     }
 
@@ -325,11 +348,12 @@ impl AnalyticSolver {
     /// The solutions of the chain `self.chain` by its family's method, unsorted.
     #[inline(always)]
     fn family_solutions(&self, ctx: &Ctx) -> Solutions {
-        let mut out = Solutions::default();
+        let mut out = Solutions::EMPTY;
         match self.arrangement {
             Arrangement::TwoParallel => self.two_parallel(ctx, &mut out),
             Arrangement::TwoIntersecting => self.two_intersecting(ctx, &mut out),
             Arrangement::ThreeParallel => self.three_parallel(ctx, &mut out),
+            Arrangement::GeneralSearch => self.general_search(ctx, &mut out),
         }
         out
     }
@@ -341,7 +365,7 @@ impl AnalyticSolver {
     #[cold]
     #[inline(never)]
     fn refine_all(&self, ctx: &Ctx, target: &Pose, nominal: &Solutions) -> Solutions {
-        let mut out = Solutions::default();
+        let mut out = Solutions::EMPTY;
         // A root at a fold of the nominal workspace (two branches merged) may be two
         // solutions of the true chain: follow it under both names.
         let mut starts = [Solution::default(); 2 * MAX_SOLUTIONS];
@@ -469,4 +493,6 @@ pub(super) struct Ctx {
     /// value a continuum's free joint keeps (equal to `qref` for any meaningful reference).
     pub(super) qfit: [f64; 6],
     pub(super) verify: bool,
+    /// The body's target pose.
+    pub(super) target: Pose,
 }
