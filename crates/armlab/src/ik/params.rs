@@ -41,7 +41,9 @@ pub struct IkParams {
     pub gradient_tolerance: f64,
     /// `SolutionTolerance`: success when `PoseErrorNorm` is below it.
     pub solution_tolerance: f64,
-    /// `EnforceJointLimits`.
+    /// `EnforceJointLimits`. The numeric solvers search a revolute joint whose limits span a
+    /// full turn as continuous and turn its answer back into the limits (see
+    /// [`NumericSolver`](crate::ik::NumericSolver)).
     pub enforce_joint_limits: bool,
     /// `AllowRandomRestart`.
     pub allow_random_restart: bool,

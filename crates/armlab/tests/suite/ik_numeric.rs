@@ -409,6 +409,84 @@ fn a_target_beyond_a_limit_ends_on_the_limit() {
     }
 }
 
+/// One revolute joint about z with limits `[lo, hi]` and a unit link along x, ending in `tip`.
+fn one_joint_arm(lo: f64, hi: f64) -> Model {
+    let mut t = RigidBodyTree::new("base").unwrap();
+    let mut j = Joint::revolute("j", [0.0, 0.0, 1.0]).unwrap();
+    j.set_position_limits(lo, hi).unwrap();
+    let mut b = RigidBody::new("link").unwrap();
+    b.set_joint(j);
+    t.add_body(b, "base").unwrap();
+    let mut tip = RigidBody::new("tip").unwrap();
+    let mut f = Joint::fixed("tipj").unwrap();
+    f.set_transforms(
+        pose_from_xyz_rpy([1.0, 0.0, 0.0], [0.0; 3]),
+        Pose::identity(),
+    );
+    tip.set_joint(f);
+    t.add_body(tip, "link").unwrap();
+    t.compile().unwrap()
+}
+
+#[test]
+#[allow(clippy::approx_constant)] // 3.1416 and 3.14159 are meant: limits as URDFs write them
+fn a_joint_with_a_full_turn_of_limits_is_searched_as_continuous() {
+    // From q = 3.0 the target at q = -3.0 is 0.28 rad further up, across +pi: a search that
+    // holds the bound ends on it (a KKT point); limits spanning a full turn let it cross, and
+    // the answer is turned back into the limits. Without restarts, so the run itself must do it.
+    // With limits [0, 2 pi], from 0.5 to 6.0: 0.78 rad down, across 0.
+    use std::f64::consts::PI;
+    let cases = [
+        (-PI, PI, 3.0, -3.0),
+        (-3.1416, 3.1416, 3.0, -3.0),
+        (-3.14159, 3.14159, 3.0, -3.0),
+        (0.0, 2.0 * PI, 0.5, 6.0),
+    ];
+    for (lo, hi, guess, want) in cases {
+        let model = one_joint_arm(lo, hi);
+        let tipf = model.frame("tip").unwrap();
+        let target = fk(&model, &[want], tipf);
+        for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+            let mut p = IkParams::for_algorithm(alg);
+            p.allow_random_restart = false;
+            let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+            let sol = ik.solve(tipf, &target, &Weights::ONES, &[guess]).unwrap();
+            let tag = format!("{alg:?} [{lo}, {hi}]");
+            assert_eq!(
+                sol.report.status,
+                IkStatus::Success,
+                "{tag}: {:?}",
+                sol.report
+            );
+            assert_eq!(sol.report.num_random_restarts, 0, "{tag}");
+            assert!(
+                within_limits(&model, &sol.config),
+                "{tag}: {:?}",
+                sol.config
+            );
+            let err = pose_error_norm(&target, &fk(&model, &sol.config, tipf), &Weights::ONES);
+            assert!(err < 1e-6, "{tag}: {err}");
+            assert!(
+                (sol.config[0] - want).abs() < 1e-6,
+                "{tag}: {:?}",
+                sol.config
+            );
+        }
+    }
+    // Limits short of a full turn (by more than the slack) are bounds: the search ends on one.
+    let model = one_joint_arm(-3.1, 3.1);
+    let tipf = model.frame("tip").unwrap();
+    let target = fk(&model, &[-3.0], tipf);
+    for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+        let mut p = IkParams::for_algorithm(alg);
+        p.allow_random_restart = false;
+        let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+        let sol = ik.solve(tipf, &target, &Weights::ONES, &[3.0]).unwrap();
+        assert_eq!(sol.report.status, IkStatus::BestAvailable, "{alg:?}");
+        assert_eq!(sol.config[0], 3.1, "{alg:?}");
+    }
+}
+
 #[test]
 fn initial_guess_outside_the_limits_is_clamped_and_reported() {
     let model = mover6();

@@ -44,6 +44,9 @@ where
     pub state: Vec<VarState>,
     /// Which variables move in this solve (the body's path).
     pub movable: Vec<bool>,
+    /// Which variables turn the body's path only through revolute joints by whole turns (a
+    /// change of `2 pi` leaves the body's pose unchanged): the ones a wrap may turn.
+    pub periodic: Vec<bool>,
 }
 
 impl<D: Dim> Core<D>
@@ -68,6 +71,7 @@ where
             wje: OMatrix::<f64, U6, D>::zeros_generic(U6, d),
             state: vec![VarState::Free; n],
             movable: vec![false; n],
+            periodic: vec![false; n],
         }
     }
 

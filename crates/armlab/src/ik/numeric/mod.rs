@@ -14,7 +14,12 @@
 //! 2. Clamps an initial guess outside the limits into them when `enforce_joint_limits` is set,
 //!    and says so in the solution's `warnings`.
 //! 3. Runs the algorithm from the initial guess. Only joints on the path from the body to the
-//!    base move; every other joint keeps its initial value.
+//!    base move; every other joint keeps its initial value. With limits enforced, a revolute
+//!    joint whose limits span a full turn (at least `2 pi -` [`FULL_TURN_SLACK`]) is searched
+//!    as continuous (armlab's addition: the toolbox holds it on its bound, where a run from
+//!    q = 0 often ends at a KKT point of the bounds that is no minimum of the arm's error), and
+//!    each run's answer is turned back into the limits by whole turns (the same pose; a value in
+//!    the gap of limits a little short of a full turn is clamped, and its error re-computed).
 //! 4. While the best `PoseErrorNorm` is not below `SolutionTolerance` and restarts are allowed,
 //!    restarts from a random configuration: uniform within finite limits; for a joint with an
 //!    infinite limit, uniform in a window of width `2 pi` centred on the initial guess (shifted
@@ -171,18 +176,30 @@ impl NumericSolver {
     /// Marks the variables that move `body` (its path to the base, mimic sources included).
     fn mark_path(&mut self, body: usize) -> Result<()> {
         let model = &*self.model;
-        let movable = match &mut self.engine {
-            Engine::Six(c) => &mut c.movable,
-            Engine::Any(c) => &mut c.movable,
+        let (movable, periodic) = match &mut self.engine {
+            Engine::Six(c) => (&mut c.movable, &mut c.periodic),
+            Engine::Any(c) => (&mut c.movable, &mut c.periodic),
         };
         movable.iter_mut().for_each(|m| *m = false);
+        periodic.iter_mut().for_each(|m| *m = true);
         let mut i = body;
         while i != 0 {
+            let revolute = matches!(model.motion[i], crate::model::Motion::Revolute(_));
             match model.qsrc[i] {
-                QSource::Index(k) | QSource::Mimic { index: k, .. } => movable[k] = true,
+                QSource::Index(k) => {
+                    movable[k] = true;
+                    periodic[k] &= revolute;
+                }
+                QSource::Mimic { index: k, mult, .. } => {
+                    movable[k] = true;
+                    periodic[k] &= revolute && mult == mult.round();
+                }
                 QSource::None => {}
             }
             i = model.parent[i];
+        }
+        for (p, m) in periodic.iter_mut().zip(movable.iter()) {
+            *p &= *m;
         }
         if !movable.iter().any(|m| *m) {
             return Err(Error::NoMovingJointToBody {
@@ -314,6 +331,31 @@ pub(crate) fn restart_window(lo: f64, hi: f64, centre: f64) -> (f64, f64) {
     }
 }
 
+/// How much less than a full turn the limits of a revolute joint may span for the search to
+/// treat the joint as continuous (see [`wrap_into_limits`]): limits written `+-3.1416`, `+-3.14159`
+/// or `+-3.1415` all count as a full turn.
+pub const FULL_TURN_SLACK: f64 = 1e-3;
+
+/// Turns every variable that the search treats as continuous (its bounds are infinite in `c`
+/// but finite in the model) back into its limits by whole turns, clamping what falls in the gap
+/// of limits that span a little less than a full turn. True if any variable moved.
+fn wrap_into_limits<D: Dim>(c: &mut Core<D>, model: &Model) -> bool
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    let mut moved = false;
+    for k in 0..c.x.nrows() {
+        let (lo, hi) = (model.lower[k], model.upper[k]);
+        let x = c.x[k];
+        if c.periodic[k] && c.lo[k] == f64::NEG_INFINITY && lo.is_finite() && (x < lo || x > hi) {
+            let turn = 2.0 * PI;
+            c.x[k] = (x - turn * ((x - lo) / turn).floor()).clamp(lo, hi);
+            moved = true;
+        }
+    }
+    moved
+}
+
 /// The restart loop over one algorithm, generic over the dimension.
 #[allow(clippy::too_many_arguments)]
 fn solve_generic<D: Dim>(
@@ -335,9 +377,15 @@ where
         // `NumericSolver::new` refuses `Analytic`.
         Algorithm::Bfgs | Algorithm::Analytic => bfgs::run::<D>,
     };
+    // Whether some joint is searched as continuous (a full turn of limits).
+    let mut turns = false;
     for k in 0..n {
         let (lo, hi) = (model.lower[k], model.upper[k]);
-        if p.enforce_joint_limits {
+        if p.enforce_joint_limits && c.periodic[k] && hi - lo >= 2.0 * PI - FULL_TURN_SLACK {
+            c.lo[k] = f64::NEG_INFINITY;
+            c.hi[k] = f64::INFINITY;
+            turns = true;
+        } else if p.enforce_joint_limits {
             c.lo[k] = lo;
             c.hi[k] = hi;
         } else {
@@ -394,6 +442,10 @@ where
             if norm < p.solution_tolerance {
                 exit_flag = ExitFlag::LocalMinimumFound;
             }
+        }
+        if turns && wrap_into_limits(c, model) {
+            // The same pose up to rounding, unless a joint was clamped into its limits.
+            norm = ev.eval(c.x.as_slice()).norm;
         }
         if norm < best_norm || best_norm.is_infinite() {
             best_norm = norm;
