@@ -246,6 +246,45 @@ fn the_kits_hard_poses_are_solved_from_zero() {
 }
 
 #[test]
+fn bfgs_handover_keeps_the_budget_and_an_honest_status() {
+    // BFGS hands over to Gauss-Newton below PoseErrorNorm 0.4 and resumes when that fails:
+    // whatever the iteration budget (cut inside the BFGS run, the handover's polish or the
+    // resumed run), the iterations stay within it, a success is one by FK, and the reported
+    // error is the answer's.
+    let model = mover6_pi_limits();
+    let b = model.frame("link6").unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let targets: Vec<Pose> = (0..40)
+        .map(|_| fk(&model, &model.random_configuration(&mut rng), b))
+        .collect();
+    let zero = [0.0; 6];
+    for max_iterations in [1, 5, 12, 20, 40, 1500] {
+        let p = IkParams {
+            max_iterations,
+            ..IkParams::bfgs()
+        };
+        let mut ik = NumericSolver::new(model.clone(), Algorithm::Bfgs, p).unwrap();
+        let mut ok = 0;
+        for t in &targets {
+            let sol = ik.solve(b, t, &Weights::ONES, &zero).unwrap();
+            let r = &sol.report;
+            assert!(r.iterations <= max_iterations, "{max_iterations}: {r:?}");
+            let err = pose_error_norm(t, &fk(&model, &sol.config, b), &Weights::ONES);
+            assert!((err - r.pose_error_norm).abs() < 1e-12, "{r:?}: {err}");
+            assert!(within_limits(&model, &sol.config));
+            if r.status == IkStatus::Success {
+                assert!(err < 1e-6);
+                assert_eq!(r.exit_flag, ExitFlag::LocalMinimumFound);
+                ok += 1;
+            }
+        }
+        if max_iterations == 1500 {
+            assert_eq!(ok, targets.len());
+        }
+    }
+}
+
+#[test]
 fn lab_task1_round_trips() {
     let model = armlab::robots::lab_task1().unwrap().compile().unwrap();
     for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {

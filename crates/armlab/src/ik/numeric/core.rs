@@ -47,6 +47,9 @@ where
     /// Which variables turn the body's path only through revolute joints by whole turns (a
     /// change of `2 pi` leaves the body's pose unchanged): the ones a wrap may turn.
     pub periodic: Vec<bool>,
+    /// A BFGS run hands over to the Gauss-Newton polish once `PoseErrorNorm` is below this with
+    /// no bound active (0: never).
+    pub handover_below: f64,
 }
 
 impl<D: Dim> Core<D>
@@ -72,6 +75,7 @@ where
             state: vec![VarState::Free; n],
             movable: vec![false; n],
             periodic: vec![false; n],
+            handover_below: 0.0,
         }
     }
 
@@ -159,6 +163,9 @@ pub(crate) struct RunOutcome {
     pub iterations: usize,
     /// `PoseErrorNorm` at the run's final `x`.
     pub norm: f64,
+    /// The run stopped to hand over to the polish (below [`Core::handover_below`]), not on one
+    /// of its exits: `exit_flag` means nothing.
+    pub handed_over: bool,
 }
 
 impl RunOutcome {
@@ -168,6 +175,7 @@ impl RunOutcome {
             exit_flag,
             iterations,
             norm,
+            handed_over: false,
         }
     }
 }

@@ -32,7 +32,12 @@
 //!    counted in `iterations`. This is armlab's addition to the toolbox's method: near a wrist
 //!    singularity the toolbox's exits (`|H g| < GradientTolerance` for BFGS, a damping bias of
 //!    0.0025 for LM) stop a few micro-radians short of a solution that exists, and every random
-//!    restart would stop there again.
+//!    restart would stop there again. A BFGS run on a problem that is not redundant (no more
+//!    variables than non-zero weights) also hands over to the polish, for at most
+//!    [`HANDOVER_ITERATIONS`], as soon as its `PoseErrorNorm` is below [`HANDOVER_BELOW`] with
+//!    no bound active, and resumes, without a handover, from the polished point if the polish
+//!    does not reach the tolerance: BFGS's local convergence from `H = I` is slow where
+//!    Gauss-Newton's is quadratic.
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
@@ -99,6 +104,17 @@ pub const POLISH_BELOW: f64 = 1e-2;
 pub const POLISH_ITERATIONS: usize = 200;
 /// The damping bias of the polish (against `DampingBias = 0.0025` for LM itself).
 pub const POLISH_BIAS: f64 = 1e-10;
+/// A BFGS run hands over to the polish once `PoseErrorNorm` is below this with no bound
+/// active, unless the problem is redundant (more variables than non-zero weights). Median and
+/// mean BFGS iterations on the peer-bench kit's Mover6 poses from q = 0 (a polish of at most
+/// [`HANDOVER_ITERATIONS`]): no handover 41 / 46.5, 0.2: 20 / 23.9, 0.4: 16 / 20.4; on the
+/// UR5 34 / 44.6 without, 16 / 35.1 with 0.4. On the Panda (redundant) every threshold cost
+/// iterations and success.
+pub const HANDOVER_BELOW: f64 = 0.4;
+/// Iterations the polish after a handover may take at most before BFGS resumes (the
+/// Mover6's mean iterations with at most 10: 29.3, 20: 24.9, 40: 20.4, 200: 19.7; the UR5's
+/// 34.0, 34.4, 35.1, 46.8).
+pub const HANDOVER_ITERATIONS: usize = 40;
 
 /// The dimension-specific buffers.
 #[derive(Debug)]
@@ -394,6 +410,17 @@ where
         }
         c.x[k] = q_init[k];
     }
+    // The handover to the polish (BFGS, a problem that is not redundant).
+    let variables = (0..n)
+        .filter(|&k| c.movable[k] && c.lo[k] < c.hi[k])
+        .count();
+    let weighted = ev.w.iter().filter(|w| **w > 0.0).count();
+    let handover = if algorithm == Algorithm::Bfgs && variables <= weighted {
+        HANDOVER_BELOW
+    } else {
+        0.0
+    };
+    c.handover_below = handover;
     let deadline = start.checked_add(p.max_time);
     // Gauss-Newton polish: error damping with a tiny bias, no gradient or error-change exit.
     let polish = IkParams {
@@ -414,12 +441,47 @@ where
             max_iterations: p.max_iterations - total,
             deadline,
         };
+        let mut out = run(c, ev, p, budget);
+        total += out.iterations;
+        if out.handed_over {
+            let polished = lm::run(
+                c,
+                ev,
+                &polish,
+                Budget {
+                    max_iterations: (p.max_iterations - total).min(HANDOVER_ITERATIONS),
+                    deadline,
+                },
+            );
+            total += polished.iterations;
+            out = if polished.norm < p.solution_tolerance {
+                RunOutcome::new(ExitFlag::LocalMinimumFound, 0, polished.norm)
+            } else if total >= p.max_iterations {
+                RunOutcome::new(ExitFlag::IterationLimitExceeded, 0, polished.norm)
+            } else if deadline.is_some_and(|d| Instant::now() >= d) {
+                RunOutcome::new(ExitFlag::TimeLimitExceeded, 0, polished.norm)
+            } else {
+                // BFGS resumes from the polished point, without a handover this time.
+                c.handover_below = 0.0;
+                let resumed = run(
+                    c,
+                    ev,
+                    p,
+                    Budget {
+                        max_iterations: p.max_iterations - total,
+                        deadline,
+                    },
+                );
+                c.handover_below = handover;
+                total += resumed.iterations;
+                resumed
+            };
+        }
         let RunOutcome {
             mut exit_flag,
-            iterations,
             mut norm,
-        } = run(c, ev, p, budget);
-        total += iterations;
+            ..
+        } = out;
         if norm >= p.solution_tolerance
             && norm < POLISH_BELOW
             && total < p.max_iterations
