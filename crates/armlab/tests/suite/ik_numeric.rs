@@ -246,8 +246,9 @@ fn the_kits_hard_poses_are_solved_from_zero() {
 }
 
 #[test]
-fn bfgs_handover_keeps_the_budget_and_an_honest_status() {
-    // BFGS hands over to Gauss-Newton below PoseErrorNorm 0.4 and resumes when that fails:
+fn the_handover_keeps_the_budget_and_an_honest_status() {
+    // BFGS (LM) hands over to Gauss-Newton below PoseErrorNorm 0.4 (0.05) and resumes when
+    // that fails:
     // whatever the iteration budget (cut inside the BFGS run, the handover's polish or the
     // resumed run), the iterations stay within it, a success is one by FK, and the reported
     // error is the answer's.
@@ -258,17 +259,24 @@ fn bfgs_handover_keeps_the_budget_and_an_honest_status() {
         .map(|_| fk(&model, &model.random_configuration(&mut rng), b))
         .collect();
     let zero = [0.0; 6];
-    for max_iterations in [1, 5, 12, 20, 40, 1500] {
+    let algs = [Algorithm::Bfgs, Algorithm::LevenbergMarquardt];
+    for (alg, max_iterations) in algs
+        .into_iter()
+        .flat_map(|a| [1, 5, 12, 20, 40, 1500].map(|m| (a, m)))
+    {
         let p = IkParams {
             max_iterations,
-            ..IkParams::bfgs()
+            ..IkParams::for_algorithm(alg)
         };
-        let mut ik = NumericSolver::new(model.clone(), Algorithm::Bfgs, p).unwrap();
+        let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
         let mut ok = 0;
         for t in &targets {
             let sol = ik.solve(b, t, &Weights::ONES, &zero).unwrap();
             let r = &sol.report;
-            assert!(r.iterations <= max_iterations, "{max_iterations}: {r:?}");
+            assert!(
+                r.iterations <= max_iterations,
+                "{alg:?} {max_iterations}: {r:?}"
+            );
             let err = pose_error_norm(t, &fk(&model, &sol.config, b), &Weights::ONES);
             assert!((err - r.pose_error_norm).abs() < 1e-12, "{r:?}: {err}");
             assert!(within_limits(&model, &sol.config));

@@ -47,8 +47,8 @@ where
     /// Which variables turn the body's path only through revolute joints by whole turns (a
     /// change of `2 pi` leaves the body's pose unchanged): the ones a wrap may turn.
     pub periodic: Vec<bool>,
-    /// A BFGS run hands over to the Gauss-Newton polish once `PoseErrorNorm` is below this with
-    /// no bound active (0: never).
+    /// A run hands over to the Gauss-Newton polish once `PoseErrorNorm` is below this with no
+    /// bound active (0: never; set by the solver for each run).
     pub handover_below: f64,
 }
 

@@ -8,7 +8,10 @@
 //! `GradientTolerance` (flag 1), step below `StepTolerance` (4), error change below
 //! `ErrorChangeTolerance` (5), iteration (2) and time (3) limits, and, as for BFGS,
 //! `PoseErrorNorm < SolutionTolerance` (1). armlab adds a stall test: a run whose cost does not
-//! at least halve over 50 iterations ends with flag 5, leaving the budget to a restart.
+//! at least halve over 50 iterations ends with flag 5, leaving the budget to a restart. Like
+//! BFGS, a run on a problem that is not redundant hands over to the solver's Gauss-Newton
+//! polish once `PoseErrorNorm` is below [`LM_HANDOVER_BELOW`](super::LM_HANDOVER_BELOW) with
+//! no variable on a bound (the bias of 0.0025 makes the convergence near a solution linear).
 
 use super::core::{Budget, Core, RunOutcome, StallTest, VarState};
 use super::cost::Evaluator;
@@ -140,6 +143,16 @@ where
             cur = trial;
             if cur.norm < tol {
                 return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+            }
+            if cur.norm < c.handover_below
+                && (0..n).all(|i| {
+                    c.state[i] == VarState::Frozen || (c.x[i] > c.lo[i] && c.x[i] < c.hi[i])
+                })
+            {
+                // armlab's handover to the polish (see the module `numeric`).
+                let mut out = RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+                out.handed_over = true;
+                return out;
             }
             if change < p.error_change_tolerance {
                 return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);

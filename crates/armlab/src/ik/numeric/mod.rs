@@ -32,12 +32,13 @@
 //!    counted in `iterations`. This is armlab's addition to the toolbox's method: near a wrist
 //!    singularity the toolbox's exits (`|H g| < GradientTolerance` for BFGS, a damping bias of
 //!    0.0025 for LM) stop a few micro-radians short of a solution that exists, and every random
-//!    restart would stop there again. A BFGS run on a problem that is not redundant (no more
+//!    restart would stop there again. A run on a problem that is not redundant (no more
 //!    variables than non-zero weights) also hands over to the polish, for at most
-//!    [`HANDOVER_ITERATIONS`], as soon as its `PoseErrorNorm` is below [`HANDOVER_BELOW`] with
-//!    no bound active, and resumes, without a handover, from the polished point if the polish
-//!    does not reach the tolerance: BFGS's local convergence from `H = I` is slow where
-//!    Gauss-Newton's is quadratic.
+//!    [`HANDOVER_ITERATIONS`], as soon as its `PoseErrorNorm` is below [`HANDOVER_BELOW`]
+//!    (BFGS, no bound active) or [`LM_HANDOVER_BELOW`] (LM, no variable on a bound), and
+//!    resumes, without a handover, from the polished point if the polish does not reach the
+//!    tolerance: BFGS's local convergence from `H = I`, and LM's with its bias of 0.0025, are
+//!    slow where Gauss-Newton's is quadratic.
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
@@ -111,10 +112,16 @@ pub const POLISH_BIAS: f64 = 1e-10;
 /// UR5 34 / 44.6 without, 16 / 35.1 with 0.4. On the Panda (redundant) every threshold cost
 /// iterations and success.
 pub const HANDOVER_BELOW: f64 = 0.4;
-/// Iterations the polish after a handover may take at most before BFGS resumes (the
+/// Iterations the polish after a handover may take at most before the run resumes (the
 /// Mover6's mean iterations with at most 10: 29.3, 20: 24.9, 40: 20.4, 200: 19.7; the UR5's
 /// 34.0, 34.4, 35.1, 46.8).
 pub const HANDOVER_ITERATIONS: usize = 40;
+/// [`HANDOVER_BELOW`] for Levenberg-Marquardt (its own steps are Gauss-Newton's, damped by
+/// `f + DampingBias`: only the bias of 0.0025 slows it near a solution). Median and mean LM
+/// iterations without / with 0.05 (0.4): the kit's Mover6 poses from q = 0 27 / 60.5 -> 16 /
+/// 21.8 (15 / 21.7); the UR5 24 / 60.8 -> 17 / 34.4 (16 / 37.2); the Mover6 with its driver
+/// limits from home 34 / 99.8 -> 11 / 46.8 (11 / 50.9), success 99.90 -> 99.92 % (99.90 %).
+pub const LM_HANDOVER_BELOW: f64 = 0.05;
 
 /// The dimension-specific buffers.
 #[derive(Debug)]
@@ -410,17 +417,18 @@ where
         }
         c.x[k] = q_init[k];
     }
-    // The handover to the polish (BFGS, a problem that is not redundant).
+    // The handover to the polish (a problem that is not redundant).
     let variables = (0..n)
         .filter(|&k| c.movable[k] && c.lo[k] < c.hi[k])
         .count();
     let weighted = ev.w.iter().filter(|w| **w > 0.0).count();
-    let handover = if algorithm == Algorithm::Bfgs && variables <= weighted {
-        HANDOVER_BELOW
-    } else {
+    let handover = if variables > weighted {
         0.0
+    } else if algorithm == Algorithm::LevenbergMarquardt {
+        LM_HANDOVER_BELOW
+    } else {
+        HANDOVER_BELOW
     };
-    c.handover_below = handover;
     let deadline = start.checked_add(p.max_time);
     // Gauss-Newton polish: error damping with a tiny bias, no gradient or error-change exit.
     let polish = IkParams {
@@ -441,7 +449,10 @@ where
             max_iterations: p.max_iterations - total,
             deadline,
         };
+        c.handover_below = handover;
         let mut out = run(c, ev, p, budget);
+        // No handover in the polish or a resumed run.
+        c.handover_below = 0.0;
         total += out.iterations;
         if out.handed_over {
             let polished = lm::run(
@@ -461,8 +472,7 @@ where
             } else if deadline.is_some_and(|d| Instant::now() >= d) {
                 RunOutcome::new(ExitFlag::TimeLimitExceeded, 0, polished.norm)
             } else {
-                // BFGS resumes from the polished point, without a handover this time.
-                c.handover_below = 0.0;
+                // The run resumes from the polished point, without a handover this time.
                 let resumed = run(
                     c,
                     ev,
@@ -472,7 +482,6 @@ where
                         deadline,
                     },
                 );
-                c.handover_below = handover;
                 total += resumed.iterations;
                 resumed
             };
