@@ -246,6 +246,53 @@ fn the_kits_hard_poses_are_solved_from_zero() {
 }
 
 #[test]
+fn the_handover_keeps_the_budget_and_an_honest_status() {
+    // BFGS (LM) hands over to Gauss-Newton below PoseErrorNorm 0.4 (0.05) and resumes when
+    // that fails:
+    // whatever the iteration budget (cut inside the BFGS run, the handover's polish or the
+    // resumed run), the iterations stay within it, a success is one by FK, and the reported
+    // error is the answer's.
+    let model = mover6_pi_limits();
+    let b = model.frame("link6").unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let targets: Vec<Pose> = (0..40)
+        .map(|_| fk(&model, &model.random_configuration(&mut rng), b))
+        .collect();
+    let zero = [0.0; 6];
+    let algs = [Algorithm::Bfgs, Algorithm::LevenbergMarquardt];
+    for (alg, max_iterations) in algs
+        .into_iter()
+        .flat_map(|a| [1, 5, 12, 20, 40, 1500].map(|m| (a, m)))
+    {
+        let p = IkParams {
+            max_iterations,
+            ..IkParams::for_algorithm(alg)
+        };
+        let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+        let mut ok = 0;
+        for t in &targets {
+            let sol = ik.solve(b, t, &Weights::ONES, &zero).unwrap();
+            let r = &sol.report;
+            assert!(
+                r.iterations <= max_iterations,
+                "{alg:?} {max_iterations}: {r:?}"
+            );
+            let err = pose_error_norm(t, &fk(&model, &sol.config, b), &Weights::ONES);
+            assert!((err - r.pose_error_norm).abs() < 1e-12, "{r:?}: {err}");
+            assert!(within_limits(&model, &sol.config));
+            if r.status == IkStatus::Success {
+                assert!(err < 1e-6);
+                assert_eq!(r.exit_flag, ExitFlag::LocalMinimumFound);
+                ok += 1;
+            }
+        }
+        if max_iterations == 1500 {
+            assert_eq!(ok, targets.len());
+        }
+    }
+}
+
+#[test]
 fn lab_task1_round_trips() {
     let model = armlab::robots::lab_task1().unwrap().compile().unwrap();
     for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
@@ -406,6 +453,84 @@ fn a_target_beyond_a_limit_ends_on_the_limit() {
         let sol = ik.solve(tipf, &target, &Weights::ONES, &[0.1]).unwrap();
         assert_eq!(sol.report.status, IkStatus::Success);
         assert!((sol.config[0] - 1.0).abs() < 1e-6);
+    }
+}
+
+/// One revolute joint about z with limits `[lo, hi]` and a unit link along x, ending in `tip`.
+fn one_joint_arm(lo: f64, hi: f64) -> Model {
+    let mut t = RigidBodyTree::new("base").unwrap();
+    let mut j = Joint::revolute("j", [0.0, 0.0, 1.0]).unwrap();
+    j.set_position_limits(lo, hi).unwrap();
+    let mut b = RigidBody::new("link").unwrap();
+    b.set_joint(j);
+    t.add_body(b, "base").unwrap();
+    let mut tip = RigidBody::new("tip").unwrap();
+    let mut f = Joint::fixed("tipj").unwrap();
+    f.set_transforms(
+        pose_from_xyz_rpy([1.0, 0.0, 0.0], [0.0; 3]),
+        Pose::identity(),
+    );
+    tip.set_joint(f);
+    t.add_body(tip, "link").unwrap();
+    t.compile().unwrap()
+}
+
+#[test]
+#[allow(clippy::approx_constant)] // 3.1416 and 3.14159 are meant: limits as URDFs write them
+fn a_joint_with_a_full_turn_of_limits_is_searched_as_continuous() {
+    // From q = 3.0 the target at q = -3.0 is 0.28 rad further up, across +pi: a search that
+    // holds the bound ends on it (a KKT point); limits spanning a full turn let it cross, and
+    // the answer is turned back into the limits. Without restarts, so the run itself must do it.
+    // With limits [0, 2 pi], from 0.5 to 6.0: 0.78 rad down, across 0.
+    use std::f64::consts::PI;
+    let cases = [
+        (-PI, PI, 3.0, -3.0),
+        (-3.1416, 3.1416, 3.0, -3.0),
+        (-3.14159, 3.14159, 3.0, -3.0),
+        (0.0, 2.0 * PI, 0.5, 6.0),
+    ];
+    for (lo, hi, guess, want) in cases {
+        let model = one_joint_arm(lo, hi);
+        let tipf = model.frame("tip").unwrap();
+        let target = fk(&model, &[want], tipf);
+        for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+            let mut p = IkParams::for_algorithm(alg);
+            p.allow_random_restart = false;
+            let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+            let sol = ik.solve(tipf, &target, &Weights::ONES, &[guess]).unwrap();
+            let tag = format!("{alg:?} [{lo}, {hi}]");
+            assert_eq!(
+                sol.report.status,
+                IkStatus::Success,
+                "{tag}: {:?}",
+                sol.report
+            );
+            assert_eq!(sol.report.num_random_restarts, 0, "{tag}");
+            assert!(
+                within_limits(&model, &sol.config),
+                "{tag}: {:?}",
+                sol.config
+            );
+            let err = pose_error_norm(&target, &fk(&model, &sol.config, tipf), &Weights::ONES);
+            assert!(err < 1e-6, "{tag}: {err}");
+            assert!(
+                (sol.config[0] - want).abs() < 1e-6,
+                "{tag}: {:?}",
+                sol.config
+            );
+        }
+    }
+    // Limits short of a full turn (by more than the slack) are bounds: the search ends on one.
+    let model = one_joint_arm(-3.1, 3.1);
+    let tipf = model.frame("tip").unwrap();
+    let target = fk(&model, &[-3.0], tipf);
+    for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+        let mut p = IkParams::for_algorithm(alg);
+        p.allow_random_restart = false;
+        let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+        let sol = ik.solve(tipf, &target, &Weights::ONES, &[3.0]).unwrap();
+        assert_eq!(sol.report.status, IkStatus::BestAvailable, "{alg:?}");
+        assert_eq!(sol.config[0], 3.1, "{alg:?}");
     }
 }
 

@@ -44,6 +44,12 @@ where
     pub state: Vec<VarState>,
     /// Which variables move in this solve (the body's path).
     pub movable: Vec<bool>,
+    /// Which variables turn the body's path only through revolute joints by whole turns (a
+    /// change of `2 pi` leaves the body's pose unchanged): the ones a wrap may turn.
+    pub periodic: Vec<bool>,
+    /// A run hands over to the Gauss-Newton polish once `PoseErrorNorm` is below this with no
+    /// bound active (0: never; set by the solver for each run).
+    pub handover_below: f64,
 }
 
 impl<D: Dim> Core<D>
@@ -68,6 +74,8 @@ where
             wje: OMatrix::<f64, U6, D>::zeros_generic(U6, d),
             state: vec![VarState::Free; n],
             movable: vec![false; n],
+            periodic: vec![false; n],
+            handover_below: 0.0,
         }
     }
 
@@ -155,6 +163,9 @@ pub(crate) struct RunOutcome {
     pub iterations: usize,
     /// `PoseErrorNorm` at the run's final `x`.
     pub norm: f64,
+    /// The run stopped to hand over to the polish (below [`Core::handover_below`]), not on one
+    /// of its exits: `exit_flag` means nothing.
+    pub handed_over: bool,
 }
 
 impl RunOutcome {
@@ -164,6 +175,7 @@ impl RunOutcome {
             exit_flag,
             iterations,
             norm,
+            handed_over: false,
         }
     }
 }

@@ -14,7 +14,12 @@
 //! 2. Clamps an initial guess outside the limits into them when `enforce_joint_limits` is set,
 //!    and says so in the solution's `warnings`.
 //! 3. Runs the algorithm from the initial guess. Only joints on the path from the body to the
-//!    base move; every other joint keeps its initial value.
+//!    base move; every other joint keeps its initial value. With limits enforced, a revolute
+//!    joint whose limits span a full turn (at least `2 pi -` [`FULL_TURN_SLACK`]) is searched
+//!    as continuous (armlab's addition: the toolbox holds it on its bound, where a run from
+//!    q = 0 often ends at a KKT point of the bounds that is no minimum of the arm's error), and
+//!    each run's answer is turned back into the limits by whole turns (the same pose; a value in
+//!    the gap of limits a little short of a full turn is clamped, and its error re-computed).
 //! 4. While the best `PoseErrorNorm` is not below `SolutionTolerance` and restarts are allowed,
 //!    restarts from a random configuration: uniform within finite limits; for a joint with an
 //!    infinite limit, uniform in a window of width `2 pi` centred on the initial guess (shifted
@@ -27,7 +32,13 @@
 //!    counted in `iterations`. This is armlab's addition to the toolbox's method: near a wrist
 //!    singularity the toolbox's exits (`|H g| < GradientTolerance` for BFGS, a damping bias of
 //!    0.0025 for LM) stop a few micro-radians short of a solution that exists, and every random
-//!    restart would stop there again.
+//!    restart would stop there again. A run on a problem that is not redundant (no more
+//!    variables than non-zero weights) also hands over to the polish, for at most
+//!    [`HANDOVER_ITERATIONS`], as soon as its `PoseErrorNorm` is below [`HANDOVER_BELOW`]
+//!    (BFGS, no bound active) or [`LM_HANDOVER_BELOW`] (LM, no variable on a bound), and
+//!    resumes, without a handover, from the polished point if the polish does not reach the
+//!    tolerance: BFGS's local convergence from `H = I`, and LM's with its bias of 0.0025, are
+//!    slow where Gauss-Newton's is quadratic.
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
@@ -94,6 +105,23 @@ pub const POLISH_BELOW: f64 = 1e-2;
 pub const POLISH_ITERATIONS: usize = 200;
 /// The damping bias of the polish (against `DampingBias = 0.0025` for LM itself).
 pub const POLISH_BIAS: f64 = 1e-10;
+/// A BFGS run hands over to the polish once `PoseErrorNorm` is below this with no bound
+/// active, unless the problem is redundant (more variables than non-zero weights). Median and
+/// mean BFGS iterations on the peer-bench kit's Mover6 poses from q = 0 (a polish of at most
+/// [`HANDOVER_ITERATIONS`]): no handover 41 / 46.5, 0.2: 20 / 23.9, 0.4: 16 / 20.4; on the
+/// UR5 34 / 44.6 without, 16 / 35.1 with 0.4. On the Panda (redundant) every threshold cost
+/// iterations and success.
+pub const HANDOVER_BELOW: f64 = 0.4;
+/// Iterations the polish after a handover may take at most before the run resumes (the
+/// Mover6's mean iterations with at most 10: 29.3, 20: 24.9, 40: 20.4, 200: 19.7; the UR5's
+/// 34.0, 34.4, 35.1, 46.8).
+pub const HANDOVER_ITERATIONS: usize = 40;
+/// [`HANDOVER_BELOW`] for Levenberg-Marquardt (its own steps are Gauss-Newton's, damped by
+/// `f + DampingBias`: only the bias of 0.0025 slows it near a solution). Median and mean LM
+/// iterations without / with 0.05 (0.4): the kit's Mover6 poses from q = 0 27 / 60.5 -> 16 /
+/// 21.8 (15 / 21.7); the UR5 24 / 60.8 -> 17 / 34.4 (16 / 37.2); the Mover6 with its driver
+/// limits from home 34 / 99.8 -> 11 / 46.8 (11 / 50.9), success 99.90 -> 99.92 % (99.90 %).
+pub const LM_HANDOVER_BELOW: f64 = 0.05;
 
 /// The dimension-specific buffers.
 #[derive(Debug)]
@@ -171,18 +199,30 @@ impl NumericSolver {
     /// Marks the variables that move `body` (its path to the base, mimic sources included).
     fn mark_path(&mut self, body: usize) -> Result<()> {
         let model = &*self.model;
-        let movable = match &mut self.engine {
-            Engine::Six(c) => &mut c.movable,
-            Engine::Any(c) => &mut c.movable,
+        let (movable, periodic) = match &mut self.engine {
+            Engine::Six(c) => (&mut c.movable, &mut c.periodic),
+            Engine::Any(c) => (&mut c.movable, &mut c.periodic),
         };
         movable.iter_mut().for_each(|m| *m = false);
+        periodic.iter_mut().for_each(|m| *m = true);
         let mut i = body;
         while i != 0 {
+            let revolute = matches!(model.motion[i], crate::model::Motion::Revolute(_));
             match model.qsrc[i] {
-                QSource::Index(k) | QSource::Mimic { index: k, .. } => movable[k] = true,
+                QSource::Index(k) => {
+                    movable[k] = true;
+                    periodic[k] &= revolute;
+                }
+                QSource::Mimic { index: k, mult, .. } => {
+                    movable[k] = true;
+                    periodic[k] &= revolute && mult == mult.round();
+                }
                 QSource::None => {}
             }
             i = model.parent[i];
+        }
+        for (p, m) in periodic.iter_mut().zip(movable.iter()) {
+            *p &= *m;
         }
         if !movable.iter().any(|m| *m) {
             return Err(Error::NoMovingJointToBody {
@@ -314,6 +354,31 @@ pub(crate) fn restart_window(lo: f64, hi: f64, centre: f64) -> (f64, f64) {
     }
 }
 
+/// How much less than a full turn the limits of a revolute joint may span for the search to
+/// treat the joint as continuous (see [`wrap_into_limits`]): limits written `+-3.1416`, `+-3.14159`
+/// or `+-3.1415` all count as a full turn.
+pub const FULL_TURN_SLACK: f64 = 1e-3;
+
+/// Turns every variable that the search treats as continuous (its bounds are infinite in `c`
+/// but finite in the model) back into its limits by whole turns, clamping what falls in the gap
+/// of limits that span a little less than a full turn. True if any variable moved.
+fn wrap_into_limits<D: Dim>(c: &mut Core<D>, model: &Model) -> bool
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    let mut moved = false;
+    for k in 0..c.x.nrows() {
+        let (lo, hi) = (model.lower[k], model.upper[k]);
+        let x = c.x[k];
+        if c.periodic[k] && c.lo[k] == f64::NEG_INFINITY && lo.is_finite() && (x < lo || x > hi) {
+            let turn = 2.0 * PI;
+            c.x[k] = (x - turn * ((x - lo) / turn).floor()).clamp(lo, hi);
+            moved = true;
+        }
+    }
+    moved
+}
+
 /// The restart loop over one algorithm, generic over the dimension.
 #[allow(clippy::too_many_arguments)]
 fn solve_generic<D: Dim>(
@@ -335,9 +400,15 @@ where
         // `NumericSolver::new` refuses `Analytic`.
         Algorithm::Bfgs | Algorithm::Analytic => bfgs::run::<D>,
     };
+    // Whether some joint is searched as continuous (a full turn of limits).
+    let mut turns = false;
     for k in 0..n {
         let (lo, hi) = (model.lower[k], model.upper[k]);
-        if p.enforce_joint_limits {
+        if p.enforce_joint_limits && c.periodic[k] && hi - lo >= 2.0 * PI - FULL_TURN_SLACK {
+            c.lo[k] = f64::NEG_INFINITY;
+            c.hi[k] = f64::INFINITY;
+            turns = true;
+        } else if p.enforce_joint_limits {
             c.lo[k] = lo;
             c.hi[k] = hi;
         } else {
@@ -346,6 +417,18 @@ where
         }
         c.x[k] = q_init[k];
     }
+    // The handover to the polish (a problem that is not redundant).
+    let variables = (0..n)
+        .filter(|&k| c.movable[k] && c.lo[k] < c.hi[k])
+        .count();
+    let weighted = ev.w.iter().filter(|w| **w > 0.0).count();
+    let handover = if variables > weighted {
+        0.0
+    } else if algorithm == Algorithm::LevenbergMarquardt {
+        LM_HANDOVER_BELOW
+    } else {
+        HANDOVER_BELOW
+    };
     let deadline = start.checked_add(p.max_time);
     // Gauss-Newton polish: error damping with a tiny bias, no gradient or error-change exit.
     let polish = IkParams {
@@ -366,12 +449,48 @@ where
             max_iterations: p.max_iterations - total,
             deadline,
         };
+        c.handover_below = handover;
+        let mut out = run(c, ev, p, budget);
+        // No handover in the polish or a resumed run.
+        c.handover_below = 0.0;
+        total += out.iterations;
+        if out.handed_over {
+            let polished = lm::run(
+                c,
+                ev,
+                &polish,
+                Budget {
+                    max_iterations: (p.max_iterations - total).min(HANDOVER_ITERATIONS),
+                    deadline,
+                },
+            );
+            total += polished.iterations;
+            out = if polished.norm < p.solution_tolerance {
+                RunOutcome::new(ExitFlag::LocalMinimumFound, 0, polished.norm)
+            } else if total >= p.max_iterations {
+                RunOutcome::new(ExitFlag::IterationLimitExceeded, 0, polished.norm)
+            } else if deadline.is_some_and(|d| Instant::now() >= d) {
+                RunOutcome::new(ExitFlag::TimeLimitExceeded, 0, polished.norm)
+            } else {
+                // The run resumes from the polished point, without a handover this time.
+                let resumed = run(
+                    c,
+                    ev,
+                    p,
+                    Budget {
+                        max_iterations: p.max_iterations - total,
+                        deadline,
+                    },
+                );
+                total += resumed.iterations;
+                resumed
+            };
+        }
         let RunOutcome {
             mut exit_flag,
-            iterations,
             mut norm,
-        } = run(c, ev, p, budget);
-        total += iterations;
+            ..
+        } = out;
         if norm >= p.solution_tolerance
             && norm < POLISH_BELOW
             && total < p.max_iterations
@@ -394,6 +513,10 @@ where
             if norm < p.solution_tolerance {
                 exit_flag = ExitFlag::LocalMinimumFound;
             }
+        }
+        if turns && wrap_into_limits(c, model) {
+            // The same pose up to rounding, unless a joint was clamped into its limits.
+            norm = ev.eval(c.x.as_slice()).norm;
         }
         if norm < best_norm || best_norm.is_infinite() {
             best_norm = norm;
