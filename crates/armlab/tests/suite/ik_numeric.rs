@@ -534,6 +534,41 @@ fn a_joint_with_a_full_turn_of_limits_is_searched_as_continuous() {
     }
 }
 
+/// Limits wider than a turn (a UR arm's `+-2 pi`): of the two equivalents of the answer within
+/// the limits, the one nearest the initial guess, so that a solve started from the last answer
+/// along a path does not jump a turn (a joint commanded through 2 pi).
+#[test]
+fn limits_wider_than_a_turn_answer_the_equivalent_nearest_the_guess() {
+    use std::f64::consts::PI;
+    let model = one_joint_arm(-2.0 * PI, 2.0 * PI);
+    let tipf = model.frame("tip").unwrap();
+    // (target angle, guess, answer). From 6.0 towards 0.5 the run goes up across 2 pi to
+    // 6.78, beyond the limit: of its equivalents within the limits, 0.5 (5.5 from the guess)
+    // and 0.5 - 2 pi (11.8), the first; likewise downwards. Inside the limits the run's own
+    // answer is the nearest.
+    for (angle, guess, want) in [
+        (0.5, 6.0, 0.5),
+        (-0.5, -6.0, -0.5),
+        (3.0, 2.5, 3.0),
+        (3.0, -2.5, 3.0 - 2.0 * PI),
+    ] {
+        let target = fk(&model, &[angle], tipf);
+        for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+            let mut p = IkParams::for_algorithm(alg);
+            p.allow_random_restart = false;
+            let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+            let sol = ik.solve(tipf, &target, &Weights::ONES, &[guess]).unwrap();
+            let tag = format!("{alg:?} from {guess}");
+            assert_eq!(sol.report.status, IkStatus::Success, "{tag}");
+            assert!(
+                (sol.config[0] - want).abs() < 1e-6,
+                "{tag}: {:?}",
+                sol.config
+            );
+        }
+    }
+}
+
 #[test]
 fn initial_guess_outside_the_limits_is_clamped_and_reported() {
     let model = mover6();

@@ -42,14 +42,14 @@ pub(super) fn rotation_angle_from_frobenius(f: f64) -> f64 {
 /// (the callers keep their arguments below `1e15`, see [`fit_limits`]; no clamp, which
 /// keeps NaN and costs more than the rounding).
 #[inline(always)]
-pub(super) fn round_small(x: f64) -> f64 {
+pub(crate) fn round_small(x: f64) -> f64 {
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
     (x + SHIFTER) - SHIFTER
 }
 
 /// `ceil(x)` for `0 <= x < 2^51`, from [`round_small`].
 #[inline(always)]
-pub(super) fn ceil_fast(x: f64) -> f64 {
+pub(crate) fn ceil_fast(x: f64) -> f64 {
     let r = round_small(x);
     if r < x {
         r + 1.0
@@ -69,7 +69,7 @@ pub(super) fn ceil_fast(x: f64) -> f64 {
 /// farther from the reference than the last: the answer is the first that reaches `lo`,
 /// `k = ceil((lo - base) / 2 pi)`, if that is not above `hi`; likewise downwards.
 #[inline(always)]
-pub(super) fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
+pub(crate) fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
     let base = q - TAU * round_small((q - reference) * (1.0 / TAU));
     if base < lo {
         let v = base + TAU * ceil_fast((lo - base) * (1.0 / TAU));

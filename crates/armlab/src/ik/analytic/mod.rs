@@ -61,6 +61,7 @@
 //! ```
 
 mod angles;
+pub(crate) use angles::fit_limits;
 mod atan;
 mod chain;
 mod classify;

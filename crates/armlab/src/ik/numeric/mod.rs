@@ -18,8 +18,10 @@
 //!    joint whose limits span a full turn (at least `2 pi -` [`FULL_TURN_SLACK`]) is searched
 //!    as continuous (armlab's addition: the toolbox holds it on its bound, where a run from
 //!    q = 0 often ends at a KKT point of the bounds that is no minimum of the arm's error), and
-//!    each run's answer is turned back into the limits by whole turns (the same pose; a value in
-//!    the gap of limits a little short of a full turn is clamped, and its error re-computed).
+//!    each run's answer is turned by whole turns to the equivalent within the limits nearest
+//!    the initial guess (the same pose, and no jump of a turn where the limits span more than
+//!    one; a value in the gap of limits a little short of a full turn is clamped, and its error
+//!    re-computed).
 //! 4. While the best `PoseErrorNorm` is not below `SolutionTolerance` and restarts are allowed,
 //!    restarts from a random configuration: uniform within finite limits; for a joint with an
 //!    infinite limit, uniform in a window of width `2 pi` centred on the initial guess (shifted
@@ -360,9 +362,12 @@ pub(crate) fn restart_window(lo: f64, hi: f64, centre: f64) -> (f64, f64) {
 pub const FULL_TURN_SLACK: f64 = 1e-3;
 
 /// Turns every variable that the search treats as continuous (its bounds are infinite in `c`
-/// but finite in the model) back into its limits by whole turns, clamping what falls in the gap
-/// of limits that span a little less than a full turn. True if any variable moved.
-fn wrap_into_limits<D: Dim>(c: &mut Core<D>, model: &Model) -> bool
+/// but finite in the model) by whole turns to the equivalent within its limits nearest the
+/// initial guess (`q_init`, taken within the limits): the same pose, and no jump of a turn
+/// from the guess where the limits span more than one (a UR arm's `+-2 pi`). A value in the
+/// gap of limits that span a little less than a full turn is clamped. True if any variable
+/// moved.
+fn wrap_into_limits<D: Dim>(c: &mut Core<D>, model: &Model, q_init: &[f64]) -> bool
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
 {
@@ -370,10 +375,24 @@ where
     for k in 0..c.x.nrows() {
         let (lo, hi) = (model.lower[k], model.upper[k]);
         let x = c.x[k];
-        if c.periodic[k] && c.lo[k] == f64::NEG_INFINITY && lo.is_finite() && (x < lo || x > hi) {
-            let turn = 2.0 * PI;
-            c.x[k] = (x - turn * ((x - lo) / turn).floor()).clamp(lo, hi);
-            moved = true;
+        if c.periodic[k] && c.lo[k] == f64::NEG_INFINITY && lo.is_finite() && hi.is_finite() {
+            // `fit_limits` rounds exactly for |x - reference| < 1e15; x comes from a run's
+            // steps and the reference is within the (finite) limits.
+            let reference = q_init[k].clamp(lo, hi);
+            let v = if (x - reference).abs() < 1e15 {
+                let (v, inside) = crate::ik::analytic::fit_limits(x, lo, hi, reference);
+                if inside {
+                    v
+                } else {
+                    v.clamp(lo, hi)
+                }
+            } else {
+                x.clamp(lo, hi)
+            };
+            if v != x {
+                c.x[k] = v;
+                moved = true;
+            }
         }
     }
     moved
@@ -514,7 +533,7 @@ where
                 exit_flag = ExitFlag::LocalMinimumFound;
             }
         }
-        if turns && wrap_into_limits(c, model) {
+        if turns && wrap_into_limits(c, model, q_init) {
             // The same pose up to rounding, unless a joint was clamped into its limits.
             norm = ev.eval(c.x.as_slice()).norm;
         }
