@@ -102,6 +102,23 @@ pub(crate) struct Step {
     /// `ChildToJoint`, applied last unless `ctj_identity`.
     pub(crate) ctj: Pose,
     pub(crate) ctj_identity: bool,
+    /// How the frame's Jacobian column is read, resolved once.
+    pub(crate) jac: JacAxis,
+}
+
+/// How a frame's joint contributes its Jacobian column: the common case, a configuration
+/// entry's revolute joint about a principal axis with `ChildToJoint` the identity, reads the
+/// axis straight off the frame's rotation; anything else (prismatic, general axis, mimic,
+/// `ChildToJoint`) takes the general [`jacobian_column`](super::kinematics::jacobian_column).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum JacAxis {
+    /// No configuration entry (fixed joint or the base).
+    None,
+    /// Column `q` of the Jacobian is `(w, w x (p_body - o))` with `w = sign * R[:, k]` and
+    /// `o` the frame's origin.
+    Principal { q: usize, k: usize, sign: f64 },
+    /// The general case.
+    General,
 }
 
 /// Where a joint's value comes from.
@@ -248,6 +265,19 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
             q: m.qsrc[i],
             ctj: m.ctj[i],
             ctj_identity: m.ctj_identity[i],
+            jac: match (m.qsrc[i], Op::new(m.motion[i])) {
+                (QSource::None, _) => JacAxis::None,
+                (QSource::Index(q), Op::RevX(sign)) if m.ctj_identity[i] => {
+                    JacAxis::Principal { q, k: 0, sign }
+                }
+                (QSource::Index(q), Op::RevY(sign)) if m.ctj_identity[i] => {
+                    JacAxis::Principal { q, k: 1, sign }
+                }
+                (QSource::Index(q), Op::RevZ(sign)) if m.ctj_identity[i] => {
+                    JacAxis::Principal { q, k: 2, sign }
+                }
+                _ => JacAxis::General,
+            },
         })
         .collect();
     m.has_mimic = m.qsrc.iter().any(|s| matches!(s, QSource::Mimic { .. }));

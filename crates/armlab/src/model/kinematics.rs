@@ -1,6 +1,6 @@
 //! Forward kinematics and Jacobians.
 
-use super::{FrameId, Model, Op, Place, QSource, Step, Workspace};
+use super::{FrameId, JacAxis, Model, Op, Place, QSource, Step, Workspace};
 use crate::spatial::trig::sin_cos;
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
@@ -193,6 +193,18 @@ pub(crate) fn jacobian_column(
     x: &Pose,
     pb: &Vector3<f64>,
 ) -> Option<(usize, f64, Vector3<f64>, Vector3<f64>)> {
+    // The common case first: a configuration entry's revolute joint about a principal axis
+    // (`JacAxis`, resolved when the model was compiled), its axis a column of the frame's
+    // rotation.
+    match st.jac {
+        JacAxis::None => return None,
+        JacAxis::Principal { q, k, sign } => {
+            let c = x.rotation.matrix().column(k);
+            let w = Vector3::new(c[0] * sign, c[1] * sign, c[2] * sign);
+            return Some((q, 1.0, w, w.cross(&(pb - x.translation.vector))));
+        }
+        JacAxis::General => {}
+    }
     let (k, scale) = match st.q {
         QSource::None => return None,
         QSource::Index(k) => (k, 1.0),

@@ -18,8 +18,8 @@ pub(crate) use kinematics::{fk_steps, jacobian_column};
 pub use workspace::Workspace;
 
 pub(crate) use compile::Step;
+use compile::{JacAxis, Op, Place};
 pub(crate) use compile::{Motion, QSource};
-use compile::{Op, Place};
 
 use crate::error::{join_names, Error, Result, Short};
 use crate::spatial::{Pose, Tform};
