@@ -421,21 +421,7 @@ fn unreachable_target_is_best_available_with_its_true_error() {
 fn a_target_beyond_a_limit_ends_on_the_limit() {
     // One revolute joint about z with limits [0, 0.5], a unit link along x. The target is the
     // pose at q = 1.0: the best within the limits is q = 0.5 exactly.
-    let mut t = RigidBodyTree::new("base").unwrap();
-    let mut j = Joint::revolute("j", [0.0, 0.0, 1.0]).unwrap();
-    j.set_position_limits(0.0, 0.5).unwrap();
-    let mut b = RigidBody::new("link").unwrap();
-    b.set_joint(j);
-    t.add_body(b, "base").unwrap();
-    let mut tip = RigidBody::new("tip").unwrap();
-    let mut f = Joint::fixed("tipj").unwrap();
-    f.set_transforms(
-        pose_from_xyz_rpy([1.0, 0.0, 0.0], [0.0; 3]),
-        Pose::identity(),
-    );
-    tip.set_joint(f);
-    t.add_body(tip, "link").unwrap();
-    let model = t.compile().unwrap();
+    let model = one_joint_arm(0.0, 0.5);
     let tipf = model.frame("tip").unwrap();
     let target = fk(&model, &[1.0], tipf);
     for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {

@@ -457,6 +457,18 @@ where
         use_error_damping: true,
         ..p.clone()
     };
+    // The polish from the current point, at most `cap` iterations within what is left.
+    let polish_run = |c: &mut Core<D>, ev: &mut Evaluator, total: usize, cap: usize| {
+        lm::run(
+            c,
+            ev,
+            &polish,
+            Budget {
+                max_iterations: (p.max_iterations - total).min(cap),
+                deadline,
+            },
+        )
+    };
     let mut rng: Option<ChaCha8Rng> = None;
     let mut total = 0usize;
     let mut restarts = 0usize;
@@ -474,15 +486,7 @@ where
         c.handover_below = 0.0;
         total += out.iterations;
         if out.handed_over {
-            let polished = lm::run(
-                c,
-                ev,
-                &polish,
-                Budget {
-                    max_iterations: (p.max_iterations - total).min(HANDOVER_ITERATIONS),
-                    deadline,
-                },
-            );
+            let polished = polish_run(c, ev, total, HANDOVER_ITERATIONS);
             total += polished.iterations;
             out = if polished.norm < p.solution_tolerance {
                 RunOutcome::new(ExitFlag::LocalMinimumFound, 0, polished.norm)
@@ -518,15 +522,7 @@ where
                 ExitFlag::IterationLimitExceeded | ExitFlag::TimeLimitExceeded
             )
         {
-            let polished = lm::run(
-                c,
-                ev,
-                &polish,
-                Budget {
-                    max_iterations: (p.max_iterations - total).min(POLISH_ITERATIONS),
-                    deadline,
-                },
-            );
+            let polished = polish_run(c, ev, total, POLISH_ITERATIONS);
             total += polished.iterations;
             norm = polished.norm;
             if norm < p.solution_tolerance {
