@@ -190,6 +190,17 @@ struct Cell {
     roots: [Root; INNER_MAX],
 }
 
+impl Cell {
+    /// Adds a root, unless the cell holds [`INNER_MAX`] already.
+    #[inline(always)]
+    fn push(&mut self, root: Root) {
+        if (self.n as usize) < INNER_MAX {
+            self.roots[self.n as usize] = root;
+            self.n += 1;
+        }
+    }
+}
+
 /// The value `-pi + 2 pi k / n`.
 fn grid_angle(k: usize, n: usize) -> f64 {
     -PI + TAU * k as f64 / n as f64
@@ -513,26 +524,19 @@ impl AnalyticSolver {
         });
         for (rank, &k) in order[..nf].iter().enumerate() {
             let f: [Fit; 6] = std::array::from_fn(|j| self.fit(ctx, j, found[k][j]));
-            let (position_error, orientation_error) = if ctx.verify {
+            let errors = if ctx.verify {
                 errs[k]
             } else {
                 (f64::NAN, f64::NAN)
             };
-            out.items[out.len] = Solution {
-                q: f.map(|f| f.v),
-                branch: Branch {
-                    search: Some(SearchRoot {
-                        index: rank as u8 + 1,
-                        found: nf as u8,
-                    }),
-                    ..Branch::default()
-                },
-                within_limits: f.iter().all(|f| f.inside),
-                singular: Singularities::default(),
-                position_error,
-                orientation_error,
-                distance: f.iter().map(|f| f.d2).sum::<f64>().sqrt(),
+            let branch = Branch {
+                search: Some(SearchRoot {
+                    index: rank as u8 + 1,
+                    found: nf as u8,
+                }),
+                ..Branch::default()
             };
+            out.items[out.len] = Solution::from_fits(&f, branch, Singularities::default(), errors);
             out.len += 1;
         }
     }
@@ -564,10 +568,7 @@ impl AnalyticSolver {
                 let fb = condition(&s.table[next], r2, d);
                 let q5 = refine(s, r2, d, a, b, fa, fb);
                 if let Some(root) = self.root(s, q5, r2, d, &t, up) {
-                    if (cell.n as usize) < INNER_MAX {
-                        cell.roots[cell.n as usize] = root;
-                        cell.n += 1;
-                    }
+                    cell.push(root);
                 }
             }
             f0 = f1;
@@ -604,10 +605,7 @@ impl AnalyticSolver {
             let (q4s, n4) = Harmonic::new(a, b).roots(e, amp4, 1e-12).isolated();
             for a4 in &q4s[..n4] {
                 if let Some(root) = self.finish_root(s, *a4, *a5, t, up) {
-                    if (cell.n as usize) < INNER_MAX {
-                        cell.roots[cell.n as usize] = root;
-                        cell.n += 1;
-                    }
+                    cell.push(root);
                 }
             }
         }

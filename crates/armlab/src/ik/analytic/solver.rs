@@ -321,7 +321,7 @@ impl AnalyticSolver {
         let ctx = self.ctx(target, qref, verify);
         let mut out = self.family_solutions(&ctx);
         if self.truth.is_some() {
-            out = self.refine_all(&ctx, target, &out);
+            out = self.refine_all(&ctx, &out);
         }
         Ok(out)
     }
@@ -364,7 +364,7 @@ impl AnalyticSolver {
     /// when two reach the same configuration.
     #[cold]
     #[inline(never)]
-    fn refine_all(&self, ctx: &Ctx, target: &Pose, nominal: &Solutions) -> Solutions {
+    fn refine_all(&self, ctx: &Ctx, nominal: &Solutions) -> Solutions {
         let mut out = Solutions::EMPTY;
         // A root at a fold of the nominal workspace (two branches merged) may be two
         // solutions of the true chain: follow it under both names.
@@ -396,7 +396,7 @@ impl AnalyticSolver {
             if out.len >= MAX_SOLUTIONS {
                 break;
             }
-            let (q, singular, (pe, oe)) = self.refine(ctx, target, s);
+            let (q, singular, (pe, oe)) = self.refine(ctx, s);
             if ctx.verify && !(pe <= POLISHED_TOLERANCE && oe <= POLISHED_TOLERANCE) {
                 continue;
             }
@@ -405,20 +405,12 @@ impl AnalyticSolver {
             if out.as_slice().iter().any(same) {
                 continue;
             }
-            let (position_error, orientation_error) = if ctx.verify {
+            let errors = if ctx.verify {
                 (pe, oe)
             } else {
                 (f64::NAN, f64::NAN)
             };
-            out.items[out.len] = Solution {
-                q: f.map(|f| f.v),
-                branch: s.branch,
-                within_limits: f.iter().all(|f| f.inside),
-                singular,
-                position_error,
-                orientation_error,
-                distance: f.iter().map(|f| f.d2).sum::<f64>().sqrt(),
-            };
+            out.items[out.len] = Solution::from_fits(&f, s.branch, singular, errors);
             out.len += 1;
         }
         out
@@ -433,15 +425,11 @@ impl AnalyticSolver {
     /// ([`Chain::polish`]) for the last digits. The closed form follows the branch exactly
     /// near a fold of the workspace (elbow stretched, shoulder boundary), where Newton's
     /// method alone, from a start off by the square root of the deviation, may go astray.
-    /// `ctx` is the solve of `target` (its `r_g` and `p_d`). Returns the configuration, its
-    /// singularities (of the last nominal solve) and its `(position error, orientation
-    /// error)` on the true chain.
-    fn refine(
-        &self,
-        ctx: &Ctx,
-        target: &Pose,
-        s: &Solution,
-    ) -> ([f64; 6], Singularities, (f64, f64)) {
+    /// `ctx` is the solve of the target `T_d` (`ctx.target`, with its `r_g` and `p_d`).
+    /// Returns the configuration, its singularities (of the last nominal solve) and its
+    /// `(position error, orientation error)` on the true chain.
+    fn refine(&self, ctx: &Ctx, s: &Solution) -> ([f64; 6], Singularities, (f64, f64)) {
+        let target = &ctx.target;
         let truth = self.kinematics();
         let miss = |t: &Pose| {
             let dp = (t.translation.vector - target.translation.vector).norm() / self.scale;
@@ -478,6 +466,30 @@ pub(super) struct Fit {
     pub(super) v: f64,
     pub(super) inside: bool,
     pub(super) d2: f64,
+}
+
+impl Solution {
+    /// The solution whose six joints are `f` (each fitted to the limits,
+    /// [`AnalyticSolver::fit`](super::AnalyticSolver)): within the limits when all are, its
+    /// distance from the reference, and `(position error, orientation error)` `errors`.
+    #[inline(always)]
+    pub(super) fn from_fits(
+        f: &[Fit; 6],
+        branch: Branch,
+        singular: Singularities,
+        (position_error, orientation_error): (f64, f64),
+    ) -> Solution {
+        Solution {
+            q: f.map(|f| f.v),
+            branch,
+            // `&`, not `all`: no short-circuit branch per joint (the families' hot path).
+            within_limits: f.iter().fold(true, |all, f| all & f.inside),
+            singular,
+            position_error,
+            orientation_error,
+            distance: f.iter().map(|f| f.d2).sum::<f64>().sqrt(),
+        }
+    }
 }
 
 /// What one solve works on.

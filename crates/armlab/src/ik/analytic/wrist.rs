@@ -190,7 +190,7 @@ impl AnalyticSolver {
         }
         // With a nominal geometry the check is made on the true chain after the
         // correction (`refine_all`).
-        let (position_error, orientation_error) = if ctx.verify && self.truth.is_none() {
+        let errors = if ctx.verify && self.truth.is_none() {
             let (p, o) = self.check(arm, a4, a5, a6);
             if !(o <= VERIFY_TOLERANCE && p <= VERIFY_TOLERANCE) {
                 return;
@@ -204,20 +204,8 @@ impl AnalyticSolver {
             self.fit(ctx, 4, a5.q),
             self.fit(ctx, 5, a6.q),
         );
-        out.items[out.len] = Solution {
-            q: [f1.v, f2.v, f3.v, f4.v, f5.v, f6.v],
-            branch,
-            within_limits: f1.inside
-                && f2.inside
-                && f3.inside
-                && f4.inside
-                && f5.inside
-                && f6.inside,
-            singular,
-            position_error,
-            orientation_error,
-            distance: (f1.d2 + f2.d2 + f3.d2 + f4.d2 + f5.d2 + f6.d2).sqrt(),
-        };
+        let f = [f1, f2, f3, f4, f5, f6];
+        out.items[out.len] = Solution::from_fits(&f, branch, singular, errors);
         out.len += 1;
     }
 }
