@@ -77,6 +77,17 @@ pub(crate) enum Op {
 }
 
 impl Op {
+    /// `(k, sign)` for a revolute joint about `sign * e_k`, a principal axis.
+    #[inline(always)]
+    pub(crate) fn principal(self) -> Option<(usize, f64)> {
+        match self {
+            Op::RevX(sign) => Some((0, sign)),
+            Op::RevY(sign) => Some((1, sign)),
+            Op::RevZ(sign) => Some((2, sign)),
+            _ => None,
+        }
+    }
+
     fn new(m: Motion) -> Op {
         match m {
             Motion::Fixed => Op::Fixed,
@@ -265,16 +276,10 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
             q: m.qsrc[i],
             ctj: m.ctj[i],
             ctj_identity: m.ctj_identity[i],
-            jac: match (m.qsrc[i], Op::new(m.motion[i])) {
+            jac: match (m.qsrc[i], Op::new(m.motion[i]).principal()) {
                 (QSource::None, _) => JacAxis::None,
-                (QSource::Index(q), Op::RevX(sign)) if m.ctj_identity[i] => {
-                    JacAxis::Principal { q, k: 0, sign }
-                }
-                (QSource::Index(q), Op::RevY(sign)) if m.ctj_identity[i] => {
-                    JacAxis::Principal { q, k: 1, sign }
-                }
-                (QSource::Index(q), Op::RevZ(sign)) if m.ctj_identity[i] => {
-                    JacAxis::Principal { q, k: 2, sign }
+                (QSource::Index(q), Some((k, sign))) if m.ctj_identity[i] => {
+                    JacAxis::Principal { q, k, sign }
                 }
                 _ => JacAxis::General,
             },

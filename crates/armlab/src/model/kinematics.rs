@@ -154,12 +154,10 @@ pub(crate) fn fk_steps(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
 #[inline(always)]
 pub(crate) fn joint_axis_at(st: &Step, x: &Pose) -> (Vector3<f64>, Vector3<f64>) {
     // A principal axis is a column of the frame's rotation: no product needed.
-    let (k, sign) = match st.op {
-        Op::Fixed => return (Vector3::zeros(), x.translation.vector),
-        Op::RevX(sign) => (0, sign),
-        Op::RevY(sign) => (1, sign),
-        Op::RevZ(sign) => (2, sign),
-        Op::Rev(a) | Op::Prismatic(a) => return general_axis_at(st, x, a),
+    let (k, sign) = match (st.op, st.op.principal()) {
+        (_, Some(principal)) => principal,
+        (Op::Rev(a) | Op::Prismatic(a), None) => return general_axis_at(st, x, a),
+        _ => return (Vector3::zeros(), x.translation.vector),
     };
     if st.ctj_identity {
         (x.rotation.matrix().column(k) * sign, x.translation.vector)
