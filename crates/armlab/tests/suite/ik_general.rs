@@ -113,6 +113,27 @@ fn check_searched(
     }
 }
 
+/// One round trip: the target made by the model's FK of `q` at `body`, solved from `q0`, every
+/// solution checked ([`check_searched`]). Returns whether `q` is among the solutions and how
+/// many there are.
+fn searched_round_trip(
+    model: &Model,
+    solver: &AnalyticSolver,
+    ws: &mut armlab::Workspace,
+    body: &str,
+    q: &[f64],
+    q0: &[f64],
+) -> (bool, usize) {
+    let target = pose_of(model, ws, q, body);
+    let sols = solver.solve_all(ws, &target, q0).unwrap();
+    check_searched(model, solver, body, &target, q0, &sols);
+    let found = sols
+        .as_slice()
+        .iter()
+        .any(|s| same_config(solver, s, q, 1e-6));
+    (found, sols.len())
+}
+
 /// Round trips on `chains` random chains, `per` targets each made by the model's FK of random
 /// configurations within the limits: every solution checked ([`check_searched`]). Returns
 /// (targets, targets whose generating configuration was found, solutions).
@@ -129,21 +150,15 @@ fn round_trips(seed: u64, chains: usize, per: usize) -> (usize, usize, usize) {
         let mut ws = model.workspace();
         for i in 0..per {
             let q = model.random_configuration(&mut rng);
-            let target = pose_of(&model, &mut ws, &q, "tool");
             let q0 = if i % 2 == 0 {
                 model.home_configuration()
             } else {
                 model.random_configuration(&mut rng)
             };
-            let sols = solver.solve_all(&mut ws, &target, &q0).unwrap();
-            check_searched(&model, &solver, "tool", &target, &q0, &sols);
+            let (found, n) = searched_round_trip(&model, &solver, &mut ws, "tool", &q, &q0);
             total += 1;
-            nsol += sols.len();
-            hit += usize::from(
-                sols.as_slice()
-                    .iter()
-                    .any(|s| same_config(&solver, s, &q, 1e-6)),
-            );
+            nsol += n;
+            hit += usize::from(found);
         }
     }
     (total, hit, nsol)
@@ -193,15 +208,9 @@ fn chains_beyond_a_family_go_to_the_search() {
         let mut hit = 0;
         for _ in 0..50 {
             let q = model.random_configuration(&mut rng);
-            let target = pose_of(&model, &mut ws, &q, "tool");
             let home = model.home_configuration();
-            let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
-            check_searched(&model, &solver, "tool", &target, &home, &sols);
-            hit += usize::from(
-                sols.as_slice()
-                    .iter()
-                    .any(|s| same_config(&solver, s, &q, 1e-6)),
-            );
+            let (found, _) = searched_round_trip(&model, &solver, &mut ws, "tool", &q, &home);
+            hit += usize::from(found);
         }
         eprintln!("{why}: generating configuration found for {hit} of 50");
         assert!(hit >= 44, "{why}: {hit} of 50");
@@ -468,16 +477,10 @@ fn so100_to_its_jaw_by_the_search() {
     let (mut hit, mut n) = (0, 0);
     for _ in 0..100 {
         let q = model.random_configuration(&mut rng);
-        let target = pose_of(&model, &mut ws, &q, "jaw");
         let home = model.home_configuration();
-        let sols = solver.solve_all(&mut ws, &target, &home).unwrap();
-        check_searched(&model, &solver, "jaw", &target, &home, &sols);
-        n += sols.len();
-        hit += usize::from(
-            sols.as_slice()
-                .iter()
-                .any(|s| same_config(&solver, s, &q, 1e-6)),
-        );
+        let (found, k) = searched_round_trip(&model, &solver, &mut ws, "jaw", &q, &home);
+        n += k;
+        hit += usize::from(found);
     }
     eprintln!("SO-100 to its jaw: generating configuration found for {hit} of 100, {n} solutions");
     assert!(hit >= 95, "{hit} of 100");

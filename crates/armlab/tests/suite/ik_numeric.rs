@@ -461,6 +461,21 @@ fn one_joint_arm(lo: f64, hi: f64) -> Model {
     t.compile().unwrap()
 }
 
+/// One solve by `alg` with its default parameters but no random restarts (so the run itself
+/// must reach the answer).
+fn solve_without_restarts(
+    model: &Model,
+    alg: Algorithm,
+    body: FrameId,
+    target: &Pose,
+    guess: &[f64],
+) -> IkSolution {
+    let mut p = IkParams::for_algorithm(alg);
+    p.allow_random_restart = false;
+    let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
+    ik.solve(body, target, &Weights::ONES, guess).unwrap()
+}
+
 #[test]
 #[allow(clippy::approx_constant)] // 3.1416 and 3.14159 are meant: limits as URDFs write them
 fn a_joint_with_a_full_turn_of_limits_is_searched_as_continuous() {
@@ -480,10 +495,7 @@ fn a_joint_with_a_full_turn_of_limits_is_searched_as_continuous() {
         let tipf = model.frame("tip").unwrap();
         let target = fk(&model, &[want], tipf);
         for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
-            let mut p = IkParams::for_algorithm(alg);
-            p.allow_random_restart = false;
-            let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
-            let sol = ik.solve(tipf, &target, &Weights::ONES, &[guess]).unwrap();
+            let sol = solve_without_restarts(&model, alg, tipf, &target, &[guess]);
             let tag = format!("{alg:?} [{lo}, {hi}]");
             assert_eq!(
                 sol.report.status,
@@ -511,10 +523,7 @@ fn a_joint_with_a_full_turn_of_limits_is_searched_as_continuous() {
     let tipf = model.frame("tip").unwrap();
     let target = fk(&model, &[-3.0], tipf);
     for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
-        let mut p = IkParams::for_algorithm(alg);
-        p.allow_random_restart = false;
-        let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
-        let sol = ik.solve(tipf, &target, &Weights::ONES, &[3.0]).unwrap();
+        let sol = solve_without_restarts(&model, alg, tipf, &target, &[3.0]);
         assert_eq!(sol.report.status, IkStatus::BestAvailable, "{alg:?}");
         assert_eq!(sol.config[0], 3.1, "{alg:?}");
     }
@@ -540,10 +549,7 @@ fn limits_wider_than_a_turn_answer_the_equivalent_nearest_the_guess() {
     ] {
         let target = fk(&model, &[angle], tipf);
         for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
-            let mut p = IkParams::for_algorithm(alg);
-            p.allow_random_restart = false;
-            let mut ik = NumericSolver::new(model.clone(), alg, p).unwrap();
-            let sol = ik.solve(tipf, &target, &Weights::ONES, &[guess]).unwrap();
+            let sol = solve_without_restarts(&model, alg, tipf, &target, &[guess]);
             let tag = format!("{alg:?} from {guess}");
             assert_eq!(sol.report.status, IkStatus::Success, "{tag}");
             assert!(
