@@ -6,9 +6,9 @@
 //! row costs the same) and [`IK_PIECES_PER_THREAD`] for IK, whose rows cost from microseconds to
 //! milliseconds (restarts): with four pieces per thread, 10,000 targets on two threads made
 //! pieces of about 0.1 s, and the last one ran alone while the other core waited. Each piece
-//! makes its [`Workspace`](crate::Workspace) or solver once and then writes its rows in place: nothing is allocated per row (FK into the
-//! piece's workspace, IK with [`IkSolver::solve_into`](crate::ik::IkSolver::solve_into) into
-//! one [`IkSolution`]). Every row's answer is exactly what the one-row call gives (the solvers are
+//! makes its [`Workspace`](crate::Workspace) or solver once and then writes its rows in place:
+//! nothing is allocated per row (FK into the piece's workspace, IK with
+//! [`IkSolver::solve_into`](crate::ik::IkSolver::solve_into) into one [`IkSolution`]). Every row's answer is exactly what the one-row call gives (the solvers are
 //! deterministic for a given seed), whatever the number of threads. A row's error carries the
 //! row's index; the first error in row order wins and rayon stops the other pieces early.
 //!

@@ -31,7 +31,7 @@
 //! polished point without a handover. BFGS from `H = I` needs about as many iterations to learn
 //! the curvature near a solution as it took to get there: on the peer-bench kit's Mover6 poses
 //! from q = 0 the handover took the median iterations from 41 to 16.
-
+//!
 //! armlab adds LM's stall test (the toolbox has none for BFGS): a run whose cost does not at
 //! least halve over `STALL_WINDOW` (50) iterations ends with flag 5 and leaves the rest of the
 //! budget to a random restart. Without it, a run creeping along a valley or a bound could spend
