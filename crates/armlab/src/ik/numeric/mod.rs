@@ -357,8 +357,8 @@ pub(crate) fn restart_window(lo: f64, hi: f64, centre: f64) -> (f64, f64) {
 }
 
 /// How much less than a full turn the limits of a revolute joint may span for the search to
-/// treat the joint as continuous (see [`wrap_into_limits`]): limits written `+-3.1416`, `+-3.14159`
-/// or `+-3.1415` all count as a full turn.
+/// treat the joint as continuous (see the module's step 3): limits written `+-3.1416`,
+/// `+-3.14159` or `+-3.1415` all count as a full turn.
 pub const FULL_TURN_SLACK: f64 = 1e-3;
 
 /// Turns every variable that the search treats as continuous (its bounds are infinite in `c`
