@@ -172,12 +172,13 @@ pub fn run_all(
 /// Prints the closed form's answer (the nearest solution within the limits) for `body`, as
 /// text or JSON; no solution within the limits is an error here, as the CLI always had it.
 pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
+    let found = searched(sol);
     let Some(s) = sol.branch.as_ref() else {
         match sol.warnings.iter().find_map(|w| match w {
             IkWarning::NoClosedFormWithinLimits { outside_limits } => Some(*outside_limits),
             _ => None,
         }) {
-            Some(0) | None if searched(sol) == Some(0) => {
+            Some(0) | None if found == Some(0) => {
                 bail!("the general search found no solution for '{body}' (the pose may be out of reach; the search may miss solutions)")
             }
             Some(0) | None => {
@@ -196,10 +197,9 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
     let r = &sol.report;
     println!("config: [{}]", fmt_config(&sol.config));
     println!("branch: {}", s.branch);
-    if let Some(found) = searched(sol) {
-        println!(
-            "no closed-form family: the general search found {found} solutions and may have missed others"
-        );
+    if let Some(found) = found {
+        // The warning's own text.
+        println!("{}", IkWarning::SearchMayMissSolutions { found });
     }
     if s.singular.any() {
         println!("singular: {}", singularity_names(&s.singular).join(", "));
@@ -211,7 +211,7 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
         r.iterations,
         r.num_random_restarts,
         r.exit_flag.code(),
-        if searched(sol).is_some() {
+        if found.is_some() {
             "closed form: the general search"
         } else {
             "closed form"
