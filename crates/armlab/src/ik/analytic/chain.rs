@@ -94,10 +94,19 @@ pub(crate) struct WristBasis {
     /// `sin beta`, `cos beta`.
     sb: f64,
     cb: f64,
+    /// When `h3 = +-h2` ([`Chain::arm_frame`]'s folded path): `R(h2, theta) B =
+    /// c P + s Q + C` with `P = B - h2 h2^T B`, `Q = [h2]x B`, `C = h2 h2^T B`; and for the
+    /// position `B^T R3^T t3 + B^T w = c3 u3 - s3 v3 + k3` with `u3 = B^T (o3 - (h3 . o3) h3)`,
+    /// `v3 = B^T (h3 x o3)`, `k3 = B^T ((h3 . o3) h3 - o3 + w)` (`t3 = o3 - R3 o3`).
+    r2b: [Matrix3<f64>; 3],
+    u3: Vector3<f64>,
+    v3: Vector3<f64>,
+    k3: Vector3<f64>,
 }
 
-/// The target seen from joint 1's frame: `R1^T R_d R_M^T` and `R1^T (p_d - p1)`, for
-/// `E1 = (R1, p1)`.
+/// The target seen from joint 1's frame: `R1^T r` and `R1^T (p_d - p1)`, for `E1 = (R1, p1)`,
+/// where `r` is `R_d R_M^T` as [`Chain::wrist_rotation`] gives it (`R_d R_M^T B Ry(beta)`
+/// for a chain whose arm frame is folded into its [`WristBasis`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ShoulderFrame {
     pub(crate) e1: Prefix,
@@ -107,7 +116,9 @@ pub(crate) struct ShoulderFrame {
 
 /// The target seen from the arm: `rw = R123^T R_d R_M^T` (what joints 4 to 6 must turn) and
 /// `p_d = R123^T (p_d - p123)` (where they must carry the body's origin), for
-/// `E1 E2 E3 = (R123, p123)`.
+/// `E1 E2 E3 = (R123, p123)`. When the arm frame is folded into the [`WristBasis`] (a wrist
+/// basis and `h3 = +-h2`, see [`Chain::arm_frame`]) only `g` and `pw` are computed, and `rw`
+/// and `p_d` are zero.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ArmFrame {
     pub(crate) rw: Matrix3<f64>,
@@ -369,7 +380,11 @@ impl Chain {
 
     /// The target seen from the arm after joints 2 and 3: with `Ek = (Rk, tk)`,
     /// `tk = ok - Rk ok`, `rw = R3^T R2^T g` and `p_d = R3^T (R2^T (d - t2) - t3)` (the
-    /// position only when `position` is set).
+    /// position only when `position` is set). With a [`WristBasis`] and `h3 = +-h2` (the
+    /// spherical wrists with parallel axes 2 and 3), `sf` must come from
+    /// [`wrist_rotation`](Self::wrist_rotation)'s rotation and the frame is folded: the
+    /// wrist's `g` and `pw` straight from `R23 B = c P + s Q + C` (measured: about 390 fewer
+    /// instructions per Mover6 solve than `rw` then `B^T rw B Ry(beta)`).
     #[inline(always)]
     pub(crate) fn arm_frame(
         &self,
@@ -379,6 +394,25 @@ impl Chain {
         position: bool,
     ) -> ArmFrame {
         let t2 = self.o_perp[1] * (1.0 - a2.c) - self.h_x_o[1] * a2.s;
+        if let (Some(wb), Some(s3)) = (&self.wrist_basis, self.h23) {
+            // Folded: `sf.g = R1^T r_g B Ry(beta)` ([`wrist_rotation`](Self::wrist_rotation)),
+            // so `g = B^T R23^T sf.g = (R23 B)^T sf.g`, and
+            // `pw = B^T (R23^T (d - t2) - R3^T t3 - w) = (R23 B)^T (d - t2) - (c3 u3 - s3 v3 + k3)`.
+            let (s, c) = (s3 * a3.s, a3.c);
+            let (s23, c23) = (a2.s * c + a2.c * s, a2.c * c - a2.s * s);
+            let [p, q, k] = &wb.r2b;
+            let rb = p * c23 + q * s23 + k;
+            return ArmFrame {
+                rw: Matrix3::zeros(),
+                p_d: Vector3::zeros(),
+                g: Some(rb.tr_mul(&sf.g)),
+                pw: if position {
+                    rb.tr_mul(&(sf.d - t2)) - (wb.u3 * a3.c - wb.v3 * a3.s + wb.k3)
+                } else {
+                    Vector3::zeros()
+                },
+            };
+        }
         let t3 = self.o_perp[2] * (1.0 - a3.c) - self.h_x_o[2] * a3.s;
         match self.h23 {
             Some(s3) => {
@@ -408,6 +442,17 @@ impl Chain {
                     position,
                 )
             }
+        }
+    }
+
+    /// The rotation `r_g = R_d R_M^T` as [`shoulder_frame`](Self::shoulder_frame) takes it
+    /// for this chain's [`arm_frame`](Self::arm_frame): `r_g B Ry(beta)` when the arm frame is
+    /// folded into the [`WristBasis`] (a wrist basis and `h3 = +-h2`), else `r_g`.
+    #[inline(always)]
+    pub(crate) fn wrist_rotation(&self, r_g: &Matrix3<f64>) -> Matrix3<f64> {
+        match (&self.wrist_basis, self.h23) {
+            (Some(wb), Some(_)) => r_g * wb.b_beta,
+            _ => *r_g,
         }
     }
 
@@ -456,13 +501,20 @@ impl Chain {
                 let r = sb.hypot(cb);
                 let (sb, cb) = (sb / r, cb / r);
                 let ry = Matrix3::new(cb, 0.0, sb, 0.0, 1.0, 0.0, -sb, 0.0, cb);
+                let (h2, h3, o3) = (self.h[1], self.h[2], self.o[2]);
+                let c = h2 * (h2.transpose() * b);
+                let bt = b.transpose();
                 Some(WristBasis {
-                    bt: b.transpose(),
+                    bt,
                     b_beta: b * ry,
                     m: ry.tr_mul(&(b.tr_mul(&m_w))),
                     w,
                     sb,
                     cb,
+                    r2b: [b - c, h2.cross_matrix() * b, c],
+                    u3: bt * (o3 - h3 * h3.dot(&o3)),
+                    v3: bt * h3.cross(&o3),
+                    k3: bt * (h3 * h3.dot(&o3) - o3 + w),
                 })
             }
             _ => None,
@@ -727,10 +779,16 @@ mod tests {
             let t = -3.0 + 0.06 * i as f64;
             let a: [Angle; 6] =
                 std::array::from_fn(|k| Angle::of(t * (0.5 + 0.3 * k as f64) + 0.1));
-            let sf = chain.shoulder_frame(a[0], &r_g, &p_d, true);
+            // The general chain's arm frame (`rw`, `p_d`), and the basis chain's, folded.
+            let sf = general.shoulder_frame(a[0], &r_g, &p_d, true);
+            let garm = general.arm_frame(&sf, a[1], a[2], true);
+            let sf = chain.shoulder_frame(a[0], &chain.wrist_rotation(&r_g), &p_d, true);
             let arm = chain.arm_frame(&sf, a[1], a[2], true);
             let (r456, x) = general.wrist_part(a[3], a[4], a[5]);
-            let want = ((r456 - arm.rw).norm_squared(), (arm.p_d - x).norm_squared());
+            let want = (
+                (r456 - garm.rw).norm_squared(),
+                (garm.p_d - x).norm_squared(),
+            );
             let got = chain.wrist_errors(&arm, a[3], a[4], a[5]);
             assert!(
                 want.0 > 1e-3 && want.1 > 1e-6,
@@ -738,7 +796,7 @@ mod tests {
             );
             assert!((got.0 - want.0).abs() < 1e-13, "{t}: {got:?} {want:?}");
             assert!((got.1 - want.1).abs() < 1e-15, "{t}: {got:?} {want:?}");
-            assert_eq!(general.wrist_errors(&arm, a[3], a[4], a[5]), want);
+            assert_eq!(general.wrist_errors(&garm, a[3], a[4], a[5]), want);
         }
         // Axis 5 tilted by 1e-9 from perpendicular to axis 4: no basis.
         let mut tilted = chain.clone();

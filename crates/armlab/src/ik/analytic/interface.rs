@@ -1,7 +1,7 @@
 //! The closed form through the one IK interface: the nearest solution within the limits as an
 //! ordinary [`IkSolution`].
 
-use super::AnalyticSolver;
+use super::{AnalyticSolver, Solutions};
 use crate::error::Result;
 use crate::ik::{
     check_target, pose_error_norm, Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkSolver,
@@ -70,7 +70,8 @@ impl IkSolver for AnalyticSolver {
         check_target(target)?;
         let weights = Weights::new(weights.0)?;
         // Only the nearest is wanted: picked without sorting (the same one).
-        let sols = self.solve_unsorted(true, target, q0)?;
+        let mut sols = Solutions::EMPTY;
+        self.solve_unsorted_into(true, target, q0, &mut sols)?;
         let n = self.model.nq();
         out.reset(n);
         out.config.copy_from_slice(q0);

@@ -60,7 +60,7 @@ impl AnalyticSolver {
                 };
                 let sf = self
                     .chain
-                    .shoulder_frame(a1, &ctx.r_g, &ctx.p_d, ctx.verify);
+                    .shoulder_frame(a1, &ctx.r_w, &ctx.p_d, ctx.verify);
                 let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
                 let f = [
                     self.fit(ctx, 0, a1.q),
@@ -155,7 +155,7 @@ impl AnalyticSolver {
             };
             let sf = self
                 .chain
-                .shoulder_frame(a1, &ctx.r_g, &ctx.p_d, ctx.verify);
+                .shoulder_frame(a1, &ctx.r_w, &ctx.p_d, ctx.verify);
             let f1 = self.fit(ctx, 0, a1.q);
             // The arm's plane seen from the base: its "up" is the base's z turned back by
             // joint 1, `R1^T z`, the third row of R1.

@@ -202,7 +202,7 @@ impl Solution {
 /// ([`Arrangement::GeneralSearch`](super::Arrangement::GeneralSearch)) they are every
 /// solution it found, and it may have missed some: see
 /// [`may_miss_solutions`](Self::may_miss_solutions).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Solutions {
     pub(super) items: [Solution; MAX_SOLUTIONS],
     pub(super) len: usize,
@@ -240,6 +240,13 @@ impl Solutions {
         len: 0,
         searched: false,
     };
+
+    /// No solution, keeping the entries' storage as it is (only `len` counts).
+    #[inline(always)]
+    pub(super) fn clear(&mut self) {
+        self.len = 0;
+        self.searched = false;
+    }
 
     /// All solutions (within the limits first, then by distance).
     pub fn as_slice(&self) -> &[Solution] {
@@ -339,6 +346,14 @@ impl Solutions {
             keys[j] = k;
             self.items[j] = x;
         }
+    }
+}
+
+/// Equal when the same solutions are listed, in the same order, by the same method (the
+/// entries past [`len`](Solutions::len) are storage, not compared).
+impl PartialEq for Solutions {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_slice() == other.as_slice() && self.searched == other.searched
     }
 }
 

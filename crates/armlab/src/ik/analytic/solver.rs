@@ -286,21 +286,26 @@ impl AnalyticSolver {
 
     #[inline(always)]
     pub(super) fn solve_impl(&self, verify: bool, target: &Pose, q0: &[f64]) -> Result<Solutions> {
-        let mut out = self.solve_unsorted(verify, target, q0)?;
+        let mut out = Solutions::EMPTY;
+        self.solve_unsorted_into(verify, target, q0, &mut out)?;
         out.sort();
         Ok(out)
     }
 
-    /// [`solve_impl`](Self::solve_impl) before the sort: the same solutions in the order the
-    /// family's method found them (for a caller that wants only the nearest,
-    /// [`Solutions::nearest_unsorted`]).
+    /// [`solve_impl`](Self::solve_impl) before the sort, into `out` (whatever it held): the
+    /// same solutions in the order the family's method found them (for a caller that wants
+    /// only the nearest, [`Solutions::nearest_unsorted`]). Written in place: `Solutions` has
+    /// room for 16 and returning it by value cost a copy of it per layer (measured: about
+    /// 960 instructions per Mover6 solve in copies).
     #[inline(always)]
-    pub(super) fn solve_unsorted(
+    pub(super) fn solve_unsorted_into(
         &self,
         verify: bool,
         target: &Pose,
         q0: &[f64],
-    ) -> Result<Solutions> {
+        out: &mut Solutions,
+    ) -> Result<()> {
+        out.clear();
         self.model.check_config(q0)?;
         if let Some(v) = target
             .translation
@@ -319,19 +324,21 @@ impl AnalyticSolver {
             qref[k] = q0[self.chain.q_index[k]];
         }
         let ctx = self.ctx(target, qref, verify);
-        let mut out = self.family_solutions(&ctx);
+        self.family_solutions(&ctx, out);
         if self.truth.is_some() {
-            out = self.refine_all(&ctx, &out);
+            *out = self.refine_all(&ctx, out);
         }
-        Ok(out)
+        Ok(())
     }
 
     /// What one solve of `target` from the reference `qref` works on.
     #[inline(always)]
     pub(super) fn ctx(&self, target: &Pose, qref: [f64; 6], verify: bool) -> Ctx {
+        let r_g = target.rotation.matrix() * self.rm_t;
         Ctx {
             w_d: target.rotation * self.w_body + target.translation.vector,
-            r_g: target.rotation.matrix() * self.rm_t,
+            r_w: self.chain.wrist_rotation(&r_g),
+            r_g,
             p_d: target.translation.vector,
             qref,
             qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
@@ -342,20 +349,21 @@ impl AnalyticSolver {
 
     /// The nominal chain's solutions of `target` from `qref` (no check), unsorted.
     fn solve_nominal(&self, target: &Pose, qref: [f64; 6]) -> Solutions {
-        self.family_solutions(&self.ctx(target, qref, false))
+        let mut out = Solutions::EMPTY;
+        self.family_solutions(&self.ctx(target, qref, false), &mut out);
+        out
     }
 
-    /// The solutions of the chain `self.chain` by its family's method, unsorted.
+    /// The solutions of the chain `self.chain` by its family's method, unsorted, appended
+    /// to `out`.
     #[inline(always)]
-    fn family_solutions(&self, ctx: &Ctx) -> Solutions {
-        let mut out = Solutions::EMPTY;
+    fn family_solutions(&self, ctx: &Ctx, out: &mut Solutions) {
         match self.arrangement {
-            Arrangement::TwoParallel => self.two_parallel(ctx, &mut out),
-            Arrangement::TwoIntersecting => self.two_intersecting(ctx, &mut out),
-            Arrangement::ThreeParallel => self.three_parallel(ctx, &mut out),
-            Arrangement::GeneralSearch => self.general_search(ctx, &mut out),
+            Arrangement::TwoParallel => self.two_parallel(ctx, out),
+            Arrangement::TwoIntersecting => self.two_intersecting(ctx, out),
+            Arrangement::ThreeParallel => self.three_parallel(ctx, out),
+            Arrangement::GeneralSearch => self.general_search(ctx, out),
         }
-        out
     }
 
     /// Every nominal solution carried to the true chain ([`refine`](Self::refine)), its
@@ -498,6 +506,8 @@ pub(super) struct Ctx {
     /// must make.
     pub(super) w_d: Vector3<f64>,
     pub(super) r_g: Matrix3<f64>,
+    /// `r_g` as the families' shoulder frames take it ([`Chain::wrist_rotation`]).
+    pub(super) r_w: Matrix3<f64>,
     /// The body's target position.
     pub(super) p_d: Vector3<f64>,
     pub(super) qref: [f64; 6],

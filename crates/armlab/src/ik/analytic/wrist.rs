@@ -232,7 +232,9 @@ mod tests {
                 .unwrap()
                 .pose(solver.body());
             let a = q.map(Angle::of);
-            let r_g = target.rotation.matrix() * solver.rm_t;
+            let r_g = solver
+                .chain
+                .wrist_rotation(&(target.rotation.matrix() * solver.rm_t));
             let sf = solver
                 .chain
                 .shoulder_frame(a[0], &r_g, &target.translation.vector, true);
