@@ -106,7 +106,7 @@ impl IkSolver for AnalyticSolver {
             // three position entries): |W e|^2 = (wo theta)^2 + (wp |dp|)^2, from the errors
             // the solve's check measured.
             Some(s) if w[0] == w[1] && w[1] == w[2] && w[3] == w[4] && w[4] == w[5] => {
-                (w[0] * s.orientation_error).hypot(w[3] * s.position_error)
+                norm2(w[0] * s.orientation_error, w[3] * s.position_error)
             }
             _ => {
                 let q6: [f64; 6] = std::array::from_fn(|k| out.config[self.chain.q_index[k]]);
@@ -125,5 +125,17 @@ impl IkSolver for AnalyticSolver {
             },
         };
         Ok(())
+    }
+}
+
+/// `|(a, b)|`: the square root of the sum of squares, or `f64::hypot` (a library call, about
+/// ten times slower) where the squares could overflow or underflow.
+#[inline(always)]
+fn norm2(a: f64, b: f64) -> f64 {
+    let m = a.abs().max(b.abs());
+    if m < 1e150 && (m > 1e-150 || m == 0.0) {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
     }
 }

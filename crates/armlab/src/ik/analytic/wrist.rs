@@ -39,17 +39,25 @@ impl AnalyticSolver {
                 // `(0, cos q6, sin q6)`, gives q6.
                 let sn = (g.m21 * g.m21 + g.m31 * g.m31).sqrt();
                 let aligned = sn < WRIST_ALIGNED_TOL;
-                let a4 = if aligned {
-                    Angle::of_singular(ctx.qfit[3])
-                } else {
-                    Angle::from_sc(g.m21, -g.m31)
-                };
                 let gamma = Angle::from_sc(sn, g.m11);
                 let (v0, v1, v2) = (g.m12, g.m22, g.m32);
-                let w1 = a4.c * v1 + a4.s * v2;
-                let w2 = a4.c * v2 - a4.s * v1;
-                let a6 = Angle::from_sc(gamma.s * v0 + gamma.c * w2, w1);
-                (a4, gamma, a6, aligned)
+                if aligned {
+                    let a4 = Angle::of_singular(ctx.qfit[3]);
+                    let w1 = a4.c * v1 + a4.s * v2;
+                    let w2 = a4.c * v2 - a4.s * v1;
+                    let a6 = Angle::from_sc(gamma.s * v0 + gamma.c * w2, w1);
+                    (a4, gamma, a6, aligned)
+                } else {
+                    // The same `atan2` with both arguments scaled by `sn rg > 0`
+                    // (`rg = |(sn, m11)|`): `(cos q4, sin q4) = (-m31, m21) / sn` and
+                    // `(sin gamma, cos gamma) = (sn, m11) / rg`, so `q6` waits on no
+                    // division of `q4`'s or `gamma`'s.
+                    let rg = (sn * sn + g.m11 * g.m11).sqrt();
+                    let w1 = g.m21 * v2 - g.m31 * v1;
+                    let w2 = -g.m31 * v2 - g.m21 * v1;
+                    let a6 = Angle::from_sc(sn * (sn * v0) + g.m11 * w2, rg * w1);
+                    (Angle::from_sc(g.m21, -g.m31), gamma, a6, aligned)
+                }
             }
             None => {
                 let h = &self.chain.h;
