@@ -35,6 +35,8 @@
 //! trait is one pose target.
 
 mod constraints;
+mod descent;
+mod problem;
 mod report;
 mod residuals;
 mod solver;
