@@ -12,6 +12,7 @@ mod ik_families;
 mod ik_general;
 mod ik_interface;
 mod ik_numeric;
+mod ik_refusals;
 mod jacobian;
 mod lab_transforms;
 mod no_alloc;
