@@ -456,6 +456,18 @@ impl Chain {
         }
     }
 
+    /// Whether the wrist has a [`WristBasis`] in which axis 6 is axis 4 exactly at the zero
+    /// configuration (`beta` is exactly 0: `sin beta = 0`, `cos beta = 1`, as on the
+    /// Mover6). Then the flipped wrist `(q4 + pi, -gamma, q6 + pi)` gives the same check as
+    /// `(q4, gamma, q6)` bit for bit: every entry of `Rx(q4) Ry(gamma) Rx(q6)` in
+    /// [`wrist_errors`](Self::wrist_errors) is a product of an even number of the flipped
+    /// sines and cosines (`(-a)(-b) = ab` exactly in floating point).
+    pub(crate) fn wrist_beta_is_zero(&self) -> bool {
+        self.wrist_basis
+            .as_ref()
+            .is_some_and(|wb| wb.sb == 0.0 && wb.cb == 1.0)
+    }
+
     /// Whether the wrist is solved and checked in a [`WristBasis`].
     #[cfg(test)]
     pub(crate) fn has_wrist_basis(&self) -> bool {

@@ -159,6 +159,7 @@ impl AnalyticSolver {
             sp1_q4: (h[3].cross(&n54), n54 - h[3] * h[3].dot(&n54)),
             sp1_q6: (h[5].cross(&h[4]), h[4] - h[5] * h[5].dot(&h[4])),
             beta: Angle::of(beta),
+            flip_shares_check: false,
             beta5: Angle::of(0.0),
             scale,
             lower: [0.0; 6],
@@ -252,6 +253,8 @@ impl AnalyticSolver {
             Arrangement::TwoParallel | Arrangement::TwoIntersecting
         ) {
             s.chain.set_wrist_point(w0, 1e-12 * scale);
+            s.flip_shares_check =
+                s.chain.wrist_beta_is_zero() && s.beta.s == 0.0 && s.beta.c == 1.0;
         }
         Ok(s)
     }

@@ -110,6 +110,10 @@ pub struct AnalyticSolver {
     pub(super) sp1_q6: (Vector3<f64>, Vector3<f64>),
     /// The angle from axis 4 to axis 6 about axis 5 at zero.
     pub(super) beta: Angle,
+    /// `beta` is exactly 0 in the solve and in the wrist's basis
+    /// ([`Chain::wrist_beta_is_zero`]): the flipped wrist's check is the unflipped one's,
+    /// bit for bit, and is not computed twice.
+    pub(super) flip_shares_check: bool,
     pub(super) scale: f64,
     pub(super) lower: [f64; 6],
     pub(super) upper: [f64; 6],
@@ -257,7 +261,10 @@ impl AnalyticSolver {
     /// that pose's true errors against `target` (compared in the frame of `E1 E2 E3`, which
     /// keeps lengths, and for a wrist whose axis 5 is perpendicular to axes 4 and 6 in the
     /// wrist's basis `[h4, h5, h4 x h5]`, where `E4 E5 E6` is `Rx Ry Rx` written out); a
-    /// solution missing by more than [`VERIFY_TOLERANCE`] is dropped. The
+    /// solution missing by more than [`VERIFY_TOLERANCE`] is dropped. When axis 6 is axis 4
+    /// at zero (the angle `beta` between them exactly 0, as on the Mover6), the flipped
+    /// wrist's product is the unflipped one's on sign-flipped sines and cosines, the same to
+    /// the bit, and is computed once for both. The
     /// chain's kinematics equal the model's (to 1e-12 on the tested arms; construction
     /// refuses a model where they differ).
     ///

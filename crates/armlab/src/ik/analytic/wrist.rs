@@ -16,7 +16,10 @@ impl AnalyticSolver {
     /// gives `q6`. The flipped solution is `(q4 + pi, -gamma - beta, q6 + pi)`: with `h5`
     /// perpendicular to `h4` and `h6 = R(h5, beta) h4`,
     /// `R(h4, pi) R(h5, x) R(h4, pi) = R(h5, -x)` and `R(h6, pi) = R(h5, beta) R(h4, pi)
-    /// R(h5, -beta)` turn one product into the other (each is checked on its own).
+    /// R(h5, -beta)` turn one product into the other. Each is checked on its own, except
+    /// where `beta` is exactly 0 (the Mover6): there the flipped wrist's check is the same
+    /// products of sign-flipped sines and cosines, equal bit for bit, and is taken from the
+    /// first (`flip_shares_check`; test `the_flipped_wrist_check_is_the_same_computation`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(super) fn wrist(
@@ -101,11 +104,23 @@ impl AnalyticSolver {
             search: None,
         };
         let f = [f1, f2, f3];
-        self.emit(ctx, out, arm, f, [a4, a5, a6], branch, sing2);
+        let errors = self.verified_errors(ctx, arm, [a4, a5, a6]);
+        if let Some(e) = errors {
+            self.push(ctx, out, f, [a4, a5, a6], branch, sing2, e);
+        }
         if !aligned {
             branch.wrist = Wrist::Flipped;
             let wf = [a4.plus_pi(), gamma.neg().minus(self.beta), a6.plus_pi()];
-            self.emit(ctx, out, arm, f, wf, branch, sing2);
+            // With beta exactly 0 the flipped wrist's check would repeat the same products
+            // on sign-flipped sines and cosines, to the same bits (`flip_shares_check`).
+            let errors = if self.flip_shares_check {
+                errors
+            } else {
+                self.verified_errors(ctx, arm, wf)
+            };
+            if let Some(e) = errors {
+                self.push(ctx, out, f, wf, branch, sing2, e);
+            }
         }
     }
 
@@ -188,25 +203,53 @@ impl AnalyticSolver {
         ctx: &Ctx,
         out: &mut Solutions,
         arm: &ArmFrame,
+        f: [Fit; 3],
+        angles: [Angle; 3],
+        branch: Branch,
+        singular: Singularities,
+    ) {
+        if let Some(errors) = self.verified_errors(ctx, arm, angles) {
+            self.push(ctx, out, f, angles, branch, singular, errors);
+        }
+    }
+
+    /// The check of one solution when the solve verifies on this chain: its
+    /// `(position error, orientation error)` ([`check`](Self::check)), `None` when either
+    /// exceeds [`VERIFY_TOLERANCE`] (or is NaN): the solution is dropped. `(NaN, NaN)` when
+    /// not checked here (not verifying, or checked on the true chain after the correction,
+    /// `refine_all`).
+    #[inline(always)]
+    fn verified_errors(
+        &self,
+        ctx: &Ctx,
+        arm: &ArmFrame,
+        [a4, a5, a6]: [Angle; 3],
+    ) -> Option<(f64, f64)> {
+        if ctx.verify && self.truth.is_none() {
+            let (p, o) = self.check(arm, a4, a5, a6);
+            (o <= VERIFY_TOLERANCE && p <= VERIFY_TOLERANCE).then_some((p, o))
+        } else {
+            Some((f64::NAN, f64::NAN))
+        }
+    }
+
+    /// Adds one solution with its `errors` ([`verified_errors`](Self::verified_errors))
+    /// unless `out` is full.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn push(
+        &self,
+        ctx: &Ctx,
+        out: &mut Solutions,
         [f1, f2, f3]: [Fit; 3],
         [a4, a5, a6]: [Angle; 3],
         branch: Branch,
         singular: Singularities,
+        errors: (f64, f64),
     ) {
         if out.len >= MAX_SOLUTIONS {
             return;
         }
-        // With a nominal geometry the check is made on the true chain after the
-        // correction (`refine_all`).
-        let errors = if ctx.verify && self.truth.is_none() {
-            let (p, o) = self.check(arm, a4, a5, a6);
-            if !(o <= VERIFY_TOLERANCE && p <= VERIFY_TOLERANCE) {
-                return;
-            }
-            (p, o)
-        } else {
-            (f64::NAN, f64::NAN)
-        };
         let (f4, f5, f6) = (
             self.fit(ctx, 3, a4.q),
             self.fit(ctx, 4, a5.q),
@@ -258,6 +301,75 @@ mod tests {
             assert!((ep - ep_true).abs() < 1e-12, "{ep} {ep_true}");
             assert!((eo - eo_true).abs() < 1e-9, "{eo} {eo_true}");
         }
+    }
+
+    /// With `beta` exactly 0 (the Mover6) the flipped wrist's check equals the unflipped
+    /// one's bit for bit, at arbitrary angles and arm frames (errors of order 1), which is why
+    /// the solve computes it once (`flip_shares_check`); a chain whose `beta` is not 0 checks
+    /// each on its own.
+    #[test]
+    fn the_flipped_wrist_check_is_the_same_computation() {
+        use rand::{Rng, SeedableRng};
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let solver = AnalyticSolver::new(model.clone(), "link6").unwrap();
+        assert!(solver.flip_shares_check);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for _ in 0..2000 {
+            let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-3.2..3.2));
+            let a = q.map(Angle::of);
+            let r_g = *crate::spatial::pose_from_xyz_rpy([0.0; 3], [q[1], q[0], q[2]])
+                .rotation
+                .matrix();
+            let p_d = nalgebra::Vector3::new(q[3], q[4], q[5]) * 0.1;
+            let sf =
+                solver
+                    .chain
+                    .shoulder_frame(a[0], &solver.chain.wrist_rotation(&r_g), &p_d, true);
+            let arm = solver.chain.arm_frame(&sf, a[1], a[2], true);
+            let gamma = a[4];
+            let a5 = gamma.minus(solver.beta);
+            let a5f = gamma.neg().minus(solver.beta);
+            let e = solver.check(&arm, a[3], a5, a[5]);
+            let ef = solver.check(&arm, a[3].plus_pi(), a5f, a[5].plus_pi());
+            assert!(e.0 > 1e-3 && e.1 > 1e-3, "not a meaningful comparison");
+            assert_eq!(
+                (e.0.to_bits(), e.1.to_bits()),
+                (ef.0.to_bits(), ef.1.to_bits())
+            );
+        }
+        // Axis 6 turned by 0.3 rad about axis 5 off axis 4 at zero, through the wrist centre:
+        // beta is not 0, and both wrists are checked.
+        let mut tree = crate::robots::mover6().unwrap();
+        let mut j = tree.body("link6").unwrap().joint().clone();
+        j.set_transforms(
+            crate::spatial::pose_from_xyz_rpy([0.0; 3], [0.0, 0.3, 0.0]),
+            crate::spatial::Pose::identity(),
+        );
+        tree.replace_joint("link6", j).unwrap();
+        let tilted_model = tree.compile().unwrap();
+        let tilted = AnalyticSolver::new(tilted_model.clone(), "link6").unwrap();
+        assert!(tilted.beta.q.abs() > 0.2 && !tilted.flip_shares_check);
+        // Its solutions still reach the target (by the model's own FK), flipped ones included.
+        let mut ws = tilted_model.workspace();
+        let mut flipped = 0;
+        for _ in 0..50 {
+            let q = tilted_model.random_configuration(&mut rng);
+            let target = *tilted_model
+                .forward_kinematics(&mut ws, &q)
+                .unwrap()
+                .pose(tilted.body());
+            for sol in &tilted.solve_all(&mut ws, &target, &q).unwrap() {
+                let qs = tilted.config(sol, &q);
+                let got = *tilted_model
+                    .forward_kinematics(&mut ws, &qs)
+                    .unwrap()
+                    .pose(tilted.body());
+                let e = crate::ik::pose_error(&target, &got);
+                assert!(e.iter().all(|v| v.abs() < 1e-9), "{sol:?}");
+                flipped += usize::from(sol.branch.wrist == Wrist::Flipped);
+            }
+        }
+        assert!(flipped > 50, "{flipped}");
     }
 
     /// The wrist solved in its basis and the general wrist (solved with vector
