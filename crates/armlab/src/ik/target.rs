@@ -70,6 +70,32 @@ pub fn pose_error_norm(target: &Pose, current: &Pose, w: &Weights) -> f64 {
 pub fn check_target(t: &Pose) -> Result<()> {
     let r = t.rotation.matrix();
     let p = t.translation.vector;
+    // The common case first, in a few dozen operations (every solve of every solver calls
+    // this): the six distinct entries of `R^T R - I` are the columns' dot products, the
+    // determinant their triple product, and `x - x` is 0 exactly for a finite `x` (NaN for an
+    // infinite or NaN one). Anything else, NaN included, takes the full check below, which
+    // names the fault.
+    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+    let mut dev = 0.0f64;
+    for v in [
+        c0.dot(&c0) - 1.0,
+        c1.dot(&c1) - 1.0,
+        c2.dot(&c2) - 1.0,
+        c0.dot(&c1),
+        c0.dot(&c2),
+        c1.dot(&c2),
+    ] {
+        // `!(a <= b)` also takes a NaN.
+        if !(v.abs() <= dev) {
+            dev = v.abs();
+        }
+    }
+    if dev <= 1e-6
+        && c0.dot(&c1.cross(&c2)) >= 0.0
+        && (p.x - p.x) + (p.y - p.y) + (p.z - p.z) == 0.0
+    {
+        return Ok(());
+    }
     if let Some(v) = r.iter().chain(p.iter()).find(|v| !v.is_finite()) {
         return Err(Error::NonFinite {
             what: "every entry of the IK target".into(),
@@ -143,6 +169,64 @@ mod tests {
         let w = Weights::new([0.25, 0.25, 0.25, 1.0, 1.0, 1.0]).unwrap();
         let n = pose_error_norm(&target, &cur, &w);
         assert!((n - (0.075f64.powi(2) + 0.25).sqrt()).abs() < 1e-12);
+    }
+
+    /// The fast path accepts exactly what the full check accepts: rotations orthonormal to
+    /// 1e-6 with det +1 and finite entries; everything else gets the full check's error.
+    #[test]
+    fn check_target_accepts_rotations_and_names_every_fault() {
+        let pose = |r: nalgebra::Matrix3<f64>, p: [f64; 3]| {
+            Pose::from_parts(
+                nalgebra::Translation3::new(p[0], p[1], p[2]),
+                nalgebra::Rotation3::from_matrix_unchecked(r),
+            )
+        };
+        let r = *crate::spatial::pose_from_xyz_rpy([0.0; 3], [0.3, -1.2, 2.5])
+            .rotation
+            .matrix();
+        assert!(check_target(&pose(r, [0.1, -0.2, 1e300])).is_ok());
+        // A column 1 + 4e-7 long passes (|R'R - I| = 8e-7), one 1 + 6e-7 long does not
+        // (1.2e-6).
+        let mut scaled = r;
+        scaled.set_column(0, &(r.column(0) * (1.0 + 4e-7)));
+        assert!(check_target(&pose(scaled, [0.0; 3])).is_ok());
+        scaled.set_column(0, &(r.column(0) * (1.0 + 6e-7)));
+        assert!(matches!(
+            check_target(&pose(scaled, [0.0; 3])),
+            Err(Error::NotRigid { .. })
+        ));
+        // Two columns 2e-6 from perpendicular.
+        let mut sheared = r;
+        sheared.set_column(1, &(r.column(1) + r.column(0) * 2e-6));
+        assert!(matches!(
+            check_target(&pose(sheared, [0.0; 3])),
+            Err(Error::NotRigid { .. })
+        ));
+        // A reflection: orthonormal, det -1.
+        let mut mirrored = r;
+        mirrored.set_column(2, &(-r.column(2)));
+        let e = check_target(&pose(mirrored, [0.0; 3])).unwrap_err();
+        assert!(
+            matches!(&e, Error::NotRigid { reason, .. } if reason.contains("det -1")),
+            "{e}"
+        );
+        // Non-finite entries, in the rotation or the position, are named as such.
+        for (i, bad) in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY]
+            .into_iter()
+            .enumerate()
+        {
+            let mut rb = r;
+            rb[(i, (i + 1) % 3)] = bad;
+            let e = check_target(&pose(rb, [0.0; 3])).unwrap_err();
+            assert!(matches!(e, Error::NonFinite { .. }), "{e}");
+            let mut p = [0.0; 3];
+            p[i] = bad;
+            let e = check_target(&pose(r, p)).unwrap_err();
+            assert!(
+                matches!(e, Error::NonFinite { value, .. } if value.to_bits() == bad.to_bits() || value.is_nan()),
+                "{e}"
+            );
+        }
     }
 
     #[test]

@@ -293,27 +293,6 @@ impl AnalyticSolver {
 
     #[inline(always)]
     pub(super) fn solve_impl(&self, verify: bool, target: &Pose, q0: &[f64]) -> Result<Solutions> {
-        let mut out = Solutions::EMPTY;
-        self.solve_unsorted_into(verify, target, q0, &mut out)?;
-        out.sort();
-        Ok(out)
-    }
-
-    /// [`solve_impl`](Self::solve_impl) before the sort, into `out` (whatever it held): the
-    /// same solutions in the order the family's method found them (for a caller that wants
-    /// only the nearest, [`Solutions::nearest_unsorted`]). Written in place: `Solutions` has
-    /// room for 16 and returning it by value cost a copy of it per layer (measured: about
-    /// 960 instructions per Mover6 solve in copies).
-    #[inline(always)]
-    pub(super) fn solve_unsorted_into(
-        &self,
-        verify: bool,
-        target: &Pose,
-        q0: &[f64],
-        out: &mut Solutions,
-    ) -> Result<()> {
-        out.clear();
-        self.model.check_config(q0)?;
         if let Some(v) = target
             .translation
             .vector
@@ -326,6 +305,28 @@ impl AnalyticSolver {
                 value: *v,
             });
         }
+        let mut out = Solutions::EMPTY;
+        self.solve_unsorted_into(verify, target, q0, &mut out)?;
+        out.sort();
+        Ok(out)
+    }
+
+    /// [`solve_impl`](Self::solve_impl) before the sort, into `out` (whatever it held): the
+    /// same solutions in the order the family's method found them (for a caller that wants
+    /// only the nearest, [`Solutions::nearest_unsorted`]). Written in place: `Solutions` has
+    /// room for 16 and returning it by value cost a copy of it per layer (measured: about
+    /// 960 instructions per Mover6 solve in copies). The caller has checked that `target` is
+    /// finite ([`solve_impl`](Self::solve_impl), or the interface's `check_target`).
+    #[inline(always)]
+    pub(super) fn solve_unsorted_into(
+        &self,
+        verify: bool,
+        target: &Pose,
+        q0: &[f64],
+        out: &mut Solutions,
+    ) -> Result<()> {
+        out.clear();
+        self.model.check_config(q0)?;
         let mut qref = [0.0; 6];
         for k in 0..6 {
             qref[k] = q0[self.chain.q_index[k]];
