@@ -71,29 +71,23 @@ pub fn check_target(t: &Pose) -> Result<()> {
     let r = t.rotation.matrix();
     let p = t.translation.vector;
     // The common case first, in a few dozen operations (every solve of every solver calls
-    // this): the six distinct entries of `R^T R - I` are the columns' dot products, the
-    // determinant their triple product, and `x - x` is 0 exactly for a finite `x` (NaN for an
-    // infinite or NaN one). Anything else, NaN included, takes the full check below, which
-    // names the fault.
+    // this): the six distinct entries of `R^T R - I` are the columns' dot products and the
+    // determinant their triple product; a sum of the entries is finite only if each is (an
+    // overflowing sum of finite ones just takes the full check). Anything else takes the full
+    // check below, which names the fault.
     let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
-    let mut dev = 0.0f64;
-    for v in [
+    let dev = [
         c0.dot(&c0) - 1.0,
         c1.dot(&c1) - 1.0,
         c2.dot(&c2) - 1.0,
         c0.dot(&c1),
         c0.dot(&c2),
         c1.dot(&c2),
-    ] {
-        // `!(a <= b)` also takes a NaN.
-        if !(v.abs() <= dev) {
-            dev = v.abs();
-        }
-    }
-    if dev <= 1e-6
-        && c0.dot(&c1.cross(&c2)) >= 0.0
-        && (p.x - p.x) + (p.y - p.y) + (p.z - p.z) == 0.0
-    {
+    ]
+    .iter()
+    .fold(0.0f64, |m, v| m.max(v.abs()));
+    let finite = (r.iter().sum::<f64>() + p.x + p.y + p.z).is_finite();
+    if finite && dev <= 1e-6 && c0.dot(&c1.cross(&c2)) >= 0.0 {
         return Ok(());
     }
     if let Some(v) = r.iter().chain(p.iter()).find(|v| !v.is_finite()) {

@@ -10,6 +10,7 @@ impl AnalyticSolver {
     /// `R(h2, q2) x = R(h1, -q1) y = z` with `x = E3 w - c`, `y = w_d - c`, where `z` has
     /// `h1 . z = h1 . y`, `h2 . z = h2 . x`, `|z| = |x|`: `z = alpha h1 + beta h2 + gamma h1 x h2`
     /// with two signs of `gamma` (shoulder).
+    #[inline(always)]
     pub(super) fn two_intersecting(&self, ctx: &Ctx, out: &mut Solutions) {
         let h = &self.chain.h;
         let tol = GEOM_TOL * self.scale;
@@ -124,6 +125,7 @@ impl AnalyticSolver {
     }
 
     /// Axes 2 and 3 parallel.
+    #[inline(always)]
     pub(super) fn two_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
         let (h, o) = (&self.chain.h, &self.chain.o);
         let tol = GEOM_TOL * self.scale;

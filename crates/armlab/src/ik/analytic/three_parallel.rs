@@ -33,6 +33,7 @@ use super::subproblems::{rotate, sp1, Angle};
 impl AnalyticSolver {
     /// Every solution of the three-parallel family (see the module's documentation), each
     /// checked and added by [`emit`](Self::emit): up to 2 shoulders x 2 wrists x 2 elbows.
+    #[inline(always)]
     pub(super) fn three_parallel(&self, ctx: &Ctx, out: &mut Solutions) {
         let (h, o) = (&self.chain.h, &self.chain.o);
         let tol = GEOM_TOL * self.scale;
