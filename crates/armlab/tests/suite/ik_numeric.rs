@@ -293,6 +293,66 @@ fn the_handover_keeps_the_budget_and_an_honest_status() {
 }
 
 #[test]
+fn a_redundant_arm_from_zero_leaves_its_bounds_and_keeps_the_budget() {
+    // The Panda-like arm from q = 0 clamped into its limits: joint 4 onto its upper bound
+    // (the arm stretched out), joint 6 onto its lower. With the toolbox's active set (a bound
+    // is dropped only once its multiplier exceeds 2 |H g|) and first step (H = I), 168 of
+    // these 400 first runs succeeded and the solves took 48,339 iterations with restarts;
+    // with armlab's rules for redundant problems (drop at once, first step at most 1.5 rad,
+    // handover below 0.2, bound stall test) 248 and 31,199.
+    let model = urdf_like_arm();
+    let b = model.frame("tool").unwrap();
+    let (lo, hi) = (model.lower_limits(), model.upper_limits());
+    let q0: Vec<f64> = (0..model.nq())
+        .map(|k| 0.0f64.clamp(lo[k], hi[k]))
+        .collect();
+    assert_eq!(q0[model.joint_index("j4").unwrap()], -0.07);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let targets: Vec<Pose> = (0..400)
+        .map(|_| fk(&model, &model.random_configuration(&mut rng), b))
+        .collect();
+    let check = |t: &Pose, sol: &IkSolution| {
+        let err = pose_error_norm(t, &fk(&model, &sol.config, b), &Weights::ONES);
+        assert!((err - sol.report.pose_error_norm).abs() < 1e-12);
+        assert!(within_limits(&model, &sol.config));
+        assert_eq!(sol.report.status == IkStatus::Success, err < 1e-6);
+        err < 1e-6
+    };
+    let first = targets
+        .iter()
+        .filter(|t| {
+            check(
+                t,
+                &solve_without_restarts(&model, Algorithm::Bfgs, b, t, &q0),
+            )
+        })
+        .count();
+    assert!(first >= 220, "first runs that succeed: {first} of 400");
+    let mut ik = NumericSolver::with_defaults(model.clone(), Algorithm::Bfgs).unwrap();
+    let mut iterations = 0;
+    for t in &targets {
+        let sol = ik.solve(b, t, &Weights::ONES, &q0).unwrap();
+        assert!(check(t, &sol), "{:?}", sol.report);
+        iterations += sol.report.iterations;
+    }
+    assert!(iterations <= 40_000, "{iterations} iterations");
+    // Whatever the budget (cut in a run, in the handover's polish or in the resumed run), the
+    // iterations stay within it and the status is the answer's.
+    for max_iterations in [1, 5, 12, 20, 40] {
+        let p = IkParams {
+            max_iterations,
+            ..IkParams::bfgs()
+        };
+        let mut ik = NumericSolver::new(model.clone(), Algorithm::Bfgs, p).unwrap();
+        for t in &targets[..40] {
+            let sol = ik.solve(b, t, &Weights::ONES, &q0).unwrap();
+            assert!(sol.report.iterations <= max_iterations, "{:?}", sol.report);
+            check(t, &sol);
+        }
+    }
+}
+
+#[test]
 fn lab_task1_round_trips() {
     let model = armlab::robots::lab_task1().unwrap().compile().unwrap();
     for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {

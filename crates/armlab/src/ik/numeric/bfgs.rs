@@ -9,7 +9,8 @@
 //!    `alpha = +g_i` (upper) or `-g_i` (lower). Stop with flag 1 when `|H g| < GradientTolerance`
 //!    and every `alpha <= 0` (a KKT point).
 //! 2. If the largest `alpha_i` exceeds `2 |H g|`, drop that bound and re-expand `H` by
-//!    `P a a^T P / (a^T P a)`, which for a coordinate bound is `e_i e_i^T`.
+//!    `P a a^T P / (a^T P a)`, which for a coordinate bound is `e_i e_i^T`. (On a redundant
+//!    problem armlab drops it as soon as `alpha_i > 0`, see below.)
 //! 3. `s = -H g`; a ratio test over the inactive bounds caps the step at
 //!    `gamma = min(1, lambda_min)`.
 //! 4. Armijo backtracking `gamma <- beta gamma` (beta = 0.4) until
@@ -32,13 +33,32 @@
 //! the curvature near a solution as it took to get there: on the peer-bench kit's Mover6 poses
 //! from q = 0 the handover took the median iterations from 41 to 16.
 //!
+//! On a redundant problem (more variables than non-zero weights: a 7-joint arm and a full
+//! pose) armlab changes three things, each measured on the Panda (see the constants): the
+//! handover happens below [`REDUNDANT_HANDOVER_BELOW`](super::REDUNDANT_HANDOVER_BELOW); the
+//! active bound with the largest positive multiplier is dropped whatever `|H g|`
+//! ([`REDUNDANT_RELEASE`](super::REDUNDANT_RELEASE)): with the toolbox's rule a bound
+//! reached early, far from the target, is kept until the run has converged on it, at a KKT
+//! point of the bounds that is no solution of the arm's; and `H = I` is scaled so that the
+//! first step moves no free variable by more than
+//! [`REDUNDANT_FIRST_STEP`](super::REDUNDANT_FIRST_STEP) (a full gradient step lands joints
+//! on their bounds).
+//!
 //! armlab adds LM's stall test (the toolbox has none for BFGS): a run whose cost does not at
 //! least halve over `STALL_WINDOW` (50) iterations ends with flag 5 and leaves the rest of the
 //! budget to a random restart. Without it, a run creeping along a valley or a bound could spend
 //! all 1500 iterations of a solve: on the peer-bench kit's 10,000 Mover6 poses from q = 0 that
-//! was 29 of the 34 failures.
+//! was 29 of the 34 failures. A second, shorter test counts only while a bound is active: a
+//! run whose cost has not fallen below 0.9 of its value `BOUND_STALL_WINDOW` (10) iterations
+//! earlier with a bound active ends with flag 5 too. Nearly every BFGS run that failed on the
+//! Panda with the toolbox's rules ended on a bound (4,351 of 4,374 in a sample of 3000 solves), most after creeping
+//! along it for tens of iterations; the test took the Panda's mean iterations from 74.6 to
+//! 67.2 (10,000 poses, success 99.99 -> 100 %) and the Mover6's with its driver limits from
+//! 54.5 to 52.9 (99.99 % either way).
 
-use super::core::{Budget, Core, RunOutcome, StallTest, VarState};
+use super::core::{
+    Budget, Core, RunOutcome, StallTest, VarState, BOUND_STALL_RATIO, BOUND_STALL_WINDOW,
+};
 use super::cost::Evaluator;
 use crate::ik::{ExitFlag, IkParams};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, U6};
@@ -95,12 +115,31 @@ where
         return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm);
     }
     ev.gradient(&cur, &mut c.g);
+    // armlab's cap on the first step (redundant problems only, see `REDUNDANT_FIRST_STEP`).
+    let mut g_max = 0.0f64;
+    for i in 0..n {
+        if c.state[i] == VarState::Free {
+            g_max = g_max.max(c.g[i].abs());
+        }
+    }
+    if g_max > c.first_step_max {
+        c.h *= c.first_step_max / g_max;
+    }
     let mut stall = StallTest::new(cur.f);
+    let mut bound_stall = StallTest::with(BOUND_STALL_WINDOW, BOUND_STALL_RATIO, cur.f);
     loop {
         if let Some(flag) = budget.stop_reason(iterations) {
             return RunOutcome::new(flag, iterations, cur.norm);
         }
         if stall.stalled(iterations, cur.f) {
+            return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+        }
+        // armlab's bound stall test: a slow run with a bound active ends early.
+        let on_bound = c
+            .state
+            .iter()
+            .any(|s| matches!(s, VarState::AtUpper | VarState::AtLower));
+        if bound_stall.stalled_if(on_bound, iterations, cur.f) {
             return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
         }
         iterations += 1;
@@ -124,7 +163,7 @@ where
         if hg_norm < p.gradient_tolerance && a_max <= 0.0 {
             return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
         }
-        if i_max != usize::MAX && a_max > 2.0 * hg_norm {
+        if i_max != usize::MAX && a_max > c.release_factor * hg_norm {
             // Drop the bound: P e_i = e_i since the other active bounds are other coordinates.
             c.state[i_max] = VarState::Free;
             c.h[(i_max, i_max)] += 1.0;
@@ -255,7 +294,93 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ik::numeric::path::PathFk;
     use nalgebra::{DMatrix, Dyn};
+
+    /// The Mover6's link6 against a target away from `x` (no bounds, no handover, the
+    /// toolbox's release rule, no cap on the first step), with the gradient at `x` in `c.g`.
+    fn mover6_run_setup(x: [f64; 6]) -> (Core<Dyn>, Evaluator) {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let mut path = PathFk::new(&model);
+        path.build(&model, 6);
+        let target = crate::spatial::pose_from_xyz_rpy([0.25, -0.1, 0.3], [0.4, 1.2, -0.3]);
+        let mut ev = Evaluator {
+            path,
+            body: 6,
+            r_d: *target.rotation.matrix(),
+            p_d: target.translation.vector,
+            w: [1.0; 6],
+        };
+        let mut c = Core::<Dyn>::new(Dyn(6));
+        for i in 0..6 {
+            c.x[i] = x[i];
+            c.lo[i] = f64::NEG_INFINITY;
+            c.hi[i] = f64::INFINITY;
+            c.movable[i] = true;
+        }
+        let e = ev.eval(c.x.as_slice());
+        ev.gradient(&e, &mut c.g);
+        (c, ev)
+    }
+
+    /// One BFGS iteration from `x0` with `c`'s settings; returns the new point.
+    fn one_iteration(c: &mut Core<Dyn>, ev: &mut Evaluator, x0: &[f64; 6]) -> [f64; 6] {
+        c.x.copy_from_slice(x0);
+        let budget = Budget {
+            max_iterations: 1,
+            deadline: None,
+        };
+        let out = run(c, ev, &IkParams::bfgs(), budget);
+        assert_eq!(out.iterations, 1);
+        std::array::from_fn(|i| c.x[i])
+    }
+
+    #[test]
+    fn a_release_factor_of_zero_drops_an_inward_bound_at_once() {
+        let x0 = [0.3, -0.2, 0.5, 0.1, 0.6, -0.4];
+        let (mut c, mut ev) = mover6_run_setup(x0);
+        // The joint with the smallest gradient gets a bound at x0 on the side its descent
+        // leaves: a positive multiplier, but one below 2 |H g| (H = I without that joint).
+        let k = (0..6)
+            .min_by(|a, b| c.g[*a].abs().total_cmp(&c.g[*b].abs()))
+            .unwrap();
+        let gk = c.g[k];
+        assert!(gk != 0.0);
+        if gk > 0.0 {
+            c.hi[k] = x0[k];
+        } else {
+            c.lo[k] = x0[k];
+        }
+        let hg_rest = (0..6)
+            .filter(|i| *i != k)
+            .map(|i| c.g[i] * c.g[i])
+            .sum::<f64>()
+            .sqrt();
+        assert!(gk.abs() < 2.0 * hg_rest, "{gk} vs {hg_rest}");
+        // The toolbox's rule keeps it on its bound for this iteration...
+        c.release_factor = 2.0;
+        let x1 = one_iteration(&mut c, &mut ev, &x0);
+        assert_eq!(x1[k], x0[k]);
+        assert!((0..6).any(|i| x1[i] != x0[i]));
+        // ...a factor of 0 drops it and the joint moves into the box, along -g.
+        c.release_factor = 0.0;
+        let x1 = one_iteration(&mut c, &mut ev, &x0);
+        assert!((x1[k] - x0[k]) * gk < 0.0, "{} -> {}", x0[k], x1[k]);
+    }
+
+    #[test]
+    fn the_first_step_moves_no_variable_by_more_than_its_cap() {
+        let x0 = [0.0; 6];
+        let (mut c, mut ev) = mover6_run_setup(x0);
+        let largest = |x1: &[f64; 6]| (0..6).map(|i| (x1[i] - x0[i]).abs()).fold(0.0, f64::max);
+        // From H = I the first step is -g (or a backtracked part of it): more than 0.1 here.
+        let uncapped = largest(&one_iteration(&mut c, &mut ev, &x0));
+        assert!(uncapped > 0.1, "{uncapped}");
+        c.first_step_max = 0.1;
+        let capped = largest(&one_iteration(&mut c, &mut ev, &x0));
+        assert!(capped <= 0.1 + 1e-15, "{capped}");
+        assert!(capped > 0.0);
+    }
 
     #[test]
     fn projecting_out_a_bound_zeroes_its_row_and_column() {

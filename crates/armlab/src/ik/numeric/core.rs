@@ -50,6 +50,13 @@ where
     /// A run hands over to the Gauss-Newton polish once `PoseErrorNorm` is below this with no
     /// bound active (0: never; set by the solver for each run).
     pub handover_below: f64,
+    /// BFGS drops an active bound whose multiplier exceeds this times `|H g|` (the toolbox's
+    /// 2; 0 on a redundant problem, see [`REDUNDANT_RELEASE`](super::REDUNDANT_RELEASE)).
+    pub release_factor: f64,
+    /// BFGS scales `H = I` so that its first step moves no variable by more than this
+    /// (infinite: no scaling, the toolbox's start; see
+    /// [`REDUNDANT_FIRST_STEP`](super::REDUNDANT_FIRST_STEP)).
+    pub first_step_max: f64,
 }
 
 impl<D: Dim> Core<D>
@@ -76,6 +83,8 @@ where
             movable: vec![false; n],
             periodic: vec![false; n],
             handover_below: 0.0,
+            release_factor: 2.0,
+            first_step_max: f64::INFINITY,
         }
     }
 
@@ -126,29 +135,62 @@ impl Budget {
 /// Iterations over which the cost must at least halve (armlab's stall test, [`StallTest`]).
 pub(crate) const STALL_WINDOW: usize = 50;
 
+/// Iterations of BFGS's bound stall test: with a bound active at the end of a window of this
+/// many iterations, the cost must have fallen below [`BOUND_STALL_RATIO`] times its value at
+/// the window's start, or the run ends with flag 5 (armlab's addition; see the module
+/// `bfgs`).
+pub(crate) const BOUND_STALL_WINDOW: usize = 10;
+
+/// The cost ratio of [`BOUND_STALL_WINDOW`].
+pub(crate) const BOUND_STALL_RATIO: f64 = 0.9;
+
 /// armlab's stall test, shared by BFGS, LM and the generalized IK's LM (the toolbox has none):
 /// a run whose cost does not at least halve over [`STALL_WINDOW`] iterations is crawling along
-/// a valley or a bound, and ends with flag 5, leaving the budget to a restart.
+/// a valley or a bound, and ends with flag 5, leaving the budget to a restart. BFGS also runs
+/// one with [`BOUND_STALL_WINDOW`] and [`BOUND_STALL_RATIO`] that only counts while a bound is
+/// active.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct StallTest {
     /// The cost at the start of the current window.
     f_window: f64,
+    /// Iterations per window.
+    window: usize,
+    /// The largest ratio of the cost at a window's end to its start that is not a stall.
+    ratio: f64,
 }
 
 impl StallTest {
-    /// A test whose first window starts at cost `f`.
+    /// A test whose first window starts at cost `f`: [`STALL_WINDOW`] iterations to halve it.
     pub fn new(f: f64) -> Self {
-        StallTest { f_window: f }
+        Self::with(STALL_WINDOW, 0.5, f)
+    }
+
+    /// A test of windows of `window` iterations (above 0) over which the cost must fall below
+    /// `ratio` times its value at the window's start; the first starts at cost `f`.
+    pub fn with(window: usize, ratio: f64, f: f64) -> Self {
+        StallTest {
+            f_window: f,
+            window,
+            ratio,
+        }
     }
 
     /// Whether the run has stalled, checked when `iterations` (above 0) closes a window: the
-    /// cost `f` is more than half the window's first; otherwise a new window starts at `f`.
+    /// cost `f` is more than `ratio` times the window's first; otherwise a new window starts at
+    /// `f`.
     #[inline]
     pub fn stalled(&mut self, iterations: usize, f: f64) -> bool {
-        if iterations == 0 || iterations % STALL_WINDOW != 0 {
+        self.stalled_if(true, iterations, f)
+    }
+
+    /// [`stalled`](Self::stalled), but a window that closes with `counts` false is never a
+    /// stall (a new window starts at `f` all the same).
+    #[inline]
+    pub fn stalled_if(&mut self, counts: bool, iterations: usize, f: f64) -> bool {
+        if iterations == 0 || iterations % self.window != 0 {
             return false;
         }
-        if f > 0.5 * self.f_window {
+        if counts && f > self.ratio * self.f_window {
             return true;
         }
         self.f_window = f;
@@ -185,3 +227,26 @@ pub(crate) const CLOCK_EVERY: usize = 4;
 
 /// One algorithm run from `core.x`, leaving its result in `core.x`.
 pub(crate) type RunFn<D> = fn(&mut Core<D>, &mut Evaluator, &IkParams, Budget) -> RunOutcome;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stall_tests_close_windows_at_their_length_and_ratio() {
+        // Windows of 10 iterations, the cost must fall below 0.9 of the window's start.
+        let mut t = StallTest::with(10, 0.9, 1.0);
+        assert!(!t.stalled(5, 0.99)); // not a window's end
+        assert!(!t.stalled(10, 0.85)); // 0.85 < 0.9: a new window starts at 0.85
+        assert!(t.stalled(20, 0.8)); // 0.8 > 0.9 * 0.85 = 0.765
+                                     // A window that does not count never stalls, and still restarts the window.
+        let mut t = StallTest::with(10, 0.9, 1.0);
+        assert!(!t.stalled_if(false, 10, 0.99));
+        assert!(!t.stalled_if(true, 20, 0.8)); // 0.8 < 0.9 * 0.99
+        assert!(t.stalled_if(true, 30, 0.75)); // 0.75 > 0.9 * 0.8 = 0.72
+                                               // The default: 50 iterations to halve.
+        let mut t = StallTest::new(1.0);
+        assert!(!t.stalled(49, 0.9));
+        assert!(t.stalled(50, 0.51));
+    }
+}

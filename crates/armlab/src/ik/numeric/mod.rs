@@ -40,7 +40,10 @@
 //!    (BFGS, no bound active) or [`LM_HANDOVER_BELOW`] (LM, no variable on a bound), and
 //!    resumes, without a handover, from the polished point if the polish does not reach the
 //!    tolerance: BFGS's local convergence from `H = I`, and LM's with its bias of 0.0025, are
-//!    slow where Gauss-Newton's is quadratic.
+//!    slow where Gauss-Newton's is quadratic. A BFGS run on a redundant problem hands over
+//!    below [`REDUNDANT_HANDOVER_BELOW`], drops a bound as soon as the gradient points into
+//!    the box ([`REDUNDANT_RELEASE`]) and starts with a step of at most
+//!    [`REDUNDANT_FIRST_STEP`]; LM on a redundant problem does not hand over.
 //! 5. Returns the best configuration seen, with `status` `success` only if its
 //!    `PoseErrorNorm < SolutionTolerance`.
 //!
@@ -111,13 +114,47 @@ pub const POLISH_BIAS: f64 = 1e-10;
 /// active, unless the problem is redundant (more variables than non-zero weights). Median and
 /// mean BFGS iterations on the peer-bench kit's Mover6 poses from q = 0 (a polish of at most
 /// [`HANDOVER_ITERATIONS`]): no handover 41 / 46.5, 0.2: 20 / 23.9, 0.4: 16 / 20.4; on the
-/// UR5 34 / 44.6 without, 16 / 35.1 with 0.4. On the Panda (redundant) every threshold cost
-/// iterations and success.
+/// UR5 34 / 44.6 without, 16 / 35.1 with 0.4. A redundant problem has its own threshold,
+/// [`REDUNDANT_HANDOVER_BELOW`].
 pub const HANDOVER_BELOW: f64 = 0.4;
 /// Iterations the polish after a handover may take at most before the run resumes (the
 /// Mover6's mean iterations with at most 10: 29.3, 20: 24.9, 40: 20.4, 200: 19.7; the UR5's
 /// 34.0, 34.4, 35.1, 46.8).
 pub const HANDOVER_ITERATIONS: usize = 40;
+/// The handover threshold of a BFGS run on a redundant problem (more variables than non-zero
+/// weights, e.g. a 7-joint arm and a full pose). With the toolbox's bound release every
+/// threshold tried cost iterations and success on the Panda; with [`REDUNDANT_RELEASE`] (and
+/// before [`REDUNDANT_FIRST_STEP`]), on the Panda (example-robot-data, the peer-bench kit's
+/// protocol, first 3000 poses) median / mean iterations: none 60 / 94.2, 0.01 55 / 89.9, 0.05
+/// 52 / 87.9, 0.2 49 / 86.3, 0.4 46 / 86.3 with a longer tail (mean time up by 15 %), 1.0 one
+/// failure. With everything in place (10,000 poses, the best of 3 timings per pose), no
+/// handover against 0.2: median 30.7 -> 25.3 us, the mean unchanged (46 us): the polish of
+/// the handovers that fail (a quarter of them) costs what the others save.
+pub const REDUNDANT_HANDOVER_BELOW: f64 = 0.2;
+/// The toolbox's rule for dropping an active bound in BFGS: its multiplier exceeds twice
+/// `|H g|`.
+pub const TOOLBOX_RELEASE: f64 = 2.0;
+/// armlab's rule on a redundant problem: BFGS drops the active bound with the largest positive
+/// multiplier (the gradient points into the box) at once, whatever `|H g|`. With the toolbox's
+/// factor of 2 a bound reached early (a random start, or q = 0 clamped onto the Panda's joint 4
+/// bound, where the arm is stretched out) is kept until the run has nearly converged on it:
+/// on the Panda 58 % of BFGS's first runs ended at such a point of the bounds with
+/// `PoseErrorNorm` 0.01 to 0.8, and 60 % of random restarts did. Factor 2 / 1 / 0.5 / 0: first
+/// runs that succeed 42.5 / 48.2 / 54.7 / 57.5 % (first 3000 poses), median iterations of a
+/// solve 84 / 75 / 63 / 60. On a problem that is not redundant (the Mover6 with its driver
+/// limits) a factor of 0 lost 6 of 10,000 solves (99.99 -> 99.93 %), so those keep the
+/// toolbox's rule.
+pub const REDUNDANT_RELEASE: f64 = 0.0;
+/// On a redundant problem, BFGS's first `H = I` is scaled so that its first step, `-H g`,
+/// moves no free variable by more than this (radians for a revolute joint): from `H = I` a
+/// gradient of 2 (the Panda at q = 0) is a first step of 2 rad, which lands joints on their
+/// bounds. On the Panda's 10,000 poses (with [`REDUNDANT_RELEASE`] and
+/// [`REDUNDANT_HANDOVER_BELOW`]): no cap: median / mean iterations 49 / 88.1, 10,307 random
+/// restarts; 0.5: 41 / 79.6, 6502; 1.0: 39 / 76.8, 6731; 1.5: 37 / 74.7, 6729. On problems
+/// that are not redundant a cap of 1 did not pay: mean iterations on the kit's Mover6 poses
+/// 20.4 -> 21.4, UR5 35.1 -> 35.5, the Mover6 with its driver limits 54.5 -> 51.6 but 2 more
+/// failures in 10,000 (99.99 -> 99.97 %); it is not applied there.
+pub const REDUNDANT_FIRST_STEP: f64 = 1.5;
 /// [`HANDOVER_BELOW`] for Levenberg-Marquardt (its own steps are Gauss-Newton's, damped by
 /// `f + DampingBias`: only the bias of 0.0025 slows it near a solution). Median and mean LM
 /// iterations without / with 0.05 (0.4): the kit's Mover6 poses from q = 0 27 / 60.5 -> 16 /
@@ -441,13 +478,21 @@ where
         .filter(|&k| c.movable[k] && c.lo[k] < c.hi[k])
         .count();
     let weighted = ev.w.iter().filter(|w| **w > 0.0).count();
-    let handover = if variables > weighted {
-        0.0
-    } else if algorithm == Algorithm::LevenbergMarquardt {
-        LM_HANDOVER_BELOW
-    } else {
-        HANDOVER_BELOW
+    let redundant = variables > weighted;
+    let handover = match (redundant, algorithm) {
+        (true, Algorithm::LevenbergMarquardt) => 0.0,
+        (true, _) => REDUNDANT_HANDOVER_BELOW,
+        (false, Algorithm::LevenbergMarquardt) => LM_HANDOVER_BELOW,
+        (false, _) => HANDOVER_BELOW,
     };
+    // BFGS's active set and first step on a redundant problem (armlab's choices).
+    if redundant {
+        c.release_factor = REDUNDANT_RELEASE;
+        c.first_step_max = REDUNDANT_FIRST_STEP;
+    } else {
+        c.release_factor = TOOLBOX_RELEASE;
+        c.first_step_max = f64::INFINITY;
+    }
     let deadline = start.checked_add(p.max_time);
     // Gauss-Newton polish: error damping with a tiny bias, no gradient or error-change exit.
     let polish = IkParams {
