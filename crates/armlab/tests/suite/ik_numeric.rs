@@ -27,6 +27,12 @@ fn mover6() -> Model {
 /// unit axes, one continuous joint, one non-principal axis, a rotated fixed tool frame) plus two
 /// side branches off the tool's path: a prismatic finger and a revolute camera mast.
 fn urdf_like_arm() -> Model {
+    urdf_like_arm_with(true, true)
+}
+
+/// [`urdf_like_arm`] with or without its finger and its mast: 7, 8 or 9 configuration
+/// entries.
+fn urdf_like_arm_with(with_finger: bool, with_mast: bool) -> Model {
     let mut t = RigidBodyTree::new("world").unwrap();
     let mut add = |name: &str, parent: &str, joint: Joint, xyz: [f64; 3], rpy: [f64; 3]| {
         let mut j = joint;
@@ -107,14 +113,18 @@ fn urdf_like_arm() -> Model {
         [0.0, 0.0, 0.107],
         [0.0, 0.0, -FRAC_PI_4],
     );
-    add("finger", "link7", finger, [0.0, 0.0, 0.1], [0.0; 3]);
-    add(
-        "mast",
-        "link0",
-        rev("mast_joint", [0.0, 0.0, 1.0], -1.0, 1.0),
-        [0.2, 0.0, 0.0],
-        [0.0; 3],
-    );
+    if with_finger {
+        add("finger", "link7", finger, [0.0, 0.0, 0.1], [0.0; 3]);
+    }
+    if with_mast {
+        add(
+            "mast",
+            "link0",
+            rev("mast_joint", [0.0, 0.0, 1.0], -1.0, 1.0),
+            [0.2, 0.0, 0.0],
+            [0.0; 3],
+        );
+    }
     t.compile().unwrap()
 }
 
@@ -393,6 +403,20 @@ fn urdf_like_arm_round_trips_and_keeps_side_branches() {
     assert!(sol.report.num_random_restarts > 0);
     assert_eq!(sol.config[fi], 0.03);
     assert_eq!(sol.config[mi], -0.7);
+}
+
+#[test]
+fn seven_and_eight_joint_models_round_trip() {
+    // 7 and 8 configuration entries run on fixed-size buffers, 9 on dynamic ones: the same
+    // arm solves alike through each (every success checked by FK in `round_trips`).
+    for (finger, mast, nq) in [(false, false, 7), (true, false, 8), (true, true, 9)] {
+        let model = urdf_like_arm_with(finger, mast);
+        assert_eq!(model.nq(), nq);
+        for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+            let rate = round_trips(&model, "tool", alg, 200, 15, Weights::ONES);
+            assert!(rate >= 0.97, "{nq} joints, {alg:?}: success rate {rate}");
+        }
+    }
 }
 
 #[test]

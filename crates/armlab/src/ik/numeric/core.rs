@@ -1,5 +1,6 @@
-//! Buffers shared by both algorithms, generic over the dimension so that a 6-joint robot runs on
-//! stack-allocated 6x6 matrices and any other size on matrices allocated once.
+//! Buffers shared by both algorithms, generic over the dimension so that a robot with 6, 7 or 8
+//! configuration entries runs on fixed-size matrices and any other size on matrices allocated
+//! once.
 
 use super::cost::Evaluator;
 use crate::ik::{ExitFlag, IkParams};
@@ -19,7 +20,8 @@ pub(crate) enum VarState {
     Frozen,
 }
 
-/// Every buffer a run needs; `D` is `U6` for six joints and `Dyn` otherwise.
+/// Every buffer a run needs; `D` is `U6`, `U7` or `U8` for that many configuration entries and
+/// `Dyn` otherwise.
 #[derive(Debug)]
 pub(crate) struct Core<D: Dim>
 where
