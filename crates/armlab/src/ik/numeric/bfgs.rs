@@ -134,13 +134,16 @@ where
         if stall.stalled(iterations, cur.f) {
             return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
         }
-        // armlab's bound stall test: a slow run with a bound active ends early.
-        let on_bound = c
-            .state
-            .iter()
-            .any(|s| matches!(s, VarState::AtUpper | VarState::AtLower));
-        if bound_stall.stalled_if(on_bound, iterations, cur.f) {
-            return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+        // armlab's bound stall test: a slow run with a bound active ends early (the bounds
+        // are looked at only where a window closes).
+        if iterations > 0 && iterations % BOUND_STALL_WINDOW == 0 {
+            let on_bound = c
+                .state
+                .iter()
+                .any(|s| matches!(s, VarState::AtUpper | VarState::AtLower));
+            if bound_stall.stalled_if(on_bound, iterations, cur.f) {
+                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+            }
         }
         iterations += 1;
 
