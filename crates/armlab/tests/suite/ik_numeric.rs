@@ -841,7 +841,13 @@ fn bad_input_is_a_typed_error() {
 
 #[test]
 fn solve_into_allocates_nothing() {
-    for (model, body) in [(mover6(), "link6"), (urdf_like_arm(), "tool")] {
+    // Fixed-size buffers (6 and 8 configuration entries) and dynamic ones (9).
+    let models = [
+        (mover6(), "link6"),
+        (urdf_like_arm_with(true, false), "tool"),
+        (urdf_like_arm(), "tool"),
+    ];
+    for (model, body) in models {
         let b = model.frame(body).unwrap();
         let q0 = model.home_configuration();
         let mut rng = ChaCha8Rng::seed_from_u64(17);
