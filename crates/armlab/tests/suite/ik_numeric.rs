@@ -27,6 +27,12 @@ fn mover6() -> Model {
 /// unit axes, one continuous joint, one non-principal axis, a rotated fixed tool frame) plus two
 /// side branches off the tool's path: a prismatic finger and a revolute camera mast.
 fn urdf_like_arm() -> Model {
+    urdf_like_arm_with(true, true)
+}
+
+/// [`urdf_like_arm`] with or without its finger and its mast: 7, 8 or 9 configuration
+/// entries.
+fn urdf_like_arm_with(with_finger: bool, with_mast: bool) -> Model {
     let mut t = RigidBodyTree::new("world").unwrap();
     let mut add = |name: &str, parent: &str, joint: Joint, xyz: [f64; 3], rpy: [f64; 3]| {
         let mut j = joint;
@@ -107,14 +113,18 @@ fn urdf_like_arm() -> Model {
         [0.0, 0.0, 0.107],
         [0.0, 0.0, -FRAC_PI_4],
     );
-    add("finger", "link7", finger, [0.0, 0.0, 0.1], [0.0; 3]);
-    add(
-        "mast",
-        "link0",
-        rev("mast_joint", [0.0, 0.0, 1.0], -1.0, 1.0),
-        [0.2, 0.0, 0.0],
-        [0.0; 3],
-    );
+    if with_finger {
+        add("finger", "link7", finger, [0.0, 0.0, 0.1], [0.0; 3]);
+    }
+    if with_mast {
+        add(
+            "mast",
+            "link0",
+            rev("mast_joint", [0.0, 0.0, 1.0], -1.0, 1.0),
+            [0.2, 0.0, 0.0],
+            [0.0; 3],
+        );
+    }
     t.compile().unwrap()
 }
 
@@ -293,6 +303,66 @@ fn the_handover_keeps_the_budget_and_an_honest_status() {
 }
 
 #[test]
+fn a_redundant_arm_from_zero_leaves_its_bounds_and_keeps_the_budget() {
+    // The Panda-like arm from q = 0 clamped into its limits: joint 4 onto its upper bound
+    // (the arm stretched out), joint 6 onto its lower. With the toolbox's active set (a bound
+    // is dropped only once its multiplier exceeds 2 |H g|) and first step (H = I), 168 of
+    // these 400 first runs succeeded and the solves took 48,339 iterations with restarts;
+    // with armlab's rules for redundant problems (drop at once, first step at most 1.5 rad,
+    // handover below 0.2, bound stall test) 248 and 31,199.
+    let model = urdf_like_arm();
+    let b = model.frame("tool").unwrap();
+    let (lo, hi) = (model.lower_limits(), model.upper_limits());
+    let q0: Vec<f64> = (0..model.nq())
+        .map(|k| 0.0f64.clamp(lo[k], hi[k]))
+        .collect();
+    assert_eq!(q0[model.joint_index("j4").unwrap()], -0.07);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let targets: Vec<Pose> = (0..400)
+        .map(|_| fk(&model, &model.random_configuration(&mut rng), b))
+        .collect();
+    let check = |t: &Pose, sol: &IkSolution| {
+        let err = pose_error_norm(t, &fk(&model, &sol.config, b), &Weights::ONES);
+        assert!((err - sol.report.pose_error_norm).abs() < 1e-12);
+        assert!(within_limits(&model, &sol.config));
+        assert_eq!(sol.report.status == IkStatus::Success, err < 1e-6);
+        err < 1e-6
+    };
+    let first = targets
+        .iter()
+        .filter(|t| {
+            check(
+                t,
+                &solve_without_restarts(&model, Algorithm::Bfgs, b, t, &q0),
+            )
+        })
+        .count();
+    assert!(first >= 220, "first runs that succeed: {first} of 400");
+    let mut ik = NumericSolver::with_defaults(model.clone(), Algorithm::Bfgs).unwrap();
+    let mut iterations = 0;
+    for t in &targets {
+        let sol = ik.solve(b, t, &Weights::ONES, &q0).unwrap();
+        assert!(check(t, &sol), "{:?}", sol.report);
+        iterations += sol.report.iterations;
+    }
+    assert!(iterations <= 40_000, "{iterations} iterations");
+    // Whatever the budget (cut in a run, in the handover's polish or in the resumed run), the
+    // iterations stay within it and the status is the answer's.
+    for max_iterations in [1, 5, 12, 20, 40] {
+        let p = IkParams {
+            max_iterations,
+            ..IkParams::bfgs()
+        };
+        let mut ik = NumericSolver::new(model.clone(), Algorithm::Bfgs, p).unwrap();
+        for t in &targets[..40] {
+            let sol = ik.solve(b, t, &Weights::ONES, &q0).unwrap();
+            assert!(sol.report.iterations <= max_iterations, "{:?}", sol.report);
+            check(t, &sol);
+        }
+    }
+}
+
+#[test]
 fn lab_task1_round_trips() {
     let model = armlab::robots::lab_task1().unwrap().compile().unwrap();
     for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
@@ -333,6 +403,20 @@ fn urdf_like_arm_round_trips_and_keeps_side_branches() {
     assert!(sol.report.num_random_restarts > 0);
     assert_eq!(sol.config[fi], 0.03);
     assert_eq!(sol.config[mi], -0.7);
+}
+
+#[test]
+fn seven_and_eight_joint_models_round_trip() {
+    // 7 and 8 configuration entries run on fixed-size buffers, 9 on dynamic ones: the same
+    // arm solves alike through each (every success checked by FK in `round_trips`).
+    for (finger, mast, nq) in [(false, false, 7), (true, false, 8), (true, true, 9)] {
+        let model = urdf_like_arm_with(finger, mast);
+        assert_eq!(model.nq(), nq);
+        for alg in [Algorithm::Bfgs, Algorithm::LevenbergMarquardt] {
+            let rate = round_trips(&model, "tool", alg, 200, 15, Weights::ONES);
+            assert!(rate >= 0.97, "{nq} joints, {alg:?}: success rate {rate}");
+        }
+    }
 }
 
 #[test]
@@ -757,7 +841,13 @@ fn bad_input_is_a_typed_error() {
 
 #[test]
 fn solve_into_allocates_nothing() {
-    for (model, body) in [(mover6(), "link6"), (urdf_like_arm(), "tool")] {
+    // Fixed-size buffers (6 and 8 configuration entries) and dynamic ones (9).
+    let models = [
+        (mover6(), "link6"),
+        (urdf_like_arm_with(true, false), "tool"),
+        (urdf_like_arm(), "tool"),
+    ];
+    for (model, body) in models {
         let b = model.frame(body).unwrap();
         let q0 = model.home_configuration();
         let mut rng = ChaCha8Rng::seed_from_u64(17);
