@@ -4,7 +4,10 @@
 //! `atan2(y, x)` reduces to `t = min(|x|, |y|) / max(|x|, |y|)` in `[0, 1]`, then to
 //! `u = (t - c) / (1 + t c)` with `c = j / 16` the nearest sixteenth, so
 //! `atan t = atan c + atan u` with `|u| <= 1/32`, where the Taylor series
-//! `u - u^3/3 + ... - u^11/11` is exact to a relative `2^-60 / 13`. The octant and signs
+//! `u - u^3/3 + ... + u^9/9` is exact to a relative `u^10 / 11 <= 2^-50 / 11` (below half a
+//! unit in the last place of `atan u`, and `2^-55 / 11` of the result for `c > 0`; the term
+//! `u^11/11` it had measured 3 % of the closed form's time, its latency on every angle's
+//! path). The octant and signs
 //! come back with `pi/2 - r`, `pi - r` and the sign of `y`. The error is a few units in the
 //! last place of the result (the unit test bounds it against `f64::atan2`); zeros,
 //! infinities and NaN go to the library.
@@ -55,9 +58,7 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     let c = (shifted - SHIFTER) * (1.0 / 16.0);
     let u = (t - c) / (1.0 + t * c);
     let z = u * u;
-    let series = u + u
-        * z
-        * (-1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0 + z * (1.0 / 9.0 + z * (-1.0 / 11.0)))));
+    let series = u + u * z * (-1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0 + z * (1.0 / 9.0))));
     let r = ATAN_SIXTEENTHS[j.min(16)] + series;
     // Octant, then half plane: r, pi/2 - r; then r or pi - r. The sign is y's.
     let r = swap * FRAC_PI_2 + (1.0 - 2.0 * swap) * r;

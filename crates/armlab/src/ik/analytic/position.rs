@@ -162,12 +162,20 @@ impl AnalyticSolver {
             // The arm's plane seen from the base: its "up" is the base's z turned back by
             // joint 1, `R1^T z`, the third row of R1.
             let up_arm = sf.e1.r.row(2).transpose();
+            let mut first: Option<Elbow> = None;
             for &phi in phis.iter().take(nphi) {
                 let pp = ab + bb * phi.c + hxb * phi.s;
                 let a2 = sp1(&h2, &pp, &t);
                 let a3 = phi.times_sign(self.s3);
                 let arm = self.chain.arm_frame(&sf, a2, a3, ctx.verify);
-                let elbow = elbow_label(&h2, a2, ab, &t, t2, &up_arm, tol);
+                // The two elbow roots are mirror images across the shoulder-to-wrist line:
+                // the second has the other name.
+                let elbow = match first {
+                    None => elbow_label(&h2, a2, ab, &t, t2, &up_arm, tol),
+                    Some(Elbow::Up) => Elbow::Down,
+                    Some(Elbow::Down) => Elbow::Up,
+                };
+                first = Some(elbow);
                 let f = [f1, self.fit(ctx, 1, a2.q), self.fit(ctx, 2, a3.q)];
                 self.wrist(ctx, out, &arm, f, shoulder, elbow, sing1);
             }
