@@ -56,15 +56,22 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     let shifted = t * 16.0 + SHIFTER;
     let j = (shifted.to_bits() & 0x1f) as usize;
     let c = (shifted - SHIFTER) * (1.0 / 16.0);
-    let u = (t - c) / (1.0 + t * c);
-    let z = u * u;
-    let series = u + u * z * (-1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0 + z * (1.0 / 9.0))));
-    let r = ATAN_SIXTEENTHS[j.min(16)] + series;
-    // Octant, then half plane: r, pi/2 - r; then r or pi - r. The sign is y's.
-    let r = swap * FRAC_PI_2 + (1.0 - 2.0 * swap) * r;
+    // Octant, then half plane: r, pi/2 - r; then r or pi - r (the sign is y's), with
+    // r = atan c + atan u. The part from the table, `offset`, and the sign of `atan u` are
+    // known before the series: computed beside it, they leave one multiply-add after it
+    // (the series' latency is on the path of every angle).
     let west = f64::from(u8::from(x < 0.0));
     let (o2, s2) = (west * PI, 1.0 - 2.0 * west);
-    (o2 + s2 * r).copysign(y)
+    let flip = 1.0 - 2.0 * swap;
+    let offset = o2 + s2 * (swap * FRAC_PI_2 + flip * ATAN_SIXTEENTHS[j.min(16)]);
+    let sign = s2 * flip;
+    let u = (t - c) / (1.0 + t * c);
+    let z = u * u;
+    // u - u^3/3 + u^5/5 - u^7/7 + u^9/9, the polynomial in z by Estrin's scheme.
+    let z2 = z * z;
+    let p = (-1.0 / 3.0 + z * (1.0 / 5.0)) + z2 * (-1.0 / 7.0 + z * (1.0 / 9.0));
+    let series = u + u * z * p;
+    (offset + sign * series).copysign(y)
 }
 
 #[cfg(test)]
