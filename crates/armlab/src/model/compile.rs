@@ -4,7 +4,7 @@ use super::Model;
 use crate::error::{join_names, Error, Result};
 use crate::spatial::Pose;
 use crate::tree::{JointType, RigidBodyTree};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
@@ -52,6 +52,9 @@ pub(crate) enum Motion {
 /// Where a frame's joint frame sits: `x_base_joint = x_base_parent * jtp`, specialised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Place {
+    /// The parent is the base and `jtp` a pure translation: `x_base_joint = jtp`, its rotation
+    /// the identity.
+    Origin,
     /// The parent is the base: `x_base_joint = jtp`.
     FromBase,
     /// `jtp` is a pure translation: the parent's rotation carries over.
@@ -74,6 +77,39 @@ pub(crate) enum Op {
     Rev(Vector3<f64>),
     /// Prismatic along a unit axis.
     Prismatic(Vector3<f64>),
+}
+
+impl Step {
+    /// The angle of a revolute joint about a principal axis at configuration `q`,
+    /// `sign * value + offset`; `None` for any other step.
+    #[inline(always)]
+    pub(crate) fn principal_angle(&self, q: &[f64]) -> Option<f64> {
+        match self.op {
+            Op::RevX(sign) | Op::RevY(sign) | Op::RevZ(sign) => {
+                Some(sign * self.q.value(q) + self.offset)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The angle `a` if `r` is exactly a rotation about principal axis `e_k`: row and column `k`
+/// those of the identity, the other two rows and columns `[[c, -s], [s, c]]` (with equal
+/// entries, not merely close ones); then `a = atan2(s, c)`.
+fn angle_about(r: &Matrix3<f64>, k: usize) -> Option<f64> {
+    let (u, v) = match k {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    for j in 0..3 {
+        let e = if j == k { 1.0 } else { 0.0 };
+        if r[(k, j)] != e || r[(j, k)] != e {
+            return None;
+        }
+    }
+    let (c, s) = (r[(u, u)], r[(v, u)]);
+    (r[(v, v)] == c && r[(u, v)] == -s && c.is_finite() && s.is_finite()).then(|| s.atan2(c))
 }
 
 impl Op {
@@ -107,8 +143,14 @@ impl Op {
 pub(crate) struct Step {
     pub(crate) parent: usize,
     pub(crate) place: Place,
+    /// `JointToParent`, except for a revolute joint about a principal axis `e_k` whose
+    /// `JointToParent` rotation is itself a rotation about `e_k` by an angle `a`: then
+    /// `R_jtp * R_k(theta) = R_k(a + theta)`, so the rotation is dropped here (the identity)
+    /// and `a` kept as [`offset`](Self::offset).
     pub(crate) jtp: Pose,
     pub(crate) op: Op,
+    /// Added to a principal-axis revolute joint's angle (see [`jtp`](Self::jtp)); 0 otherwise.
+    pub(crate) offset: f64,
     pub(crate) q: QSource,
     /// `ChildToJoint`, applied last unless `ctj_identity`.
     pub(crate) ctj: Pose,
@@ -262,27 +304,39 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         }
     }
     m.steps = (0..n)
-        .map(|i| Step {
-            parent: m.parent[i],
-            place: if m.parent[i] == 0 {
-                Place::FromBase
-            } else if m.jtp[i].rotation == nalgebra::Rotation3::identity() {
-                Place::Translation
-            } else {
-                Place::General
-            },
-            jtp: m.jtp[i],
-            op: Op::new(m.motion[i]),
-            q: m.qsrc[i],
-            ctj: m.ctj[i],
-            ctj_identity: m.ctj_identity[i],
-            jac: match (m.qsrc[i], Op::new(m.motion[i]).principal()) {
-                (QSource::None, _) => JacAxis::None,
-                (QSource::Index(q), Some((k, sign))) if m.ctj_identity[i] => {
-                    JacAxis::Principal { q, k, sign }
+        .map(|i| {
+            let op = Op::new(m.motion[i]);
+            let mut jtp = m.jtp[i];
+            let mut offset = 0.0;
+            if let Some((k, _)) = op.principal() {
+                if let Some(a) = angle_about(jtp.rotation.matrix(), k) {
+                    jtp.rotation = Rotation3::identity();
+                    offset = a;
                 }
-                _ => JacAxis::General,
-            },
+            }
+            let pure_translation = jtp.rotation == Rotation3::identity();
+            Step {
+                parent: m.parent[i],
+                place: match (m.parent[i] == 0, pure_translation) {
+                    (true, true) => Place::Origin,
+                    (true, false) => Place::FromBase,
+                    (false, true) => Place::Translation,
+                    (false, false) => Place::General,
+                },
+                jtp,
+                op,
+                offset,
+                q: m.qsrc[i],
+                ctj: m.ctj[i],
+                ctj_identity: m.ctj_identity[i],
+                jac: match (m.qsrc[i], op.principal()) {
+                    (QSource::None, _) => JacAxis::None,
+                    (QSource::Index(q), Some((k, sign))) if m.ctj_identity[i] => {
+                        JacAxis::Principal { q, k, sign }
+                    }
+                    _ => JacAxis::General,
+                },
+            }
         })
         .collect();
     m.has_mimic = m.qsrc.iter().any(|s| matches!(s, QSource::Mimic { .. }));

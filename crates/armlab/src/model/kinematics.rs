@@ -1,7 +1,7 @@
 //! Forward kinematics and Jacobians.
 
 use super::{FrameId, JacAxis, Model, Op, Place, QSource, Step, Workspace};
-use crate::spatial::trig::sin_cos;
+use crate::spatial::trig::sin_cos_lanes;
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 
@@ -51,10 +51,34 @@ fn rotated_from<const I: usize>(dst: &mut Matrix3<f64>, src: &Matrix3<f64>, s: f
     }
 }
 
-/// `x = parent * jtp * R_I(q)` for a revolute joint about principal axis `I`.
+/// Writes the rotation of angle `(s, c)` about principal axis `I` into `dst`.
+#[inline(always)]
+fn rotation_about<const I: usize>(dst: &mut Matrix3<f64>, s: f64, c: f64) {
+    let (u, v, w) = match I {
+        0 => (1, 2, 0),
+        1 => (2, 0, 1),
+        _ => (0, 1, 2),
+    };
+    dst[(u, u)] = c;
+    dst[(v, u)] = s;
+    dst[(w, u)] = 0.0;
+    dst[(u, v)] = -s;
+    dst[(v, v)] = c;
+    dst[(w, v)] = 0.0;
+    dst[(u, w)] = 0.0;
+    dst[(v, w)] = 0.0;
+    dst[(w, w)] = 1.0;
+}
+
+/// `x = parent * jtp * R_I(theta)` for a revolute joint about principal axis `I`, `(s, c)` the
+/// sine and cosine of its angle.
 #[inline(always)]
 fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64, c: f64) {
     match st.place {
+        Place::Origin => {
+            x.translation = st.jtp.translation;
+            rotation_about::<I>(x.rotation.matrix_mut_unchecked(), s, c);
+        }
         Place::FromBase => {
             x.translation = st.jtp.translation;
             rotated_from::<I>(
@@ -85,7 +109,7 @@ fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64,
 #[inline(always)]
 fn place(x: &mut Pose, parent: &Pose, st: &Step) {
     match st.place {
-        Place::FromBase => *x = st.jtp,
+        Place::Origin | Place::FromBase => *x = st.jtp,
         Place::Translation => {
             x.translation.vector =
                 parent.translation.vector + parent.rotation * st.jtp.translation.vector;
@@ -96,26 +120,19 @@ fn place(x: &mut Pose, parent: &Pose, st: &Step) {
 }
 
 /// One frame's forward-kinematics step, `x = parent * jtp * M(q) * ctj`, with the frame's
-/// case (placement from the base, pure translation or general; motion about x, y, z, a general
-/// axis, or prismatic; `ctj` identity or not) resolved when the model was compiled. This is
-/// the one place where each joint type's motion is written: the model's FK of every frame
-/// and the numeric IK's FK along one body's path ([`fk_steps`]) both run it.
+/// case (placement from the base, pure translation or general; motion about x, y, z, a
+/// general axis, or prismatic; `ctj` identity or not) resolved when the model was compiled.
+/// This is the one place where each joint type's motion is written: the model's FK of every
+/// frame and the numeric IK's FK along one body's path ([`fk_steps`]) both run it. For a
+/// revolute joint about a principal axis, `(s, c)` are the sine and cosine of its
+/// [`principal_angle`](Step::principal_angle), computed beforehand; other steps ignore them.
 #[inline(always)]
-pub(crate) fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64]) {
+fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64], (s, c): (f64, f64)) {
     match st.op {
         Op::Fixed => place(x, parent, st),
-        Op::RevX(sign) => {
-            let (s, c) = sin_cos(sign * st.q.value(q));
-            place_rotated::<0>(x, parent, st, s, c);
-        }
-        Op::RevY(sign) => {
-            let (s, c) = sin_cos(sign * st.q.value(q));
-            place_rotated::<1>(x, parent, st, s, c);
-        }
-        Op::RevZ(sign) => {
-            let (s, c) = sin_cos(sign * st.q.value(q));
-            place_rotated::<2>(x, parent, st, s, c);
-        }
+        Op::RevX(_) => place_rotated::<0>(x, parent, st, s, c),
+        Op::RevY(_) => place_rotated::<1>(x, parent, st, s, c),
+        Op::RevZ(_) => place_rotated::<2>(x, parent, st, s, c),
         Op::Rev(a) => {
             place(x, parent, st);
             let rot = nalgebra::Rotation3::from_axis_angle(
@@ -134,16 +151,69 @@ pub(crate) fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64]) {
     }
 }
 
+/// How many principal-axis joint angles [`fk_steps`] takes the sines and cosines of at once
+/// (in pairs, [`sin_cos_lanes`] on two lanes); a chain with more takes them in batches.
+const BATCH: usize = 8;
+
 /// Forward kinematics of a list of steps, parents before children: `poses[i]` from
 /// `poses[steps[i].parent]` ([`fk_step`]) for `i >= 1`, `steps[i].parent < i`. `poses[0]`
 /// (the base) is not written; `poses` must be at least as long as `steps`.
+///
+/// The sines and cosines of the principal-axis revolute joints depend on `q` alone, not on the
+/// chain, so they are computed first, up to [`BATCH`] joints at a time and two per vector
+/// operation; the chain of products then only waits on its own multiplications.
 #[inline(always)]
 pub(crate) fn fk_steps(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
-    let poses = &mut poses[..steps.len()];
-    for (i, st) in steps.iter().enumerate().skip(1) {
-        // `parent < i`: split the slice to read the parent while writing the child in place.
-        let (done, rest) = poses.split_at_mut(i);
-        fk_step(&mut rest[0], &done[st.parent], st, q);
+    let n = steps.len();
+    let poses = &mut poses[..n];
+    let mut i = 1;
+    while i < n {
+        // The angles of the next steps, up to BATCH of them; `end` is the first step left
+        // for the next batch.
+        let mut angles = [0.0; BATCH];
+        let mut m = 0;
+        let mut end = i;
+        while end < n {
+            if let Some(a) = steps[end].principal_angle(q) {
+                if m == BATCH {
+                    break;
+                }
+                angles[m] = a;
+                m += 1;
+            }
+            end += 1;
+        }
+        let mut sin = [0.0; BATCH];
+        let mut cos = [0.0; BATCH];
+        let pairs = m.div_ceil(2);
+        for ((a, s), c) in angles
+            .chunks_exact(2)
+            .zip(sin.chunks_exact_mut(2))
+            .zip(cos.chunks_exact_mut(2))
+            .take(pairs)
+        {
+            let (ps, pc) = sin_cos_lanes([a[0], a[1]]);
+            s.copy_from_slice(&ps);
+            c.copy_from_slice(&pc);
+        }
+        let mut next = 0;
+        // An index loop: the iterator forms cost some 20 to 60 more instructions per call
+        // (measured with callgrind on the Mover6).
+        #[allow(clippy::needless_range_loop)]
+        for j in i..end {
+            let st = &steps[j];
+            let sc = if st.op.principal().is_some() {
+                next += 1;
+                (sin[next - 1], cos[next - 1])
+            } else {
+                (0.0, 1.0)
+            };
+            // `parent < j`: split the slice to read the parent while writing the child in
+            // place.
+            let (done, rest) = poses.split_at_mut(j);
+            fk_step(&mut rest[0], &done[st.parent], st, q, sc);
+        }
+        i = end;
     }
 }
 

@@ -3,8 +3,10 @@
 //! Forward kinematics spends most of its time in `sin_cos`. This version reduces the argument by
 //! multiples of pi/2 with a three-part Cody-Waite split (each product exact for |k| < 2^20) and
 //! evaluates Taylor polynomials on [-pi/4, pi/4], where their truncation error is below 5e-17.
-//! Arguments beyond 1e5 rad fall back to the standard library. The unit test bounds the error
-//! against `f64::sin_cos` over many arguments.
+//! Arguments beyond 1e5 rad fall back to the standard library. It is written over `N` lanes
+//! (`sin_cos_lanes`), each lane on its own and bit for bit the one-lane result, so that forward
+//! kinematics takes its joints' sines and cosines two to a vector register. The unit tests bound
+//! the error against `f64::sin_cos` over many arguments.
 
 #[allow(clippy::excessive_precision)]
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00; // first 33 bits of pi/2
@@ -55,39 +57,101 @@ fn kernel(r: f64) -> (f64, f64) {
     (s, c)
 }
 
-/// `(sin x, cos x)`, within a few units in the last place of `f64::sin_cos`.
+/// `(sin x, cos x)`, within a few units in the last place of `f64::sin_cos`: [`sin_cos_lanes`]
+/// on one lane (what the tests measure; every lane of a wider call is bit for bit the same).
+#[cfg(test)]
+fn sin_cos(x: f64) -> (f64, f64) {
+    let ([s], [c]) = sin_cos_lanes([x]);
+    (s, c)
+}
+
+/// `sin` and `cos` of each of `N` arguments: lane `i` of the result is bit for bit what
+/// [`sin_cos`] gives for `x[i]` (the same operations in the same order, each lane on its own;
+/// the unit tests check it). Written lane-wise without branches so that LLVM maps the lanes to
+/// vector registers (two lanes to an SSE2 register on baseline x86_64): forward kinematics
+/// takes its joints' sines and cosines in pairs, before the chain of products that waits on
+/// them.
 #[inline(always)]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() >= 1e5 || x.is_nan() {
-        return x.sin_cos();
-    }
-    // Round to nearest with the 1.5 * 2^52 trick (exact for |x * 2/pi| < 2^51); `f64::round` is
-    // a library call on baseline x86_64.
+pub(crate) fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    // Round to nearest with the 1.5 * 2^52 trick (exact for |x * 2/pi| < 2^51): `t` lies in
+    // [2^52, 2^53), where the spacing of doubles is 1, so `t = SHIFTER + k` exactly and the low
+    // bits of its mantissa, `2^51 + k`, are those of `k` (two's complement: 2^51 is a multiple
+    // of 4). `f64::round` is a library call on baseline x86_64.
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    let k = (x * TWO_OVER_PI + SHIFTER) - SHIFTER;
-    let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
-    let (s, c) = kernel(r);
-    // The quadrant `k mod 4` picks (s, c), (c, -s), (-s, -c) or (-c, s). On random joint
-    // angles a `match` on it is a branch mispredicted about 3 times in 4, so the choice is
-    // made with bit masks: swap when k is odd, negate sin when bit 1 of k is set and cos when
-    // bit 1 of k + 1 is.
-    let q = k as i64 as u64;
-    let swap = (q & 1).wrapping_neg();
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let sin = (sb & !swap) | (cb & swap);
-    let cos = (cb & !swap) | (sb & swap);
-    let sin_sign = (q & 2) << 62;
-    let cos_sign = (q.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits(sin ^ sin_sign),
-        f64::from_bits(cos ^ cos_sign),
-    )
+    let mut sin = [0.0; N];
+    let mut cos = [0.0; N];
+    let mut slow = false;
+    for i in 0..N {
+        let x = x[i];
+        // Not `|x| >= 1e5`: a NaN must take the slow path too.
+        let fast = x.abs() < 1e5;
+        slow |= !fast;
+        let t = x * TWO_OVER_PI + SHIFTER;
+        let k = t - SHIFTER;
+        let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+        let (s, c) = kernel(r);
+        // The quadrant `k mod 4` picks (s, c), (c, -s), (-s, -c) or (-c, s). On random joint
+        // angles a `match` on it is a branch mispredicted about 3 times in 4, so the choice is
+        // made with bit masks: swap when k is odd, negate sin when bit 1 of k is set and cos
+        // when bit 1 of k + 1 is.
+        let q = t.to_bits();
+        let swap = (q & 1).wrapping_neg();
+        let (sb, cb) = (s.to_bits(), c.to_bits());
+        let sn = (sb & !swap) | (cb & swap);
+        let cs = (cb & !swap) | (sb & swap);
+        let sin_sign = (q & 2) << 62;
+        let cos_sign = (q.wrapping_add(1) & 2) << 62;
+        sin[i] = f64::from_bits(sn ^ sin_sign);
+        cos[i] = f64::from_bits(cs ^ cos_sign);
+    }
+    // Arguments beyond 1e5 rad (and NaN) take the standard library; never for joint angles in
+    // practice, so one well-predicted branch for all lanes.
+    if slow {
+        for i in 0..N {
+            let fast = x[i].abs() < 1e5;
+            if !fast {
+                (sin[i], cos[i]) = x[i].sin_cos();
+            }
+        }
+    }
+    (sin, cos)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    /// Every lane of [`sin_cos_lanes`] is bit for bit the one-lane result, whatever its
+    /// neighbours (slow-path arguments and NaN included).
+    #[test]
+    fn lanes_agree_bit_for_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let special = [f64::NAN, 1e5, -2e6, 0.0, -0.0, f64::INFINITY];
+        for round in 0..20_000 {
+            let mut x = [0.0; 8];
+            for (i, v) in x.iter_mut().enumerate() {
+                *v = if round % 7 == 0 && i == round % 8 {
+                    special[round % special.len()]
+                } else {
+                    rng.random_range(-10.0..10.0)
+                };
+            }
+            let (s, c) = sin_cos_lanes(x);
+            let (s2, c2) = sin_cos_lanes([x[0], x[1]]);
+            for i in 0..8 {
+                let ([s1], [c1]) = sin_cos_lanes([x[i]]);
+                assert_eq!(s[i].to_bits(), s1.to_bits(), "{}", x[i]);
+                assert_eq!(c[i].to_bits(), c1.to_bits(), "{}", x[i]);
+            }
+            for i in 0..2 {
+                assert_eq!(
+                    (s2[i].to_bits(), c2[i].to_bits()),
+                    (s[i].to_bits(), c[i].to_bits())
+                );
+            }
+        }
+    }
 
     #[test]
     fn agrees_with_the_standard_library() {
