@@ -342,3 +342,42 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
     m.has_mimic = m.qsrc.iter().any(|s| matches!(s, QSource::Mimic { .. }));
     Ok(m)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::pose_from_xyz_rpy;
+
+    #[test]
+    fn a_placement_rotated_about_the_joint_axis_folds_into_the_angle() {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let s = &model.steps;
+        // joint1: from the base, no rotation; joint3: `rpy = (0, 1.57079632679, 0)` about its
+        // own axis y; the others plain translations.
+        assert_eq!((s[1].place, s[1].offset), (Place::Origin, 0.0));
+        assert_eq!(s[3].place, Place::Translation);
+        assert_eq!(s[3].jtp.rotation, Rotation3::identity());
+        assert!((s[3].offset - 1.570_796_326_79).abs() < 1e-15);
+        for i in [2, 4, 5, 6] {
+            assert_eq!((s[i].place, s[i].offset), (Place::Translation, 0.0), "{i}");
+        }
+    }
+
+    #[test]
+    fn angle_about_takes_exact_rotations_about_that_axis_only() {
+        let r = |rpy| *pose_from_xyz_rpy([0.0; 3], rpy).rotation.matrix();
+        for k in 0..3 {
+            let mut rpy = [0.0; 3];
+            rpy[k] = -2.5;
+            let a = angle_about(&r(rpy), k).expect("about e_k");
+            assert!((a + 2.5).abs() < 1e-15);
+            assert_eq!(angle_about(&r(rpy), (k + 1) % 3), None);
+            rpy[(k + 1) % 3] = 1e-9;
+            assert_eq!(angle_about(&r(rpy), k), None);
+        }
+        assert_eq!(angle_about(&Matrix3::identity(), 2), Some(0.0));
+        let mut m = r([0.0, 0.0, 0.7]);
+        m[(0, 0)] += 1e-16;
+        assert_eq!(angle_about(&m, 2), None);
+    }
+}

@@ -2,7 +2,8 @@
 //! joints with arbitrary axes, placements and DH parameters.
 //!
 //! - the fast FK equals the product of each joint's `JointToParent * J(q) * ChildToJoint` along
-//!   the path (an independent, straightforward evaluation);
+//!   the path (an independent, straightforward evaluation), placements rotated about the
+//!   joint's own principal axis included;
 //! - `T(a <- b) * T(b <- c) = T(a <- c)` and `T(a <- b) = inv(T(b <- a))` for any frames;
 //! - the Jacobian equals finite differences of FK.
 
@@ -79,6 +80,13 @@ fn build(specs: &[BodySpec]) -> RigidBodyTree {
         match s.dh {
             Some(p) if s.xyz[0] < 0.0 => j.set_fixed_transform_dh(DhParams::new(p)).unwrap(),
             Some(p) => j.set_fixed_transform_mdh(DhParams::new(p)).unwrap(),
+            // A placement rotated about the joint's own principal axis now and then, which
+            // the compiled FK folds into the joint angle.
+            None if s.kind == 3 && s.xyz[1] < 0.0 => {
+                let mut rpy = [0.0; 3];
+                rpy[s.parent % 3] = s.rpy[0];
+                j.set_transforms(pose_from_xyz_rpy(s.xyz, rpy), Pose::identity())
+            }
             None => j.set_transforms(pose_from_xyz_rpy(s.xyz, s.rpy), Pose::identity()),
         }
         if s.mimic && kind != JointType::Fixed && !moving.is_empty() {
