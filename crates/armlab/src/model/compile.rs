@@ -57,6 +57,9 @@ pub(crate) enum Place {
     Origin,
     /// The parent is the base: `x_base_joint = jtp`.
     FromBase,
+    /// `jtp` is a pure translation along a principal axis, `d * e_axis` (or zero): the
+    /// parent's rotation carries over and the origin moves by `d` times one of its columns.
+    Shift { axis: usize, d: f64 },
     /// `jtp` is a pure translation: the parent's rotation carries over.
     Translation,
     /// Any other placement: the full product.
@@ -221,6 +224,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         motion: Vec::with_capacity(n),
         qsrc: Vec::with_capacity(n),
         has_mimic: false,
+        path_has_every_q: Vec::new(),
         q_frame: Vec::new(),
         lower: Vec::new(),
         upper: Vec::new(),
@@ -315,11 +319,18 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
                 }
             }
             let pure_translation = jtp.rotation == Rotation3::identity();
+            let t = jtp.translation.vector;
+            let along = (0..3).find(|&k| t[k] != 0.0).unwrap_or(0);
+            let on_one_axis = (0..3).all(|k| k == along || t[k] == 0.0);
             Step {
                 parent: m.parent[i],
                 place: match (m.parent[i] == 0, pure_translation) {
                     (true, true) => Place::Origin,
                     (true, false) => Place::FromBase,
+                    (false, true) if on_one_axis => Place::Shift {
+                        axis: along,
+                        d: t[along],
+                    },
                     (false, true) => Place::Translation,
                     (false, false) => Place::General,
                 },
@@ -340,6 +351,13 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         })
         .collect();
     m.has_mimic = m.qsrc.iter().any(|s| matches!(s, QSource::Mimic { .. }));
+    // Configuration entries on each frame's path, parents first.
+    let mut on_path = vec![0usize; n];
+    for i in 1..n {
+        on_path[i] = on_path[m.parent[i]] + usize::from(matches!(m.qsrc[i], QSource::Index(_)));
+    }
+    let nq = m.q_frame.len();
+    m.path_has_every_q = on_path.iter().map(|&c| c == nq && !m.has_mimic).collect();
     Ok(m)
 }
 
@@ -349,17 +367,23 @@ mod tests {
     use crate::spatial::pose_from_xyz_rpy;
 
     #[test]
+    // 1.57079632679 is the URDF's pitch, not a misspelt pi / 2.
+    #[allow(clippy::approx_constant)]
     fn a_placement_rotated_about_the_joint_axis_folds_into_the_angle() {
         let model = crate::robots::mover6().unwrap().compile().unwrap();
         let s = &model.steps;
         // joint1: from the base, no rotation; joint3: `rpy = (0, 1.57079632679, 0)` about its
         // own axis y; the others plain translations.
         assert_eq!((s[1].place, s[1].offset), (Place::Origin, 0.0));
-        assert_eq!(s[3].place, Place::Translation);
+        assert_eq!(s[3].place, Place::Shift { axis: 2, d: 0.19 });
         assert_eq!(s[3].jtp.rotation, Rotation3::identity());
         assert!((s[3].offset - 1.570_796_326_79).abs() < 1e-15);
-        for i in [2, 4, 5, 6] {
-            assert_eq!((s[i].place, s[i].offset), (Place::Translation, 0.0), "{i}");
+        for (i, axis, d) in [(2, 2, 0.0625), (4, 0, -0.06), (5, 2, 0.29), (6, 2, 0.055)] {
+            assert_eq!(
+                (s[i].place, s[i].offset),
+                (Place::Shift { axis, d }, 0.0),
+                "{i}"
+            );
         }
     }
 

@@ -88,6 +88,11 @@ fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64,
                 c,
             );
         }
+        Place::Shift { axis, d } => {
+            let r = parent.rotation.matrix();
+            x.translation.vector = parent.translation.vector + r.column(axis) * d;
+            rotated_from::<I>(x.rotation.matrix_mut_unchecked(), r, s, c);
+        }
         Place::Translation => {
             x.translation.vector =
                 parent.translation.vector + parent.rotation * st.jtp.translation.vector;
@@ -110,6 +115,11 @@ fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64,
 fn place(x: &mut Pose, parent: &Pose, st: &Step) {
     match st.place {
         Place::Origin | Place::FromBase => *x = st.jtp,
+        Place::Shift { axis, d } => {
+            x.translation.vector =
+                parent.translation.vector + parent.rotation.matrix().column(axis) * d;
+            x.rotation = parent.rotation;
+        }
         Place::Translation => {
             x.translation.vector =
                 parent.translation.vector + parent.rotation * st.jtp.translation.vector;
@@ -152,7 +162,7 @@ fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64], (s, c): (f64, f64)
 }
 
 /// How many principal-axis joint angles [`fk_steps`] takes the sines and cosines of at once
-/// (in pairs, [`sin_cos_lanes`] on two lanes); a chain with more takes them in batches.
+/// (in vectors of two lanes, [`sin_cos_lanes`]); a chain with more takes them in batches.
 const BATCH: usize = 8;
 
 /// Forward kinematics of a list of steps, parents before children: `poses[i]` from
@@ -164,6 +174,12 @@ const BATCH: usize = 8;
 /// operation; the chain of products then only waits on its own multiplications.
 #[inline(always)]
 pub(crate) fn fk_steps(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
+    fk_steps_lanes::<2>(steps, poses, q);
+}
+
+/// [`fk_steps`] with the sines and cosines taken `W` at a time (`W` divides [`BATCH`]).
+#[inline(always)]
+fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
     let n = steps.len();
     let poses = &mut poses[..n];
     let mut i = 1;
@@ -185,16 +201,15 @@ pub(crate) fn fk_steps(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
         }
         let mut sin = [0.0; BATCH];
         let mut cos = [0.0; BATCH];
-        let pairs = m.div_ceil(2);
         for ((a, s), c) in angles
-            .chunks_exact(2)
-            .zip(sin.chunks_exact_mut(2))
-            .zip(cos.chunks_exact_mut(2))
-            .take(pairs)
+            .chunks_exact(W)
+            .zip(sin.chunks_exact_mut(W))
+            .zip(cos.chunks_exact_mut(W))
+            .take(m.div_ceil(W))
         {
-            let (ps, pc) = sin_cos_lanes([a[0], a[1]]);
-            s.copy_from_slice(&ps);
-            c.copy_from_slice(&pc);
+            let (vs, vc) = sin_cos_lanes::<W>(a.try_into().expect("W lanes"));
+            s.copy_from_slice(&vs);
+            c.copy_from_slice(&vc);
         }
         let mut next = 0;
         // An index loop: the iterator forms cost some 20 to 60 more instructions per call
@@ -305,27 +320,47 @@ impl Model {
     }
 
     /// Fills `ws.jac` with the Jacobian of `body` (poses already computed): the
-    /// [`jacobian_column`]s of the frames from `body` to the base. Without mimic joints each
-    /// column has one contribution and is written once (stores only: reading back the zeros
-    /// just written stalls on store forwarding); with them the contributions are summed.
+    /// [`jacobian_column`]s of the frames from `body` to the base, the common principal-axis
+    /// case written out here. Without mimic joints each column has one contribution and is
+    /// written once (stores only: reading back the zeros just written stalls on store
+    /// forwarding); with them the contributions are summed. The buffer is zeroed first unless
+    /// the body's path writes every column ([`Model::path_has_every_q`]).
     pub(crate) fn jacobian_unchecked(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
         // Column-major 6 x nq: column `k` is `jac[6k..6k + 6]`.
         let jac = ws.jac.as_mut_slice();
-        jac.fill(0.0);
-        let pb = ws.poses[body].translation.vector;
+        if !self.path_has_every_q[body] {
+            jac.fill(0.0);
+        }
+        let poses = &ws.poses;
+        let pb = poses[body].translation.vector;
+        let mut write = |k: usize, scale: f64, ang: Vector3<f64>, lin: Vector3<f64>| {
+            if let Some(col) = jac.get_mut(6 * k..6 * k + 6) {
+                if self.has_mimic {
+                    for r in 0..3 {
+                        col[r] += scale * ang[r];
+                        col[r + 3] += scale * lin[r];
+                    }
+                } else {
+                    col[..3].copy_from_slice(ang.as_slice());
+                    col[3..].copy_from_slice(lin.as_slice());
+                }
+            }
+        };
         let mut i = body;
         while i != 0 {
             let st = &self.steps[i];
-            if let Some((k, scale, ang, lin)) = jacobian_column(st, &ws.poses[i], &pb) {
-                if let Some(col) = jac.get_mut(6 * k..6 * k + 6) {
-                    if self.has_mimic {
-                        for r in 0..3 {
-                            col[r] += scale * ang[r];
-                            col[r + 3] += scale * lin[r];
-                        }
-                    } else {
-                        col[..3].copy_from_slice(ang.as_slice());
-                        col[3..].copy_from_slice(lin.as_slice());
+            let x = &poses[i];
+            match st.jac {
+                JacAxis::None => {}
+                // As in `jacobian_column`, inlined by hand for the common case.
+                JacAxis::Principal { q, k, sign } => {
+                    let c = x.rotation.matrix().column(k);
+                    let w = Vector3::new(c[0] * sign, c[1] * sign, c[2] * sign);
+                    write(q, 1.0, w, w.cross(&(pb - x.translation.vector)));
+                }
+                JacAxis::General => {
+                    if let Some((k, scale, ang, lin)) = jacobian_column(st, x, &pb) {
+                        write(k, scale, ang, lin);
                     }
                 }
             }

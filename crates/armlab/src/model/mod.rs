@@ -103,6 +103,10 @@ pub struct Model {
     pub(crate) qsrc: Vec<QSource>,
     /// Whether any joint is a mimic joint (then two frames may write one Jacobian column).
     pub(crate) has_mimic: bool,
+    /// Per frame: whether its path to the base holds every configuration entry and no mimic
+    /// joint is in the model, so that its Jacobian writes every column exactly once (then the
+    /// Jacobian buffer needs no zeroing first).
+    pub(crate) path_has_every_q: Vec<bool>,
     // Per configuration index.
     pub(crate) q_frame: Vec<usize>,
     pub(crate) lower: Vec<f64>,
