@@ -82,16 +82,37 @@ pub(crate) enum Op {
     Prismatic(Vector3<f64>),
 }
 
+/// Where the angle of a step's revolute joint about a principal axis `sign * e_k` comes from,
+/// resolved from its `Op` and `QSource` when the model is compiled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Turn {
+    /// Not a revolute joint about a principal axis.
+    None,
+    /// Configuration entry `k`: the angle is `sign * q[k] + offset`.
+    Entry { k: usize, sign: f64 },
+    /// A mimic joint: `sign * value + offset`, `value` from its `QSource`.
+    Mimic { sign: f64 },
+}
+
+impl Turn {
+    fn new(op: Op, q: QSource) -> Turn {
+        match (op.principal(), q) {
+            (None, _) => Turn::None,
+            (Some((_, sign)), QSource::Index(k)) => Turn::Entry { k, sign },
+            (Some((_, sign)), _) => Turn::Mimic { sign },
+        }
+    }
+}
+
 impl Step {
     /// The angle of a revolute joint about a principal axis at configuration `q`,
     /// `sign * value + offset`; `None` for any other step.
     #[inline(always)]
     pub(crate) fn principal_angle(&self, q: &[f64]) -> Option<f64> {
-        match self.op {
-            Op::RevX(sign) | Op::RevY(sign) | Op::RevZ(sign) => {
-                Some(sign * self.q.value(q) + self.offset)
-            }
-            _ => None,
+        match self.turn {
+            Turn::None => None,
+            Turn::Entry { k, sign } => Some(sign * q[k] + self.offset),
+            Turn::Mimic { sign } => Some(sign * self.q.value(q) + self.offset),
         }
     }
 }
@@ -154,6 +175,8 @@ pub(crate) struct Step {
     pub(crate) op: Op,
     /// Added to a principal-axis revolute joint's angle (see [`jtp`](Self::jtp)); 0 otherwise.
     pub(crate) offset: f64,
+    /// Where a principal-axis revolute joint's angle comes from (`op` and `q` read once).
+    pub(crate) turn: Turn,
     pub(crate) q: QSource,
     /// `ChildToJoint`, applied last unless `ctj_identity`.
     pub(crate) ctj: Pose,
@@ -337,6 +360,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
                 jtp,
                 op,
                 offset,
+                turn: Turn::new(op, m.qsrc[i]),
                 q: m.qsrc[i],
                 ctj: m.ctj[i],
                 ctj_identity: m.ctj_identity[i],

@@ -1,6 +1,6 @@
 //! Forward kinematics and Jacobians.
 
-use super::{FrameId, JacAxis, Model, Op, Place, QSource, Step, Workspace};
+use super::{FrameId, JacAxis, Model, Op, Place, QSource, Step, Turn, Workspace};
 use crate::spatial::trig::sin_cos_lanes;
 use crate::spatial::Pose;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
@@ -217,7 +217,7 @@ fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64])
         #[allow(clippy::needless_range_loop)]
         for j in i..end {
             let st = &steps[j];
-            let sc = if st.op.principal().is_some() {
+            let sc = if !matches!(st.turn, Turn::None) {
                 next += 1;
                 (sin[next - 1], cos[next - 1])
             } else {

@@ -18,7 +18,7 @@ pub(crate) use kinematics::{fk_steps, jacobian_column};
 pub use workspace::Workspace;
 
 pub(crate) use compile::Step;
-use compile::{JacAxis, Op, Place};
+use compile::{JacAxis, Op, Place, Turn};
 pub(crate) use compile::{Motion, QSource};
 
 use crate::error::{join_names, Error, Result, Short};
