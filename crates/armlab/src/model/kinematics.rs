@@ -162,7 +162,8 @@ fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64], (s, c): (f64, f64)
 }
 
 /// How many principal-axis joint angles [`fk_steps`] takes the sines and cosines of at once
-/// (in vectors of two lanes, [`sin_cos_lanes`]); a chain with more takes them in batches.
+/// (in vectors of two or four lanes, [`sin_cos_lanes`]); a chain with more takes them in
+/// batches.
 const BATCH: usize = 8;
 
 /// Forward kinematics of a list of steps, parents before children: `poses[i]` from
@@ -170,11 +171,33 @@ const BATCH: usize = 8;
 /// (the base) is not written; `poses` must be at least as long as `steps`.
 ///
 /// The sines and cosines of the principal-axis revolute joints depend on `q` alone, not on the
-/// chain, so they are computed first, up to [`BATCH`] joints at a time and two per vector
-/// operation; the chain of products then only waits on its own multiplications.
+/// chain, so they are computed first, up to [`BATCH`] joints at a time and two (four with AVX2)
+/// per vector operation; the chain of products then only waits on its own multiplications.
+///
+/// On x86_64 CPUs with AVX2 (detected at run time; `is_x86_feature_detected!` caches the
+/// answer) the same code runs compiled for AVX2: four lanes of `sin_cos` per vector, and
+/// three-operand instructions, which spare the register copies of SSE2's two-operand forms.
+/// Rust never fuses a multiplication and an addition on its own (no FMA contraction), so both
+/// builds round every operation alike and give bit-identical poses (a unit test checks it).
 #[inline(always)]
+// The one unsafe call of the crate: a `#[target_feature]` function called after the feature
+// check (see SAFETY below).
+#[allow(unsafe_code)]
 pub(crate) fn fk_steps(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: `fk_steps_avx2` is safe Rust whose only requirement is that the CPU run
+        // AVX2 instructions, which `is_x86_feature_detected!` has just confirmed.
+        return unsafe { fk_steps_avx2(steps, poses, q) };
+    }
     fk_steps_lanes::<2>(steps, poses, q);
+}
+
+/// [`fk_steps_lanes`] compiled for AVX2, four lanes of `sin_cos` per vector.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fk_steps_avx2(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
+    fk_steps_lanes::<4>(steps, poses, q);
 }
 
 /// [`fk_steps`] with the sines and cosines taken `W` at a time (`W` divides [`BATCH`]).
@@ -325,7 +348,30 @@ impl Model {
     /// written once (stores only: reading back the zeros just written stalls on store
     /// forwarding); with them the contributions are summed. The buffer is zeroed first unless
     /// the body's path writes every column ([`Model::path_has_every_q`]).
+    ///
+    /// Like [`fk_steps`], compiled for AVX2 when the CPU has it (the same rounding, the same
+    /// values).
+    #[allow(unsafe_code)]
     pub(crate) fn jacobian_unchecked(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `jacobian_avx2` is safe Rust whose only requirement is that the CPU run
+            // AVX2 instructions, which `is_x86_feature_detected!` has just confirmed.
+            return unsafe { self.jacobian_avx2(ws, body, frame) };
+        }
+        self.jacobian_impl(ws, body, frame);
+    }
+
+    /// [`jacobian_impl`](Self::jacobian_impl) compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn jacobian_avx2(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
+        self.jacobian_impl(ws, body, frame);
+    }
+
+    /// The body of [`jacobian_unchecked`](Self::jacobian_unchecked).
+    #[inline(always)]
+    fn jacobian_impl(&self, ws: &mut Workspace, body: usize, frame: JacobianFrame) {
         // Column-major 6 x nq: column `k` is `jac[6k..6k + 6]`.
         let jac = ws.jac.as_mut_slice();
         if !self.path_has_every_q[body] {
@@ -428,5 +474,130 @@ impl<'a> Kinematics<'a> {
     pub fn jacobian(&mut self, body: FrameId, frame: JacobianFrame) -> &Matrix6xX<f64> {
         self.model.jacobian_unchecked(self.ws, body.0, frame);
         &self.ws.jac
+    }
+}
+
+// The test compares the x86_64 builds; elsewhere there is one build.
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::spatial::pose_from_xyz_rpy;
+    use crate::tree::{Joint, Mimic, RigidBody, RigidBodyTree};
+    use rand::{Rng, SeedableRng};
+
+    /// Every kind of step: each placement case, principal axes of both signs (one with a
+    /// placement rotated about it), a general axis, a prismatic joint, a mimic joint, a
+    /// non-identity ChildToJoint, a fixed joint and a side branch.
+    fn mixed_tree() -> Model {
+        let mut t = RigidBodyTree::new("base").unwrap();
+        let mut add = |name: &str, parent: &str, mut j: Joint, jtp: Pose, ctj: Pose| {
+            j.set_transforms(jtp, ctj);
+            let mut b = RigidBody::new(name).unwrap();
+            b.set_joint(j);
+            t.add_body(b, parent).unwrap();
+        };
+        let id = Pose::identity();
+        let p = pose_from_xyz_rpy;
+        add(
+            "a",
+            "base",
+            Joint::revolute("ja", [0.0, 0.0, 1.0]).unwrap(),
+            p([0.0, 0.0, 0.2], [0.0; 3]),
+            id,
+        );
+        add(
+            "side",
+            "a",
+            Joint::revolute("js", [-1.0, 0.0, 0.0]).unwrap(),
+            p([0.1, 0.2, 0.0], [0.0; 3]),
+            id,
+        );
+        add(
+            "b",
+            "a",
+            Joint::revolute("jb", [0.0, 0.6, 0.8]).unwrap(),
+            p([0.0, 0.1, 0.3], [0.3, -0.2, 0.1]),
+            p([0.05, 0.0, 0.0], [0.0, 0.4, 0.0]),
+        );
+        add(
+            "c",
+            "b",
+            Joint::prismatic("jc", [1.0, 0.0, 0.0]).unwrap(),
+            p([0.2, 0.0, 0.0], [0.0; 3]),
+            id,
+        );
+        let mut m = Joint::revolute("jm", [0.0, -1.0, 0.0]).unwrap();
+        m.set_mimic(Some(Mimic {
+            joint: "ja".into(),
+            multiplier: -0.5,
+            offset: 0.1,
+        }))
+        .unwrap();
+        add("d", "c", m, p([0.0, 0.0, 0.1], [0.0, 0.7, 0.0]), id);
+        add(
+            "e",
+            "d",
+            Joint::revolute("je", [0.0, 0.0, -1.0]).unwrap(),
+            p([0.0, 0.0, 0.15], [0.0, 1.2, 0.0]),
+            id,
+        );
+        add(
+            "f",
+            "e",
+            Joint::revolute("jf", [0.0, 1.0, 0.0]).unwrap(),
+            p([0.0; 3], [0.0, 0.0, 0.0]),
+            p([0.0, 0.01, 0.0], [0.1, 0.0, 0.0]),
+        );
+        add(
+            "tool",
+            "f",
+            Joint::fixed("jt").unwrap(),
+            p([0.0, 0.03, 0.1], [0.2, 0.0, 0.5]),
+            id,
+        );
+        t.compile().unwrap()
+    }
+
+    fn bits(p: &Pose) -> Vec<u64> {
+        let r = p.rotation.matrix().iter();
+        r.chain(p.translation.vector.iter())
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    /// The AVX2 build of FK and of the Jacobian gives the SSE2 build's values bit for bit,
+    /// joint angles far outside a turn (the standard library's `sin_cos`) included.
+    #[test]
+    #[allow(unsafe_code)]
+    fn the_avx2_build_gives_the_same_bits() {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+            for model in [
+                crate::robots::mover6().unwrap().compile().unwrap(),
+                mixed_tree(),
+            ] {
+                let (mut a, mut b) = (model.workspace(), model.workspace());
+                for draw in 0..500 {
+                    let scale = [1.0, 10.0, 3e5][draw % 3];
+                    let q: Vec<f64> = (0..model.nq())
+                        .map(|_| scale * rng.random_range(-3.2..3.2))
+                        .collect();
+                    fk_steps_lanes::<2>(&model.steps, &mut a.poses, &q);
+                    // SAFETY: AVX2 is present (checked above).
+                    unsafe { fk_steps_avx2(&model.steps, &mut b.poses, &q) };
+                    for (pa, pb) in a.poses.iter().zip(&b.poses) {
+                        assert_eq!(bits(pa), bits(pb), "q = {q:?}");
+                    }
+                    let body = 1 + draw % model.num_bodies();
+                    let frame = [JacobianFrame::Base, JacobianFrame::Body][draw % 2];
+                    model.jacobian_impl(&mut a, body, frame);
+                    // SAFETY: as above.
+                    unsafe { model.jacobian_avx2(&mut b, body, frame) };
+                    let ja: Vec<u64> = a.jac.iter().map(|v| v.to_bits()).collect();
+                    let jb: Vec<u64> = b.jac.iter().map(|v| v.to_bits()).collect();
+                    assert_eq!(ja, jb, "q = {q:?}, body {body}");
+                }
+            }
+        }
     }
 }
