@@ -51,6 +51,17 @@ fn rotated_from<const I: usize>(dst: &mut Matrix3<f64>, src: &Matrix3<f64>, s: f
     }
 }
 
+/// Column `k` of `r` (the last one for `k >= 2`), by value: a `match` over constant indices
+/// rather than an index computed at run time, so that a pose held in registers stays there.
+#[inline(always)]
+fn column(r: &Matrix3<f64>, k: usize) -> Vector3<f64> {
+    match k {
+        0 => r.column(0).into_owned(),
+        1 => r.column(1).into_owned(),
+        _ => r.column(2).into_owned(),
+    }
+}
+
 /// Writes the rotation of angle `(s, c)` about principal axis `I` into `dst`.
 #[inline(always)]
 fn rotation_about<const I: usize>(dst: &mut Matrix3<f64>, s: f64, c: f64) {
@@ -90,7 +101,7 @@ fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64,
         }
         Place::Shift { axis, d } => {
             let r = parent.rotation.matrix();
-            x.translation.vector = parent.translation.vector + r.column(axis) * d;
+            x.translation.vector = parent.translation.vector + column(r, axis) * d;
             rotated_from::<I>(x.rotation.matrix_mut_unchecked(), r, s, c);
         }
         Place::Translation => {
@@ -117,7 +128,7 @@ fn place(x: &mut Pose, parent: &Pose, st: &Step) {
         Place::Origin | Place::FromBase => *x = st.jtp,
         Place::Shift { axis, d } => {
             x.translation.vector =
-                parent.translation.vector + parent.rotation.matrix().column(axis) * d;
+                parent.translation.vector + column(parent.rotation.matrix(), axis) * d;
             x.rotation = parent.rotation;
         }
         Place::Translation => {
@@ -235,6 +246,12 @@ fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64])
             c.copy_from_slice(&vc);
         }
         let mut next = 0;
+        // The pose last computed, held in registers: along a chain a step's parent is the
+        // frame just before it, read from here rather than stored to `poses` and loaded back
+        // (that round trip through memory was on the chain's critical path: 92 -> 74 ns per
+        // Mover6 FK, instructions unchanged). Two calls of `fk_step` so that each gets its
+        // parent by reference without taking the address of `prev`.
+        let mut prev = poses[i - 1];
         // An index loop: the iterator forms cost some 20 to 60 more instructions per call
         // (measured with callgrind on the Mover6).
         #[allow(clippy::needless_range_loop)]
@@ -246,10 +263,15 @@ fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64])
             } else {
                 (0.0, 1.0)
             };
-            // `parent < j`: split the slice to read the parent while writing the child in
-            // place.
-            let (done, rest) = poses.split_at_mut(j);
-            fk_step(&mut rest[0], &done[st.parent], st, q, sc);
+            // Every case of `fk_step` writes all of `x`.
+            let mut x = Pose::identity();
+            if st.parent + 1 == j {
+                fk_step(&mut x, &prev, st, q, sc);
+            } else {
+                fk_step(&mut x, &poses[st.parent], st, q, sc);
+            }
+            poses[j] = x;
+            prev = x;
         }
         i = end;
     }
