@@ -57,9 +57,14 @@ pub(crate) enum Place {
     Origin,
     /// The parent is the base: `x_base_joint = jtp`.
     FromBase,
-    /// `jtp` is a pure translation along a principal axis, `d * e_axis` (or zero): the
-    /// parent's rotation carries over and the origin moves by `d` times one of its columns.
-    Shift { axis: usize, d: f64 },
+    /// `jtp` is a pure translation `d * e_x` along the x axis (or zero): the parent's rotation
+    /// carries over and the origin moves by `d` times its first column. One variant per axis
+    /// (see [`Place::shift`]), so that one jump per step picks both the case and the column.
+    ShiftX(f64),
+    /// `jtp` is `d * e_y`, as [`ShiftX`](Self::ShiftX).
+    ShiftY(f64),
+    /// `jtp` is `d * e_z`, as [`ShiftX`](Self::ShiftX).
+    ShiftZ(f64),
     /// `jtp` is a pure translation: the parent's rotation carries over.
     Translation,
     /// Any other placement: the full product.
@@ -100,6 +105,17 @@ impl Turn {
             (None, _) => Turn::None,
             (Some((_, sign)), QSource::Index(k)) => Turn::Entry { k, sign },
             (Some((_, sign)), _) => Turn::Mimic { sign },
+        }
+    }
+}
+
+impl Place {
+    /// The placement by a pure translation `d * e_axis`.
+    pub(crate) fn shift(axis: usize, d: f64) -> Place {
+        match axis {
+            0 => Place::ShiftX(d),
+            1 => Place::ShiftY(d),
+            _ => Place::ShiftZ(d),
         }
     }
 }
@@ -350,10 +366,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
                 place: match (m.parent[i] == 0, pure_translation) {
                     (true, true) => Place::Origin,
                     (true, false) => Place::FromBase,
-                    (false, true) if on_one_axis => Place::Shift {
-                        axis: along,
-                        d: t[along],
-                    },
+                    (false, true) if on_one_axis => Place::shift(along, t[along]),
                     (false, true) => Place::Translation,
                     (false, false) => Place::General,
                 },
@@ -399,13 +412,13 @@ mod tests {
         // joint1: from the base, no rotation; joint3: `rpy = (0, 1.57079632679, 0)` about its
         // own axis y; the others plain translations.
         assert_eq!((s[1].place, s[1].offset), (Place::Origin, 0.0));
-        assert_eq!(s[3].place, Place::Shift { axis: 2, d: 0.19 });
+        assert_eq!(s[3].place, Place::ShiftZ(0.19));
         assert_eq!(s[3].jtp.rotation, Rotation3::identity());
         assert!((s[3].offset - 1.570_796_326_79).abs() < 1e-15);
         for (i, axis, d) in [(2, 2, 0.0625), (4, 0, -0.06), (5, 2, 0.29), (6, 2, 0.055)] {
             assert_eq!(
                 (s[i].place, s[i].offset),
-                (Place::Shift { axis, d }, 0.0),
+                (Place::shift(axis, d), 0.0),
                 "{i}"
             );
         }

@@ -51,15 +51,27 @@ fn rotated_from<const I: usize>(dst: &mut Matrix3<f64>, src: &Matrix3<f64>, s: f
     }
 }
 
-/// Column `k` of `r` (the last one for `k >= 2`), by value: a `match` over constant indices
-/// rather than an index computed at run time, so that a pose held in registers stays there.
+/// `x = parent * Translation(d * e_M) * R_I(theta)`: the origin moved by `d` times column `M`
+/// of the parent's rotation, that rotation turned about its axis `I` (`(s, c)` the sine and
+/// cosine of the angle).
 #[inline(always)]
-fn column(r: &Matrix3<f64>, k: usize) -> Vector3<f64> {
-    match k {
-        0 => r.column(0).into_owned(),
-        1 => r.column(1).into_owned(),
-        _ => r.column(2).into_owned(),
-    }
+fn shifted_rotated<const M: usize, const I: usize>(
+    x: &mut Pose,
+    parent: &Pose,
+    d: f64,
+    s: f64,
+    c: f64,
+) {
+    let r = parent.rotation.matrix();
+    x.translation.vector = parent.translation.vector + r.column(M) * d;
+    rotated_from::<I>(x.rotation.matrix_mut_unchecked(), r, s, c);
+}
+
+/// `x = parent * Translation(d * e_M)`.
+#[inline(always)]
+fn shifted<const M: usize>(x: &mut Pose, parent: &Pose, d: f64) {
+    x.translation.vector = parent.translation.vector + parent.rotation.matrix().column(M) * d;
+    x.rotation = parent.rotation;
 }
 
 /// Writes the rotation of angle `(s, c)` about principal axis `I` into `dst`.
@@ -99,11 +111,9 @@ fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64,
                 c,
             );
         }
-        Place::Shift { axis, d } => {
-            let r = parent.rotation.matrix();
-            x.translation.vector = parent.translation.vector + column(r, axis) * d;
-            rotated_from::<I>(x.rotation.matrix_mut_unchecked(), r, s, c);
-        }
+        Place::ShiftX(d) => shifted_rotated::<0, I>(x, parent, d, s, c),
+        Place::ShiftY(d) => shifted_rotated::<1, I>(x, parent, d, s, c),
+        Place::ShiftZ(d) => shifted_rotated::<2, I>(x, parent, d, s, c),
         Place::Translation => {
             x.translation.vector =
                 parent.translation.vector + parent.rotation * st.jtp.translation.vector;
@@ -126,11 +136,9 @@ fn place_rotated<const I: usize>(x: &mut Pose, parent: &Pose, st: &Step, s: f64,
 fn place(x: &mut Pose, parent: &Pose, st: &Step) {
     match st.place {
         Place::Origin | Place::FromBase => *x = st.jtp,
-        Place::Shift { axis, d } => {
-            x.translation.vector =
-                parent.translation.vector + column(parent.rotation.matrix(), axis) * d;
-            x.rotation = parent.rotation;
-        }
+        Place::ShiftX(d) => shifted::<0>(x, parent, d),
+        Place::ShiftY(d) => shifted::<1>(x, parent, d),
+        Place::ShiftZ(d) => shifted::<2>(x, parent, d),
         Place::Translation => {
             x.translation.vector =
                 parent.translation.vector + parent.rotation * st.jtp.translation.vector;
