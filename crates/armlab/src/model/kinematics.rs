@@ -209,19 +209,21 @@ pub(crate) fn fk_steps(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
         // AVX2 instructions, which `is_x86_feature_detected!` has just confirmed.
         return unsafe { fk_steps_avx2(steps, poses, q) };
     }
-    fk_steps_lanes::<2>(steps, poses, q);
+    fk_steps_lanes::<2, false>(steps, poses, q);
 }
 
-/// [`fk_steps_lanes`] compiled for AVX2, four lanes of `sin_cos` per vector.
+/// [`fk_steps_lanes`] compiled for AVX2, four lanes of `sin_cos` per vector, the last pose
+/// held in registers.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn fk_steps_avx2(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
-    fk_steps_lanes::<4>(steps, poses, q);
+    fk_steps_lanes::<4, true>(steps, poses, q);
 }
 
-/// [`fk_steps`] with the sines and cosines taken `W` at a time (`W` divides [`BATCH`]).
+/// [`fk_steps`] with the sines and cosines taken `W` at a time (`W` divides [`BATCH`]) and,
+/// with `HOLD`, the last pose held in registers for the next step (see below).
 #[inline(always)]
-fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
+fn fk_steps_lanes<const W: usize, const HOLD: bool>(steps: &[Step], poses: &mut [Pose], q: &[f64]) {
     let n = steps.len();
     let poses = &mut poses[..n];
     let mut i = 1;
@@ -254,11 +256,14 @@ fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64])
             c.copy_from_slice(&vc);
         }
         let mut next = 0;
-        // The pose last computed, held in registers: along a chain a step's parent is the
-        // frame just before it, read from here rather than stored to `poses` and loaded back
-        // (that round trip through memory was on the chain's critical path: 92 -> 74 ns per
-        // Mover6 FK, instructions unchanged). Two calls of `fk_step` so that each gets its
-        // parent by reference without taking the address of `prev`.
+        // With `HOLD`, the pose last computed is held in registers: along a chain a step's
+        // parent is the frame just before it, read from here rather than stored to `poses`
+        // and loaded back (that round trip through memory was on the chain's critical path:
+        // 92 -> 74 ns per Mover6 FK in the AVX2 build, instructions unchanged). Two calls of
+        // `fk_step` so that each gets its parent by reference without taking the address of
+        // `prev`. The SSE2 build does not hold it: with two-operand instructions the pose
+        // does not fit beside the step's temporaries, and the spills cost more than they save
+        // (1085 -> 1275 instructions, 97 -> 100 ns).
         let mut prev = poses[i - 1];
         // An index loop: the iterator forms cost some 20 to 60 more instructions per call
         // (measured with callgrind on the Mover6).
@@ -271,6 +276,13 @@ fn fk_steps_lanes<const W: usize>(steps: &[Step], poses: &mut [Pose], q: &[f64])
             } else {
                 (0.0, 1.0)
             };
+            if !HOLD {
+                // `parent < j`: split the slice to read the parent while writing the child in
+                // place.
+                let (done, rest) = poses.split_at_mut(j);
+                fk_step(&mut rest[0], &done[st.parent], st, q, sc);
+                continue;
+            }
             // Every case of `fk_step` writes all of `x`.
             let mut x = Pose::identity();
             if st.parent + 1 == j {
@@ -612,7 +624,7 @@ mod tests {
                     let q: Vec<f64> = (0..model.nq())
                         .map(|_| scale * rng.random_range(-3.2..3.2))
                         .collect();
-                    fk_steps_lanes::<2>(&model.steps, &mut a.poses, &q);
+                    fk_steps_lanes::<2, false>(&model.steps, &mut a.poses, &q);
                     // SAFETY: AVX2 is present (checked above).
                     unsafe { fk_steps_avx2(&model.steps, &mut b.poses, &q) };
                     for (pa, pb) in a.poses.iter().zip(&b.poses) {
