@@ -156,7 +156,7 @@ fn place(x: &mut Pose, parent: &Pose, st: &Step) {
 /// revolute joint about a principal axis, `(s, c)` are the sine and cosine of its
 /// [`principal_angle`](Step::principal_angle), computed beforehand; other steps ignore them.
 #[inline(always)]
-fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64], (s, c): (f64, f64)) {
+pub(crate) fn fk_step(x: &mut Pose, parent: &Pose, st: &Step, q: &[f64], (s, c): (f64, f64)) {
     match st.op {
         Op::Fixed => place(x, parent, st),
         Op::RevX(_) => place_rotated::<0>(x, parent, st, s, c),

@@ -1,12 +1,12 @@
 //! A fast, accurate `sin_cos` for joint angles.
 //!
-//! Forward kinematics spends most of its time in `sin_cos`. This version reduces the argument by
-//! multiples of pi/2 with a three-part Cody-Waite split (each product exact for |k| < 2^20) and
-//! evaluates Taylor polynomials on [-pi/4, pi/4], where their truncation error is below 5e-17.
-//! Arguments beyond 1e5 rad fall back to the standard library. It is written over `N` lanes
-//! (`sin_cos_lanes`), each lane on its own and bit for bit the one-lane result, so that forward
-//! kinematics takes its joints' sines and cosines two to a vector register. The unit tests bound
-//! the error against `f64::sin_cos` over many arguments.
+//! Forward kinematics takes one `sin_cos` per revolute joint. This version reduces the argument
+//! by multiples of pi/2 with a three-part Cody-Waite split (each product exact for |k| < 2^20)
+//! and evaluates Taylor polynomials on [-pi/4, pi/4], where their truncation error is below
+//! 5e-17. Arguments beyond 1e5 rad fall back to the standard library. It is written over `N`
+//! lanes (`sin_cos_lanes`), each lane on its own and bit for bit the one-lane result, so that
+//! forward kinematics takes its joints' sines and cosines two (SSE2) or four (AVX2) to a vector
+//! register. The unit tests bound the error against `f64::sin_cos` over many arguments.
 
 #[allow(clippy::excessive_precision)]
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00; // first 33 bits of pi/2
@@ -66,11 +66,11 @@ fn sin_cos(x: f64) -> (f64, f64) {
 }
 
 /// `sin` and `cos` of each of `N` arguments: lane `i` of the result is bit for bit what
-/// [`sin_cos`] gives for `x[i]` (the same operations in the same order, each lane on its own;
+/// `sin_cos` gives for `x[i]` (the same operations in the same order, each lane on its own;
 /// the unit tests check it). Written lane-wise without branches so that LLVM maps the lanes to
-/// vector registers (two lanes to an SSE2 register on baseline x86_64): forward kinematics
-/// takes its joints' sines and cosines in pairs, before the chain of products that waits on
-/// them.
+/// vector registers (two lanes to an SSE2 register on baseline x86_64, four to an AVX2 one):
+/// forward kinematics takes its joints' sines and cosines two or four at a time, before the
+/// chain of products that waits on them.
 #[inline(always)]
 pub(crate) fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     // Round to nearest with the 1.5 * 2^52 trick (exact for |x * 2/pi| < 2^51): `t` lies in
