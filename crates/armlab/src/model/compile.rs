@@ -4,7 +4,7 @@ use super::Model;
 use crate::error::{join_names, Error, Result};
 use crate::spatial::Pose;
 use crate::tree::{JointType, RigidBodyTree};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
@@ -52,8 +52,19 @@ pub(crate) enum Motion {
 /// Where a frame's joint frame sits: `x_base_joint = x_base_parent * jtp`, specialised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Place {
+    /// The parent is the base and `jtp` a pure translation: `x_base_joint = jtp`, its rotation
+    /// the identity.
+    Origin,
     /// The parent is the base: `x_base_joint = jtp`.
     FromBase,
+    /// `jtp` is a pure translation `d * e_x` along the x axis (or zero): the parent's rotation
+    /// carries over and the origin moves by `d` times its first column. One variant per axis
+    /// (see [`Place::shift`]), so that one jump per step picks both the case and the column.
+    ShiftX(f64),
+    /// `jtp` is `d * e_y`, as [`ShiftX`](Self::ShiftX).
+    ShiftY(f64),
+    /// `jtp` is `d * e_z`, as [`ShiftX`](Self::ShiftX).
+    ShiftZ(f64),
     /// `jtp` is a pure translation: the parent's rotation carries over.
     Translation,
     /// Any other placement: the full product.
@@ -74,6 +85,71 @@ pub(crate) enum Op {
     Rev(Vector3<f64>),
     /// Prismatic along a unit axis.
     Prismatic(Vector3<f64>),
+}
+
+/// Where the angle of a step's revolute joint about a principal axis `sign * e_k` comes from,
+/// resolved from its `Op` and `QSource` when the model is compiled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Turn {
+    /// Not a revolute joint about a principal axis.
+    None,
+    /// Configuration entry `k`: the angle is `sign * q[k] + offset`.
+    Entry { k: usize, sign: f64 },
+    /// A mimic joint: `sign * value + offset`, `value` from its `QSource`.
+    Mimic { sign: f64 },
+}
+
+impl Turn {
+    fn new(op: Op, q: QSource) -> Turn {
+        match (op.principal(), q) {
+            (None, _) => Turn::None,
+            (Some((_, sign)), QSource::Index(k)) => Turn::Entry { k, sign },
+            (Some((_, sign)), _) => Turn::Mimic { sign },
+        }
+    }
+}
+
+impl Place {
+    /// The placement by a pure translation `d * e_axis`.
+    pub(crate) fn shift(axis: usize, d: f64) -> Place {
+        match axis {
+            0 => Place::ShiftX(d),
+            1 => Place::ShiftY(d),
+            _ => Place::ShiftZ(d),
+        }
+    }
+}
+
+impl Step {
+    /// The angle of a revolute joint about a principal axis at configuration `q`,
+    /// `sign * value + offset`; `None` for any other step.
+    #[inline(always)]
+    pub(crate) fn principal_angle(&self, q: &[f64]) -> Option<f64> {
+        match self.turn {
+            Turn::None => None,
+            Turn::Entry { k, sign } => Some(sign * q[k] + self.offset),
+            Turn::Mimic { sign } => Some(sign * self.q.value(q) + self.offset),
+        }
+    }
+}
+
+/// The angle `a` if `r` is exactly a rotation about principal axis `e_k`: row and column `k`
+/// those of the identity, the other two rows and columns `[[c, -s], [s, c]]` (with equal
+/// entries, not merely close ones); then `a = atan2(s, c)`.
+fn angle_about(r: &Matrix3<f64>, k: usize) -> Option<f64> {
+    let (u, v) = match k {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    for j in 0..3 {
+        let e = if j == k { 1.0 } else { 0.0 };
+        if r[(k, j)] != e || r[(j, k)] != e {
+            return None;
+        }
+    }
+    let (c, s) = (r[(u, u)], r[(v, u)]);
+    (r[(v, v)] == c && r[(u, v)] == -s && c.is_finite() && s.is_finite()).then(|| s.atan2(c))
 }
 
 impl Op {
@@ -107,8 +183,16 @@ impl Op {
 pub(crate) struct Step {
     pub(crate) parent: usize,
     pub(crate) place: Place,
+    /// `JointToParent`, except for a revolute joint about a principal axis `e_k` whose
+    /// `JointToParent` rotation is itself a rotation about `e_k` by an angle `a`: then
+    /// `R_jtp * R_k(theta) = R_k(a + theta)`, so the rotation is dropped here (the identity)
+    /// and `a` kept as [`offset`](Self::offset).
     pub(crate) jtp: Pose,
     pub(crate) op: Op,
+    /// Added to a principal-axis revolute joint's angle (see [`jtp`](Self::jtp)); 0 otherwise.
+    pub(crate) offset: f64,
+    /// Where a principal-axis revolute joint's angle comes from (`op` and `q` read once).
+    pub(crate) turn: Turn,
     pub(crate) q: QSource,
     /// `ChildToJoint`, applied last unless `ctj_identity`.
     pub(crate) ctj: Pose,
@@ -179,6 +263,7 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         motion: Vec::with_capacity(n),
         qsrc: Vec::with_capacity(n),
         has_mimic: false,
+        path_has_every_q: Vec::new(),
         q_frame: Vec::new(),
         lower: Vec::new(),
         upper: Vec::new(),
@@ -262,29 +347,98 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         }
     }
     m.steps = (0..n)
-        .map(|i| Step {
-            parent: m.parent[i],
-            place: if m.parent[i] == 0 {
-                Place::FromBase
-            } else if m.jtp[i].rotation == nalgebra::Rotation3::identity() {
-                Place::Translation
-            } else {
-                Place::General
-            },
-            jtp: m.jtp[i],
-            op: Op::new(m.motion[i]),
-            q: m.qsrc[i],
-            ctj: m.ctj[i],
-            ctj_identity: m.ctj_identity[i],
-            jac: match (m.qsrc[i], Op::new(m.motion[i]).principal()) {
-                (QSource::None, _) => JacAxis::None,
-                (QSource::Index(q), Some((k, sign))) if m.ctj_identity[i] => {
-                    JacAxis::Principal { q, k, sign }
+        .map(|i| {
+            let op = Op::new(m.motion[i]);
+            let mut jtp = m.jtp[i];
+            let mut offset = 0.0;
+            if let Some((k, _)) = op.principal() {
+                if let Some(a) = angle_about(jtp.rotation.matrix(), k) {
+                    jtp.rotation = Rotation3::identity();
+                    offset = a;
                 }
-                _ => JacAxis::General,
-            },
+            }
+            let pure_translation = jtp.rotation == Rotation3::identity();
+            let t = jtp.translation.vector;
+            let along = (0..3).find(|&k| t[k] != 0.0).unwrap_or(0);
+            let on_one_axis = (0..3).all(|k| k == along || t[k] == 0.0);
+            Step {
+                parent: m.parent[i],
+                place: match (m.parent[i] == 0, pure_translation) {
+                    (true, true) => Place::Origin,
+                    (true, false) => Place::FromBase,
+                    (false, true) if on_one_axis => Place::shift(along, t[along]),
+                    (false, true) => Place::Translation,
+                    (false, false) => Place::General,
+                },
+                jtp,
+                op,
+                offset,
+                turn: Turn::new(op, m.qsrc[i]),
+                q: m.qsrc[i],
+                ctj: m.ctj[i],
+                ctj_identity: m.ctj_identity[i],
+                jac: match (m.qsrc[i], op.principal()) {
+                    (QSource::None, _) => JacAxis::None,
+                    (QSource::Index(q), Some((k, sign))) if m.ctj_identity[i] => {
+                        JacAxis::Principal { q, k, sign }
+                    }
+                    _ => JacAxis::General,
+                },
+            }
         })
         .collect();
     m.has_mimic = m.qsrc.iter().any(|s| matches!(s, QSource::Mimic { .. }));
+    // Configuration entries on each frame's path, parents first.
+    let mut on_path = vec![0usize; n];
+    for i in 1..n {
+        on_path[i] = on_path[m.parent[i]] + usize::from(matches!(m.qsrc[i], QSource::Index(_)));
+    }
+    let nq = m.q_frame.len();
+    m.path_has_every_q = on_path.iter().map(|&c| c == nq && !m.has_mimic).collect();
     Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::pose_from_xyz_rpy;
+
+    #[test]
+    // 1.57079632679 is the URDF's pitch, not a misspelt pi / 2.
+    #[allow(clippy::approx_constant)]
+    fn a_placement_rotated_about_the_joint_axis_folds_into_the_angle() {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let s = &model.steps;
+        // joint1: from the base, no rotation; joint3: `rpy = (0, 1.57079632679, 0)` about its
+        // own axis y; the others plain translations.
+        assert_eq!((s[1].place, s[1].offset), (Place::Origin, 0.0));
+        assert_eq!(s[3].place, Place::ShiftZ(0.19));
+        assert_eq!(s[3].jtp.rotation, Rotation3::identity());
+        assert!((s[3].offset - 1.570_796_326_79).abs() < 1e-15);
+        for (i, axis, d) in [(2, 2, 0.0625), (4, 0, -0.06), (5, 2, 0.29), (6, 2, 0.055)] {
+            assert_eq!(
+                (s[i].place, s[i].offset),
+                (Place::shift(axis, d), 0.0),
+                "{i}"
+            );
+        }
+    }
+
+    #[test]
+    fn angle_about_takes_exact_rotations_about_that_axis_only() {
+        let r = |rpy| *pose_from_xyz_rpy([0.0; 3], rpy).rotation.matrix();
+        for k in 0..3 {
+            let mut rpy = [0.0; 3];
+            rpy[k] = -2.5;
+            let a = angle_about(&r(rpy), k).expect("about e_k");
+            assert!((a + 2.5).abs() < 1e-15);
+            assert_eq!(angle_about(&r(rpy), (k + 1) % 3), None);
+            rpy[(k + 1) % 3] = 1e-9;
+            assert_eq!(angle_about(&r(rpy), k), None);
+        }
+        assert_eq!(angle_about(&Matrix3::identity(), 2), Some(0.0));
+        let mut m = r([0.0, 0.0, 0.7]);
+        m[(0, 0)] += 1e-16;
+        assert_eq!(angle_about(&m, 2), None);
+    }
 }
