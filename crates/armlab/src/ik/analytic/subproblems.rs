@@ -400,8 +400,13 @@ mod tests {
 
     #[test]
     fn carried_sines_and_cosines_match_the_angles() {
-        // Over a grid of directions and equations, (s, c) equal sin q, cos q to 1e-15.
-        let close = |a: Angle| (a.s - a.q.sin()).abs() < 1e-15 && (a.c - a.q.cos()).abs() < 1e-15;
+        // Over a grid of directions and equations, (s, c) equal sin q, cos q to 1e-15, or to
+        // 4 units in the last place of q where |q| > 1.1 (sin q and cos q carry q's own
+        // rounding: a root phi - alpha near -6 rad is within 2^-50 of the true angle).
+        let close = |a: Angle| {
+            let tol = 1e-15f64.max(4.0 * f64::EPSILON * a.q.abs());
+            (a.s - a.q.sin()).abs() < tol && (a.c - a.q.cos()).abs() < tol
+        };
         for i in 0..200 {
             let t = -3.1 + 0.031 * i as f64;
             let (s, c) = t.sin_cos();
