@@ -145,6 +145,7 @@ impl AnalyticSolver {
             w0,
             w_body: chain.m.inverse_transform_point(&w0.into()).coords,
             rm_t: chain.m.rotation.matrix().transpose(),
+            rm_w: chain.m.rotation.matrix().transpose(),
             d1: 0.0,
             s3: 1.0,
             s4: 1.0,
@@ -253,6 +254,7 @@ impl AnalyticSolver {
             Arrangement::TwoParallel | Arrangement::TwoIntersecting
         ) {
             s.chain.set_wrist_point(w0, 1e-12 * scale);
+            s.rm_w = s.chain.wrist_rotation(&s.rm_t);
             s.flip_shares_check =
                 s.chain.wrist_beta_is_zero() && s.beta.s == 0.0 && s.beta.c == 1.0;
         }

@@ -495,12 +495,13 @@ impl AnalyticSolver {
         let mut found = [[0.0; 6]; MAX_SOLUTIONS];
         let mut errs = [(0.0, 0.0); MAX_SOLUTIONS];
         let mut nf = 0;
+        let r_g = self.r_g(ctx);
         for (_, q) in cands.iter() {
             if nf >= MAX_SOLUTIONS {
                 break;
             }
             let mut q = search.to_solver(complete(search, q, &g));
-            let (pe, oe) = self.chain.polish(&mut q, &ctx.r_g, &ctx.p_d, self.scale);
+            let (pe, oe) = self.chain.polish(&mut q, &r_g, &ctx.p_d, self.scale);
             if !(pe <= POLISHED_TOLERANCE && oe <= POLISHED_TOLERANCE) {
                 continue;
             }

@@ -77,8 +77,10 @@ pub struct AnalyticSolver {
     /// Wrist centre in the base frame at zero, and in the body frame.
     pub(super) w0: Vector3<f64>,
     pub(super) w_body: Vector3<f64>,
-    /// `R_M^T`.
+    /// `R_M^T`, and `R_M^T` as [`Chain::wrist_rotation`] takes it (`R_M^T B Ry(beta)` when
+    /// the arm frame is folded into the wrist's basis), so that `Ctx::r_w` is one product.
     pub(super) rm_t: Matrix3<f64>,
+    pub(super) rm_w: Matrix3<f64>,
     /// Two-parallel: `d = h2 . (w - o1)`, the sign of `h3` against `h2`, `a = o3 - o2` and
     /// `b = w - o3` (both perpendicular to `h2`), `|a|^2 + |b|^2`, and the unit "front"
     /// direction (perpendicular to axes 1 and 2, towards the zero configuration's wrist centre).
@@ -342,17 +344,20 @@ impl AnalyticSolver {
     /// What one solve of `target` from the reference `qref` works on.
     #[inline(always)]
     pub(super) fn ctx(&self, target: &Pose, qref: [f64; 6], verify: bool) -> Ctx {
-        let r_g = target.rotation.matrix() * self.rm_t;
         Ctx {
             w_d: target.rotation * self.w_body + target.translation.vector,
-            r_w: self.chain.wrist_rotation(&r_g),
-            r_g,
+            r_w: target.rotation.matrix() * self.rm_w,
             p_d: target.translation.vector,
             qref,
             qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
             verify,
             target: *target,
         }
+    }
+
+    /// The rotation `R_d R_M^T` that joints 1 to 6 must make, for the solve `ctx`.
+    pub(super) fn r_g(&self, ctx: &Ctx) -> Matrix3<f64> {
+        ctx.target.rotation.matrix() * self.rm_t
     }
 
     /// The nominal chain's solutions of `target` from `qref` (no check), unsorted.
@@ -467,7 +472,7 @@ impl AnalyticSolver {
     /// ([`Chain::polish`]) for the last digits. The closed form follows the branch exactly
     /// near a fold of the workspace (elbow stretched, shoulder boundary), where Newton's
     /// method alone, from a start off by the square root of the deviation, may go astray.
-    /// `ctx` is the solve of the target `T_d` (`ctx.target`, with its `r_g` and `p_d`).
+    /// `ctx` is the solve of the target `T_d` (`ctx.target`, with its `p_d`).
     /// Returns the configuration, its singularities (of the last nominal solve) and its
     /// `(position error, orientation error)` on the true chain.
     fn refine(&self, ctx: &Ctx, s: &Solution) -> ([f64; 6], Singularities, (f64, f64)) {
@@ -496,7 +501,7 @@ impl AnalyticSolver {
             }
             (q, singular, m) = (n.q, n.singular, mn);
         }
-        let errs = truth.polish(&mut q, &ctx.r_g, &ctx.p_d, self.scale);
+        let errs = truth.polish(&mut q, &self.r_g(ctx), &ctx.p_d, self.scale);
         (q, singular, errs)
     }
 }
@@ -539,8 +544,9 @@ pub(super) struct Ctx {
     /// The wrist centre's target `T_d M^-1 w`, and the rotation `R_d R_M^T` joints 1 to 6
     /// must make.
     pub(super) w_d: Vector3<f64>,
-    pub(super) r_g: Matrix3<f64>,
-    /// `r_g` as the families' shoulder frames take it ([`Chain::wrist_rotation`]).
+    /// `r_g = R_d R_M^T` as the families' shoulder frames take it
+    /// ([`Chain::wrist_rotation`]: times `B Ry(beta)` when the arm frame is folded into the
+    /// wrist's basis); `r_g` itself is [`AnalyticSolver::r_g`].
     pub(super) r_w: Matrix3<f64>,
     /// The body's target position.
     pub(super) p_d: Vector3<f64>,

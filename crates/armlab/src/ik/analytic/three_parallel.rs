@@ -47,6 +47,7 @@ impl AnalyticSolver {
         let m_t = self.chain.m.translation.vector;
         // o4 - o5 and o5 - o6, for E6^-1 E5^-1 o4.
         let (o45, o56) = (o[3] - o[4], o[4] - o[5]);
+        let r_g = self.r_g(ctx);
         for &a1 in q1s.iter().take(nq1) {
             let v = o[0] + rotate(&h[0], -a1.s, a1.c, &p);
             let shoulder = if self.front.dot(&(v - o[0])) >= 0.0 {
@@ -54,7 +55,7 @@ impl AnalyticSolver {
             } else {
                 Shoulder::Back
             };
-            let sf = self.chain.shoulder_frame(a1, &ctx.r_g, &ctx.p_d, true);
+            let sf = self.chain.shoulder_frame(a1, &r_g, &ctx.p_d, true);
             let g = &sf.g;
             let f1 = self.fit(ctx, 0, a1.q);
             let up_arm = sf.e1.r.row(2).transpose();

@@ -113,7 +113,7 @@ impl AnalyticSolver {
             let wf = [a4.plus_pi(), gamma.neg().minus(self.beta), a6.plus_pi()];
             // With beta exactly 0 the flipped wrist's check would repeat the same products
             // on sign-flipped sines and cosines, to the same bits (`flip_shares_check`).
-            let errors = if self.flip_shares_check {
+            let errors = if self.flip_shares_check && arm.wrist_target().is_some() {
                 errors
             } else {
                 self.verified_errors(ctx, arm, wf)
@@ -383,6 +383,9 @@ mod tests {
         assert!(solver.chain.has_wrist_basis());
         let mut general = solver.clone();
         general.chain.drop_wrist_basis();
+        // What construction derives from the basis: the folded R_M^T and the shared check.
+        general.rm_w = general.chain.wrist_rotation(&general.rm_t);
+        general.flip_shares_check = false;
         let mut ws = model.workspace();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut total = 0;
