@@ -58,6 +58,22 @@ pub(crate) fn ceil_fast(x: f64) -> f64 {
     }
 }
 
+/// The `2 pi` equivalent of `q` nearest `reference` (within `pi` of it, to rounding), for
+/// `|q - reference| < 1e15` ([`fit_limits`]).
+#[inline(always)]
+pub(crate) fn nearest_turn(q: f64, reference: f64) -> f64 {
+    q - TAU * round_small((q - reference) * (1.0 / TAU))
+}
+
+/// Whether `[lo, hi]` holds every angle within `pi` of `reference`, with a margin for the
+/// rounding of [`nearest_turn`] (`1e-12`, and `1e-15 |reference|` for its multiple of
+/// `2 pi`): then [`fit_limits`] is [`nearest_turn`], inside.
+#[inline(always)]
+pub(crate) fn holds_a_turn(lo: f64, hi: f64, reference: f64) -> bool {
+    let half = std::f64::consts::PI + 1e-12 + 1e-15 * reference.abs();
+    lo <= reference - half && reference + half <= hi
+}
+
 /// The `2 pi` equivalent of `q` inside `[lo, hi]` nearest `reference`, and whether there is
 /// one; if none, the equivalent nearest `reference`. For `|q - reference| < 1e15` and
 /// finite limits within `+-2e15` (the solver's angles are within a few `pi` of zero, its
@@ -70,7 +86,7 @@ pub(crate) fn ceil_fast(x: f64) -> f64 {
 /// `k = ceil((lo - base) / 2 pi)`, if that is not above `hi`; likewise downwards.
 #[inline(always)]
 pub(crate) fn fit_limits(q: f64, lo: f64, hi: f64, reference: f64) -> (f64, bool) {
-    let base = q - TAU * round_small((q - reference) * (1.0 / TAU));
+    let base = nearest_turn(q, reference);
     if base < lo {
         let v = base + TAU * ceil_fast((lo - base) * (1.0 / TAU));
         if v >= lo && v <= hi {
@@ -153,6 +169,36 @@ mod tests {
         for x in [0.0, 0.2, 1.0, 1.5, 2.0000001, 17.9] {
             assert_eq!(ceil_fast(x), x.ceil(), "{x}");
         }
+    }
+
+    /// Where the limits hold a turn around the reference, `fit_limits` is `nearest_turn`,
+    /// inside (the solve's shortcut), to the bit; from references near 0 to 1e14.
+    #[test]
+    fn a_turn_within_the_limits_is_the_nearest_equivalent() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mut held = 0;
+        for i in 0..200_000 {
+            let scale = [1.0, 10.0, 1e6, 1e14][i % 4];
+            let reference = rng.random_range(-1.0..1.0) * scale;
+            let q = rng.random_range(-7.0..7.0);
+            let lo = reference - std::f64::consts::PI - rng.random_range(0.0..0.01) * scale;
+            let hi = reference + std::f64::consts::PI + rng.random_range(0.0..0.01) * scale;
+            if holds_a_turn(lo, hi, reference) {
+                held += 1;
+                let (v, inside) = fit_limits(q, lo, hi, reference);
+                assert!(inside, "{q} {lo} {hi} {reference}");
+                assert_eq!(v.to_bits(), nearest_turn(q, reference).to_bits());
+            }
+        }
+        assert!(held > 100_000, "{held}");
+        // The kit's +-3.1416 hold a turn around 0; +-pi itself does not (no margin).
+        assert!(holds_a_turn(-3.1416, 3.1416, 0.0));
+        assert!(!holds_a_turn(
+            -std::f64::consts::PI,
+            std::f64::consts::PI,
+            0.0
+        ));
     }
 
     #[test]

@@ -344,12 +344,14 @@ impl AnalyticSolver {
     /// What one solve of `target` from the reference `qref` works on.
     #[inline(always)]
     pub(super) fn ctx(&self, target: &Pose, qref: [f64; 6], verify: bool) -> Ctx {
+        let qfit = qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND));
         Ctx {
             w_d: target.rotation * self.w_body + target.translation.vector,
             r_w: target.rotation.matrix() * self.rm_w,
             p_d: target.translation.vector,
             qref,
-            qfit: qref.map(|v| v.clamp(-REF_BOUND, REF_BOUND)),
+            qfit,
+            turn: std::array::from_fn(|k| holds_a_turn(self.lower[k], self.upper[k], qfit[k])),
             verify,
             target: *target,
         }
@@ -554,6 +556,8 @@ pub(super) struct Ctx {
     /// `qref` clamped to `+-REF_BOUND`: the reference of the fit to the limits, and the
     /// value a continuum's free joint keeps (equal to `qref` for any meaningful reference).
     pub(super) qfit: [f64; 6],
+    /// Whether joint `k`'s limits hold a whole turn around `qfit[k]` ([`holds_a_turn`]).
+    pub(super) turn: [bool; 6],
     pub(super) verify: bool,
     /// The body's target pose.
     pub(super) target: Pose,

@@ -2,6 +2,7 @@
 //! kinematics and fit to the limits.
 
 use super::angles::*;
+use super::atan::atan2;
 use super::chain::ArmFrame;
 use super::solution::*;
 use super::solver::*;
@@ -40,9 +41,26 @@ impl AnalyticSolver {
                 // `(cos gamma, sin q4 sin gamma, -cos q4 sin gamma)` gives gamma and q4,
                 // then `Rx(q6) = Ry(-gamma) Rx(-q4) G`, whose second column is
                 // `(0, cos q6, sin q6)`, gives q6.
-                let sn = (g.m21 * g.m21 + g.m31 * g.m31).sqrt();
+                let sn2 = g.m21 * g.m21 + g.m31 * g.m31;
+                let sn = sn2.sqrt();
                 let aligned = sn < WRIST_ALIGNED_TOL;
-                let gamma = Angle::from_sc(sn, g.m11);
+                // The first column `(m11, m21, m31)` is a unit vector to rounding: its squared
+                // length `r2` is 1 within about 1e-15, and then `1 / sqrt(r2) = 3/2 - r2/2`
+                // and `sqrt(r2) = (1 + r2)/2`, each to `(r2 - 1)^2`, below 1e-29: gamma's
+                // sine and cosine, and `rg`, without a square root or a division on the way
+                // to q6 and the check.
+                let r2 = sn2 + g.m11 * g.m11;
+                let (gamma, rg) = if (r2 - 1.0).abs() < 1e-9 {
+                    let k = 1.5 - 0.5 * r2;
+                    let gamma = Angle {
+                        q: atan2(sn, g.m11),
+                        s: sn * k,
+                        c: g.m11 * k,
+                    };
+                    (gamma, 0.5 * (1.0 + r2))
+                } else {
+                    (Angle::from_sc(sn, g.m11), r2.sqrt())
+                };
                 let (v0, v1, v2) = (g.m12, g.m22, g.m32);
                 if aligned {
                     let a4 = Angle::of_singular(ctx.qfit[3]);
@@ -54,11 +72,10 @@ impl AnalyticSolver {
                     // The same `atan2` with both arguments scaled by `sn rg > 0`
                     // (`rg = |(sn, m11)|`): `(cos q4, sin q4) = (-m31, m21) / sn` and
                     // `(sin gamma, cos gamma) = (sn, m11) / rg`, so `q6` waits on no
-                    // division of `q4`'s or `gamma`'s.
-                    let rg = (sn * sn + g.m11 * g.m11).sqrt();
+                    // square root or division of `q4`'s or `gamma`'s.
                     let w1 = g.m21 * v2 - g.m31 * v1;
                     let w2 = -g.m31 * v2 - g.m21 * v1;
-                    let a6 = Angle::from_sc(sn * (sn * v0) + g.m11 * w2, rg * w1);
+                    let a6 = Angle::from_sc(sn2 * v0 + g.m11 * w2, rg * w1);
                     (Angle::from_sc(g.m21, -g.m31), gamma, a6, aligned)
                 }
             }
@@ -184,7 +201,13 @@ impl AnalyticSolver {
     /// from the reference.
     #[inline(always)]
     pub(super) fn fit(&self, ctx: &Ctx, k: usize, q: f64) -> Fit {
-        let (v, inside) = fit_limits(q, self.lower[k], self.upper[k], ctx.qfit[k]);
+        // Limits holding a whole turn around the reference (the kit's +-3.1416 from 0): the
+        // nearest equivalent, without the tests against them.
+        let (v, inside) = if ctx.turn[k] {
+            (nearest_turn(q, ctx.qfit[k]), true)
+        } else {
+            fit_limits(q, self.lower[k], self.upper[k], ctx.qfit[k])
+        };
         let d = v - ctx.qref[k];
         Fit {
             v,
