@@ -1,12 +1,14 @@
 //! A fast, accurate `sin_cos` for joint angles.
 //!
 //! Forward kinematics takes one `sin_cos` per revolute joint. This version reduces the argument
-//! by multiples of pi/2 with a three-part Cody-Waite split (each product exact for |k| < 2^20)
-//! and evaluates Taylor polynomials on [-pi/4, pi/4], where their truncation error is below
-//! 5e-17. Arguments beyond 1e5 rad fall back to the standard library. It is written over `N`
-//! lanes (`sin_cos_lanes`), each lane on its own and bit for bit the one-lane result, so that
-//! forward kinematics takes its joints' sines and cosines two (SSE2) or four (AVX2) to a vector
-//! register. The unit tests bound the error against `f64::sin_cos` over many arguments.
+//! by multiples of pi/2, Cody-Waite style: `x - k P1` exactly (`P1` the first 33 bits of pi/2,
+//! each product exact for |k| < 2^20), then `k` times the rest of pi/2 (66 more bits) with one
+//! rounding; it evaluates Taylor polynomials on [-pi/4, pi/4], where their truncation error is
+//! below 5e-17, the cosine carrying the rounding of `1 - r^2/2`. The result is within 1 ulp of
+//! the library's `sin_cos` over |x| < 1e5 (unit test); arguments beyond 1e5 rad fall back to
+//! the standard library. It is written over `N` lanes (`sin_cos_lanes`), each lane on its own
+//! and bit for bit the one-lane result, so that forward kinematics takes its joints' sines and
+//! cosines two (SSE2) or four (AVX2) to a vector register.
 
 #[allow(clippy::excessive_precision)]
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00; // first 33 bits of pi/2
@@ -53,11 +55,16 @@ fn kernel(r: f64) -> (f64, f64) {
         lo + hi * z4
     };
     let s = r + r * z * estrin(&P);
-    let c = 1.0 - 0.5 * z + z2 * estrin(&Q);
+    // cos r = w + (the rounding of w = 1 - z/2, recovered exactly: `(1 - w) - z/2`) + z^2 Q:
+    // the one rounding of `1 - z/2` no longer reaches the result (it had made 1 value in 20,000
+    // 2 ulps from the library's).
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let c = w + (((1.0 - w) - hz) + z2 * estrin(&Q));
     (s, c)
 }
 
-/// `(sin x, cos x)`, within a few units in the last place of `f64::sin_cos`: [`sin_cos_lanes`]
+/// `(sin x, cos x)`, within one unit in the last place of `f64::sin_cos`: [`sin_cos_lanes`]
 /// on one lane (what the tests measure; every lane of a wider call is bit for bit the same).
 #[cfg(test)]
 fn sin_cos(x: f64) -> (f64, f64) {
@@ -88,7 +95,11 @@ pub(crate) fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N])
         slow |= !fast;
         let t = x * TWO_OVER_PI + SHIFTER;
         let k = t - SHIFTER;
-        let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+        // `x - k PIO2_1` is exact (both terms within a factor of 2); the tail
+        // `k (PIO2_2 + PIO2_3)` is below 1e-5, so its own rounding is far below r's, and r
+        // takes one rounding instead of two (the second had put about 1 value in 10^5 at
+        // |x| > 3000 two ulps from the library's).
+        let r = (x - k * PIO2_1) - k * (PIO2_2 + PIO2_3);
         let (s, c) = kernel(r);
         // The quadrant `k mod 4` picks (s, c), (c, -s), (-s, -c) or (-c, s). On random joint
         // angles a `match` on it is a branch mispredicted about 3 times in 4, so the choice is
@@ -194,32 +205,33 @@ mod tests {
     }
 
     /// Units in the last place from the standard library's `sin_cos`, over angles a joint
-    /// takes and far beyond (|x| <= 1e4): at most 2, and at most 1 in all but a few in 10,000
-    /// (values under 1e-6 in magnitude are left to the absolute bound above: near a multiple
-    /// of pi an ulp is no longer a meaningful unit).
+    /// takes and far beyond, to the fast path's end (|x| < 1e5; beyond it the library answers
+    /// itself): at most 1 (values under 1e-6 in magnitude are left to the absolute bound
+    /// above: near a multiple of pi an ulp is no longer a meaningful unit).
     #[test]
-    fn within_two_ulps_of_the_standard_library() {
+    fn within_one_ulp_of_the_standard_library() {
         let ulps = |a: f64, b: f64| (a.to_bits() as i64).abs_diff(b.to_bits() as i64);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-        let (mut over_one, mut count) = (0u64, 0u64);
-        for _ in 0..400_000 {
-            let x: f64 = rng.random_range(-1e4..1e4);
+        let (mut at_one, mut count) = (0u64, 0u64);
+        for i in 0..600_000 {
+            let x: f64 = match i % 3 {
+                0 => rng.random_range(-7.0..7.0),
+                1 => rng.random_range(-1e4..1e4),
+                _ => rng.random_range(-1e5..1e5),
+            };
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
             for (v, v0) in [(s, s0), (c, c0)] {
                 if v0.abs() > 1e-6 {
                     let u = ulps(v, v0);
-                    assert!(u <= 2, "x = {x:e}: {v:e} vs {v0:e}, {u} ulps");
-                    over_one += u64::from(u > 1);
+                    assert!(u <= 1, "x = {x:e}: {v:e} vs {v0:e}, {u} ulps");
+                    at_one += u64::from(u == 1);
                     count += 1;
                 }
             }
         }
-        // Measured over 2 million draws (seed 2): 221 of 4.0 million values at 2 ulps, none
-        // beyond.
-        assert!(
-            over_one * 10_000 < count * 3,
-            "{over_one} of {count} at 2 ulps"
-        );
+        // Most values are the library's to the bit (measured, seed 2: 189,629 of 1,199,998
+        // one ulp away, none further).
+        assert!(at_one * 4 < count, "{at_one} of {count} one ulp away");
     }
 }
