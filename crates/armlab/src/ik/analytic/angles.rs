@@ -174,6 +174,8 @@ mod tests {
     /// Where the limits hold a turn around the reference, `fit_limits` is `nearest_turn`,
     /// inside (the solve's shortcut), to the bit; from references near 0 to 1e14.
     #[test]
+    // The kit's URDF writes its limits as 3.1416, which is not pi.
+    #[allow(clippy::approx_constant)]
     fn a_turn_within_the_limits_is_the_nearest_equivalent() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
