@@ -175,6 +175,19 @@ enum Engine {
     Any(Box<Core<Dyn>>),
 }
 
+/// `$body` with `$c` bound to the engine's core, whatever its dimension (the cores are generic
+/// over it, so the code is the same for each).
+macro_rules! with_core {
+    ($engine:expr, $c:ident => $body:expr) => {
+        match $engine {
+            Engine::Six($c) => $body,
+            Engine::Seven($c) => $body,
+            Engine::Eight($c) => $body,
+            Engine::Any($c) => $body,
+        }
+    };
+}
+
 /// A numeric IK solver for one model: the toolbox's `inverseKinematics` object with
 /// `SolverAlgorithm` `BFGSGradientProjection` or `LevenbergMarquardt`.
 ///
@@ -245,12 +258,8 @@ impl NumericSolver {
     /// Marks the variables that move `body` (its path to the base, mimic sources included).
     fn mark_path(&mut self, body: usize) -> Result<()> {
         let model = &*self.model;
-        let (movable, periodic) = match &mut self.engine {
-            Engine::Six(c) => (&mut c.movable, &mut c.periodic),
-            Engine::Seven(c) => (&mut c.movable, &mut c.periodic),
-            Engine::Eight(c) => (&mut c.movable, &mut c.periodic),
-            Engine::Any(c) => (&mut c.movable, &mut c.periodic),
-        };
+        let (movable, periodic) =
+            with_core!(&mut self.engine, c => (&mut c.movable, &mut c.periodic));
         movable.iter_mut().for_each(|m| *m = false);
         periodic.iter_mut().for_each(|m| *m = true);
         let mut i = body;
@@ -358,48 +367,16 @@ impl IkSolver for NumericSolver {
         self.eval.p_d = target.translation.vector;
         self.eval.w = weights.0;
         let start = Instant::now();
-        out.report = match &mut self.engine {
-            Engine::Six(c) => solve_generic(
-                c,
-                model,
-                &mut self.eval,
-                &self.params,
-                self.algorithm,
-                &self.q_init,
-                &mut self.best,
-                start,
-            ),
-            Engine::Any(c) => solve_generic(
-                c,
-                model,
-                &mut self.eval,
-                &self.params,
-                self.algorithm,
-                &self.q_init,
-                &mut self.best,
-                start,
-            ),
-            Engine::Seven(c) => solve_generic(
-                c,
-                model,
-                &mut self.eval,
-                &self.params,
-                self.algorithm,
-                &self.q_init,
-                &mut self.best,
-                start,
-            ),
-            Engine::Eight(c) => solve_generic(
-                c,
-                model,
-                &mut self.eval,
-                &self.params,
-                self.algorithm,
-                &self.q_init,
-                &mut self.best,
-                start,
-            ),
-        };
+        out.report = with_core!(&mut self.engine, c => solve_generic(
+            c,
+            model,
+            &mut self.eval,
+            &self.params,
+            self.algorithm,
+            &self.q_init,
+            &mut self.best,
+            start,
+        ));
         out.config.copy_from_slice(&self.best);
         Ok(())
     }
