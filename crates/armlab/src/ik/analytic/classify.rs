@@ -254,11 +254,18 @@ impl AnalyticSolver {
             Arrangement::TwoParallel | Arrangement::TwoIntersecting
         ) {
             s.chain.set_wrist_point(w0, 1e-12 * scale);
-            s.rm_w = s.chain.wrist_rotation(&s.rm_t);
-            s.flip_shares_check =
-                s.chain.wrist_beta_is_zero() && s.beta.s == 0.0 && s.beta.c == 1.0;
+            s.fold_wrist();
         }
         Ok(s)
+    }
+
+    /// What the solve takes from the chain's wrist basis (none, or one just set or dropped):
+    /// `R_M^T` as [`Chain::wrist_rotation`] takes it, and whether the flipped wrist shares
+    /// its check ([`Chain::wrist_beta_is_zero`]).
+    pub(super) fn fold_wrist(&mut self) {
+        self.rm_w = self.chain.wrist_rotation(&self.rm_t);
+        self.flip_shares_check =
+            self.chain.wrist_beta_is_zero() && self.beta.s == 0.0 && self.beta.c == 1.0;
     }
 
     /// Construction's guard for the check every solve makes: the chain's own forward

@@ -543,8 +543,7 @@ impl Solution {
 
 /// What one solve works on.
 pub(super) struct Ctx {
-    /// The wrist centre's target `T_d M^-1 w`, and the rotation `R_d R_M^T` joints 1 to 6
-    /// must make.
+    /// The wrist centre's target `T_d M^-1 w`.
     pub(super) w_d: Vector3<f64>,
     /// `r_g = R_d R_M^T` as the families' shoulder frames take it
     /// ([`Chain::wrist_rotation`]: times `B Ry(beta)` when the arm frame is folded into the
@@ -568,8 +567,8 @@ mod tests {
     use super::*;
 
     /// The AVX2 copy of the families and the baseline copy give the same solutions to the
-    /// bit, on random poses of the Mover6 and of a chain with intersecting shoulder axes
-    /// (skipped where the processor has no AVX2).
+    /// bit, on random poses of the Mover6 from random references (skipped where the processor
+    /// has no AVX2).
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn avx2_and_baseline_solutions_are_identical() {

@@ -406,9 +406,8 @@ mod tests {
         assert!(solver.chain.has_wrist_basis());
         let mut general = solver.clone();
         general.chain.drop_wrist_basis();
-        // What construction derives from the basis: the folded R_M^T and the shared check.
-        general.rm_w = general.chain.wrist_rotation(&general.rm_t);
-        general.flip_shares_check = false;
+        general.fold_wrist();
+        assert!(!general.flip_shares_check);
         let mut ws = model.workspace();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut total = 0;
