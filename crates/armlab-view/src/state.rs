@@ -55,12 +55,13 @@ pub fn pose_json(p: &Pose) -> Value {
 }
 
 impl ViewState {
-    /// The state at the home configuration, marker on `marker` (default: the last body).
+    /// The state at the home configuration, marker on `marker` (default: the tool end,
+    /// [`Model::tool_body`]: the last body of the longest chain, never a fixed base frame).
     pub fn new(model: Arc<Model>, label: String, marker: Option<&str>) -> Result<Self> {
         let body = match marker {
             Some(b) => model.body_frame(b, "it cannot carry the marker")?,
             None => model
-                .last_body()
+                .tool_body()
                 .ok_or_else(|| ViewError::Unavailable("the robot has no bodies".into()))?,
         };
         let q = model.home_configuration();

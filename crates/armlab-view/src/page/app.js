@@ -207,7 +207,7 @@ precision highp float; in vec3 vC; out vec4 o; void main() { o = vec4(vC, 1.0); 
     const box = $('joints'); box.textContent = '';
     W.joints.forEach((j, k) => {
       const row = document.createElement('div'); row.className = 'joint';
-      const name = document.createElement('span'); name.textContent = j.name; name.title = j.kind;
+      const name = document.createElement('span'); name.className = 'jname'; name.textContent = j.name; name.title = `${j.name} (${j.kind})`;
       const sl = document.createElement('input'); sl.type = 'range'; sl.id = 'q' + k;
       const nb = document.createElement('input'); nb.type = 'number'; nb.id = 'qn' + k;
       const lim = document.createElement('span'); lim.className = 'lim'; lim.id = 'ql' + k;

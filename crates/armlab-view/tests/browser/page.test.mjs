@@ -63,6 +63,20 @@ try {
   const page = await open(cfg.main);
   out.firstFrameMs = await page.evaluate(() => window.armlab.firstFrameMs);
 
+  // 0. Joint names: every name's box ends before its slider begins, and a long name (put in
+  // the first row's label here) is cut with an ellipsis inside its column, the whole name in
+  // the label's title.
+  out.names = await page.evaluate(() => {
+    const rows = [...document.querySelectorAll('#joints .joint')];
+    const gap = (row) => row.querySelector('input[type=range]').getBoundingClientRect().left - row.querySelector('.jname').getBoundingClientRect().right;
+    const titles = rows.map((r) => r.querySelector('.jname').title);
+    const label = rows[0].querySelector('.jname');
+    label.textContent = 'a_very_long_joint_name_that_would_run_into_the_slider_0123456789';
+    const r = { titles, gaps: rows.map(gap), longGap: gap(rows[0]), longClipped: label.scrollWidth > label.clientWidth, longOverflow: getComputedStyle(label).textOverflow };
+    label.textContent = window.armlab.welcome.joints[0].name;
+    return r;
+  });
+
   // 1. Move joint 2's slider (degrees) through its input handler.
   out.sliderDeg = 20;
   await setSlider(page, 1, out.sliderDeg);

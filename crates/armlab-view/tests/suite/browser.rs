@@ -160,6 +160,26 @@ fn page_in_headless_chromium() {
     assert!(r["firstFrameMs"].as_f64().unwrap() > 0.0);
     assert_eq!(r["errors"].as_array().unwrap().len(), 0, "{}", r["errors"]);
 
+    // Joint names never run into their sliders; a long one ends in an ellipsis and the
+    // label's title holds the whole name.
+    let names = &r["names"];
+    for (k, title) in names["titles"].as_array().unwrap().iter().enumerate() {
+        let joint = model.config_joint_names()[k];
+        assert!(
+            title.as_str().unwrap().starts_with(joint),
+            "joint {k}: title {title} does not hold '{joint}'"
+        );
+    }
+    for g in names["gaps"].as_array().unwrap() {
+        assert!(
+            g.as_f64().unwrap() >= 0.0,
+            "a name overlaps its slider: {names}"
+        );
+    }
+    assert!(names["longGap"].as_f64().unwrap() >= 0.0, "{names}");
+    assert_eq!(names["longClipped"], true, "{names}");
+    assert_eq!(names["longOverflow"], "ellipsis", "{names}");
+
     // The slider set joint 2 to 20 degrees; the page's frames are FK of the server's q.
     let q = nums(&r["afterSlider"]["q"]);
     assert!((q[1] - 20f64.to_radians()).abs() < 1e-9);

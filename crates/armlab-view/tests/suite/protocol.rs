@@ -676,3 +676,33 @@ async fn the_backend_dying_mid_session_is_reported_and_the_server_keeps_serving(
     assert_eq!(again["connected"], false);
     still_serving(&mut ws).await;
 }
+
+/// The default marker body is the tool end: the Mover6 with a fixed frame welded to the base
+/// and added last (the last body, as a URDF's `world` or `base` link often is) still puts the
+/// marker on link6, the end of the longest chain of moving joints.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_default_marker_is_the_tool_end_not_a_frame_on_the_base() {
+    let mut tree = armlab::robots::mover6().unwrap();
+    let mut b = armlab::RigidBody::new("fixed_on_base").unwrap();
+    b.set_joint(armlab::Joint::new("fixed_on_base_joint", armlab::JointType::Fixed).unwrap());
+    tree.add_body(b, "base_link").unwrap();
+    let model = tree.compile().unwrap();
+    assert_eq!(
+        model.frame_name(model.last_body().unwrap()),
+        "fixed_on_base"
+    );
+    let v = Viewer::bind(
+        model,
+        ViewOptions {
+            port: 0,
+            label: "mover6+".into(),
+            ..ViewOptions::default()
+        },
+    )
+    .await
+    .unwrap();
+    let addr = v.local_addr();
+    tokio::spawn(v.serve(std::future::pending()));
+    let (_ws, welcome, _, _) = open(addr).await;
+    assert_eq!(welcome["marker_body"], "link6");
+}

@@ -188,6 +188,30 @@ impl Model {
         (self.names.len() > 1).then(|| FrameId(self.names.len() - 1))
     }
 
+    /// The tool end: the last body of the longest chain, i.e. the body with the most moving
+    /// joints (revolute, prismatic, continuous or mimic) between it and the base; ties go to
+    /// the deeper body, then to the later one in body order. A body welded to the base (a
+    /// fixed `world` or `base` frame) is chosen only when no joint moves at all. `None` for a
+    /// tree without bodies. The viewer's default marker body; one pass over the frames.
+    pub fn tool_body(&self) -> Option<FrameId> {
+        let n = self.names.len();
+        if n < 2 {
+            return None;
+        }
+        // Per frame: (moving joints on the path to the base, depth). Parents come first.
+        let mut key = vec![(0usize, 0usize); n];
+        let mut best = 1;
+        for i in 1..n {
+            let (m, d) = key[self.parent[i]];
+            let moves = usize::from(self.joint_types[i] != JointType::Fixed);
+            key[i] = (m + moves, d + 1);
+            if key[i] >= key[best] {
+                best = i;
+            }
+        }
+        Some(FrameId(best))
+    }
+
     /// The parent frame of a body (`None` for the base).
     pub fn parent(&self, f: FrameId) -> Option<FrameId> {
         (f.0 != 0).then(|| FrameId(self.parent[f.0]))

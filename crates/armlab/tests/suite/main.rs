@@ -15,6 +15,7 @@ mod ik_numeric;
 mod ik_refusals;
 mod jacobian;
 mod lab_transforms;
+mod model_queries;
 mod no_alloc;
 mod random_trees;
 mod spatial_props;
