@@ -7,7 +7,7 @@ dtype or layout raises ``InputError`` instead of being converted.
 """
 
 from os import PathLike
-from typing import Literal, Optional, Sequence, Tuple, TypedDict, Union, List, Dict, Any
+from typing import Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union, List, Dict, Any
 
 from typing_extensions import Unpack
 
@@ -314,10 +314,22 @@ class RigidBodyTree:
     def compile(self) -> Robot: ...
     def to_urdf(self, robot_name: str = "robot") -> str: ...
 
-def load(name_or_urdf_path: StrPath) -> Robot:
-    """A built-in robot ("mover6", "lab-task1") or a URDF file, compiled."""
+def load(
+    name_or_path: StrPath,
+    *,
+    packages: Optional[Mapping[str, StrPath]] = None,
+    xacro_args: Optional[Mapping[str, str]] = None,
+    mesh_roots: Optional[Sequence[StrPath]] = None,
+) -> Robot:
+    """A built-in robot ("mover6", "lab-task1"), a URDF file or a xacro file, compiled."""
 
-def import_urdf(path: StrPath) -> RigidBodyTree: ...
+def import_urdf(
+    path: StrPath,
+    *,
+    packages: Optional[Mapping[str, StrPath]] = None,
+    xacro_args: Optional[Mapping[str, str]] = None,
+    mesh_roots: Optional[Sequence[StrPath]] = None,
+) -> RigidBodyTree: ...
 def import_urdf_string(text: str, source_name: str = "<string>") -> RigidBodyTree: ...
 def export_urdf(robot: Union[Robot, RigidBodyTree], path: StrPath, robot_name: Optional[str] = None) -> None: ...
 def trvec2tform(t: ArrayLike) -> F64: ...

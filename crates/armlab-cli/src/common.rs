@@ -3,10 +3,11 @@
 use anyhow::{bail, Context, Result};
 use armlab::{Model, RigidBodyTree};
 
-/// Whether ROBOT names a file rather than a built-in robot: it contains `/` or ends in `.urdf`
-/// or `.xacro`.
+/// Whether ROBOT names a file rather than a built-in robot (the library's one rule,
+/// [`armlab_urdf::load::RobotSource::classify`]: it contains a path separator or ends in
+/// `.urdf` or `.xacro`).
 pub fn is_urdf_path(robot: &str) -> bool {
-    robot.contains('/') || robot.ends_with(".urdf") || robot.ends_with(".xacro")
+    armlab_urdf::load::RobotSource::classify(robot).is_file()
 }
 
 /// The options every command that takes a ROBOT has for description files: packages and xacro
@@ -27,65 +28,42 @@ pub struct DescriptionArgs {
     pub mesh_roots: Vec<std::path::PathBuf>,
 }
 
-fn split_pair<'s>(item: &'s str, option: &str, what: &str) -> Result<(&'s str, &'s str)> {
-    match item.split_once('=') {
-        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim(), v)),
-        _ => bail!("{option}: '{item}' is not {what}"),
-    }
-}
-
 impl DescriptionArgs {
-    /// Import options: `ROS_PACKAGE_PATH` plus the `--package` directories.
-    pub fn import_options(&self) -> Result<armlab_urdf::ImportOptions> {
-        let mut opts = armlab_urdf::ImportOptions::from_env();
+    /// The library's load options from `--package`, `--xacro-arg` and `--mesh-root`.
+    pub fn load_options(&self) -> Result<armlab_urdf::load::LoadOptions> {
+        let mut o = armlab_urdf::load::LoadOptions::default();
         for p in &self.packages {
-            let (name, dir) = split_pair(p, "--package", "NAME=DIR")?;
-            if !std::path::Path::new(dir).is_dir() {
-                bail!("--package {name}={dir}: '{dir}' is not a directory");
-            }
-            opts.search_path.add_package(name, dir);
+            o.add_package_arg(p)?;
         }
-        for r in &self.mesh_roots {
-            opts.search_path.push_mesh_root(r);
+        for a in &self.xacro_args {
+            o.add_xacro_arg(a)?;
         }
-        Ok(opts)
+        o.mesh_roots.clone_from(&self.mesh_roots);
+        Ok(o)
+    }
+
+    /// Import options: `ROS_PACKAGE_PATH` plus the `--package` directories and mesh roots.
+    pub fn import_options(&self) -> Result<armlab_urdf::ImportOptions> {
+        Ok(self.load_options()?.import_options())
     }
 
     /// Xacro options: the `--xacro-arg` values.
     pub fn xacro_options(&self) -> Result<armlab_urdf::xacro::XacroOptions> {
-        let mut x = armlab_urdf::xacro::XacroOptions::default();
-        for a in &self.xacro_args {
-            let (name, value) = split_pair(a, "--xacro-arg", "NAME=VALUE")?;
-            x.args.insert(name.to_string(), value.to_string());
-        }
-        Ok(x)
-    }
-
-    /// Imports a URDF or xacro file (a xacro file is one whose name ends in `.xacro`).
-    pub fn import(&self, file: &str) -> Result<armlab_urdf::Import> {
-        let opts = self.import_options()?;
-        let xopts = self.xacro_options()?;
-        Ok(if armlab_urdf::xacro::is_xacro_path(file) {
-            armlab_urdf::import_xacro_file(file, &opts, &xopts)?
-        } else {
-            armlab_urdf::import_file(file, &opts)?
-        })
+        Ok(self.load_options()?.xacro_options())
     }
 }
 
-/// Loads ROBOT: a built-in name (`mover6`, `lab-task1`), a URDF file or a xacro file (see
-/// [`is_urdf_path`]), whose `package://` meshes and `$(find ..)` packages are looked up among
-/// the `--package` ones, the file's own package (xacro) and along `ROS_PACKAGE_PATH`. The
-/// importer's warnings are printed on stderr, one line each.
+/// Loads ROBOT through the library's one loader ([`armlab_urdf::load::load_robot`]): a
+/// built-in name (`mover6`, `lab-task1`), a URDF file or a xacro file, whose `package://`
+/// meshes and `$(find ..)` packages are looked up among the `--package` ones, the file's own
+/// package (xacro) and along `ROS_PACKAGE_PATH`. The importer's warnings are printed on
+/// stderr, one line each.
 pub fn load_tree(robot: &str, desc: &DescriptionArgs) -> Result<RigidBodyTree> {
-    if is_urdf_path(robot) {
-        let imp = desc.import(robot)?;
-        for w in &imp.warnings {
-            eprintln!("warning: {}:{w}", w.file.as_deref().unwrap_or(robot));
-        }
-        return Ok(imp.tree);
+    let loaded = armlab_urdf::load::load_robot(robot, &desc.load_options()?)?;
+    for w in loaded.warning_lines() {
+        eprintln!("warning: {w}");
     }
-    Ok(armlab::robots::builtin(robot)?)
+    Ok(loaded.tree)
 }
 
 /// Loads and compiles ROBOT.

@@ -115,6 +115,16 @@ pub fn urdf(e: armlab_urdf::UrdfError) -> PyErr {
     raise(|c| &c.urdf, e.to_string())
 }
 
+/// A loader error: `UrdfError` for a bad file, `InputError` for an unknown name or a bad
+/// option.
+pub fn load(e: armlab_urdf::load::LoadError) -> PyErr {
+    match e {
+        armlab_urdf::load::LoadError::Urdf(e) => urdf(e),
+        armlab_urdf::load::LoadError::Core(e) => core(e),
+        other => input(other.to_string()),
+    }
+}
+
 /// An armlab core error: `NoClosedFormError` for a chain without a closed form, `InputError`
 /// for everything else (each core error is about the input it was given).
 pub fn core(e: armlab::Error) -> PyErr {

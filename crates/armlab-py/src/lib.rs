@@ -49,49 +49,87 @@ pub(crate) fn export(py: Python<'_>, tree: &RigidBodyTree, name: &str) -> PyResu
     Ok(e.urdf)
 }
 
-fn is_urdf_path(s: &str) -> bool {
-    s.contains('/') || s.contains(std::path::MAIN_SEPARATOR) || s.ends_with(".urdf")
+/// The library's load options from Python's keyword arguments.
+fn load_options(
+    packages: Option<std::collections::BTreeMap<String, std::path::PathBuf>>,
+    xacro_args: Option<std::collections::BTreeMap<String, String>>,
+    mesh_roots: Option<Vec<std::path::PathBuf>>,
+) -> PyResult<armlab_urdf::load::LoadOptions> {
+    let mut o = armlab_urdf::load::LoadOptions::default();
+    for (name, dir) in packages.unwrap_or_default() {
+        o.add_package(name, dir).map_err(errors::load)?;
+    }
+    o.xacro_args = xacro_args.unwrap_or_default();
+    o.mesh_roots = mesh_roots.unwrap_or_default();
+    Ok(o)
 }
 
-fn import_file(py: Python<'_>, path: &str) -> PyResult<(RigidBodyTree, String)> {
-    let opts = armlab_urdf::ImportOptions::from_env();
-    let imp = py
-        .detach(|| armlab_urdf::import_file(path, &opts))
-        .map_err(errors::urdf)?;
-    warn_all(py, imp.warnings.iter().map(|w| format!("{path}:{w}")))?;
-    Ok((imp.tree, imp.robot.name.clone()))
+/// Loads a robot's tree through the library's one loader (the CLI's ROBOT rules), with the
+/// importer's warnings passed to `warnings.warn`; the GIL is released while files are read.
+fn load_tree(
+    py: Python<'_>,
+    robot: &str,
+    opts: &armlab_urdf::load::LoadOptions,
+) -> PyResult<armlab_urdf::load::Loaded> {
+    let loaded = py
+        .detach(|| armlab_urdf::load::load_robot(robot, opts))
+        .map_err(errors::load)?;
+    warn_all(py, loaded.warning_lines())?;
+    Ok(loaded)
 }
 
-/// Loads a robot: a built-in name ("mover6", "lab-task1") or the path of a URDF file (any
-/// string that contains a path separator or ends in ".urdf"), and compiles it.
+/// Loads a robot and compiles it: a built-in name ("mover6", "lab-task1"), a URDF file or a
+/// xacro file, by the same rules as the CLI's ROBOT argument: any string that contains a path
+/// separator or ends in ".urdf" or ".xacro" is a file, a xacro file when it ends in ".xacro".
 ///
 /// >>> robot = armlab.load("mover6")
 /// >>> robot.joint_names
 /// ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6']
 /// >>> T = robot.get_transform(robot.home_configuration(), "link6")   # (4, 4)
 ///
-/// URDF `package://` meshes are looked up along `ROS_PACKAGE_PATH`; importer warnings go to
-/// `warnings.warn`. Raises `UrdfError` (file:line:column) for a bad file and `InputError` for
-/// an unknown name.
+/// `packages` ({name: folder}, the CLI's `--package NAME=DIR`) are found before the xacro
+/// file's own package and `ROS_PACKAGE_PATH`; `xacro_args` ({name: value}, `--xacro-arg`)
+/// override `xacro:arg` defaults; `mesh_roots` (`--mesh-root`) are further folders meshes may
+/// be read from. Importer warnings go to `warnings.warn`. Raises `UrdfError`
+/// (file:line:column) for a bad file and `InputError` for an unknown name or a bad option.
 #[pyfunction]
-fn load(py: Python<'_>, name_or_urdf_path: std::path::PathBuf) -> PyResult<PyRobot> {
-    let s = name_or_urdf_path.to_string_lossy().to_string();
-    let (tree, name) = if is_urdf_path(&s) {
-        import_file(py, &s)?
-    } else {
-        (armlab::robots::builtin(&s).map_err(errors::core)?, s)
-    };
-    let model = tree.compile().map_err(errors::core)?;
-    Ok(PyRobot::new(model, name))
+#[pyo3(signature = (name_or_path, *, packages=None, xacro_args=None, mesh_roots=None))]
+fn load(
+    py: Python<'_>,
+    name_or_path: std::path::PathBuf,
+    packages: Option<std::collections::BTreeMap<String, std::path::PathBuf>>,
+    xacro_args: Option<std::collections::BTreeMap<String, String>>,
+    mesh_roots: Option<Vec<std::path::PathBuf>>,
+) -> PyResult<PyRobot> {
+    let opts = load_options(packages, xacro_args, mesh_roots)?;
+    let loaded = load_tree(py, &name_or_path.to_string_lossy(), &opts)?;
+    let model = loaded.tree.compile().map_err(errors::core)?;
+    Ok(PyRobot::new(model, loaded.name))
 }
 
-/// Imports a URDF file as an editable `RigidBodyTree` (the toolbox's `importrobot`); warnings
-/// go to `warnings.warn`, errors raise `UrdfError` (file:line:column).
+/// Imports a URDF or xacro file as an editable `RigidBodyTree` (the toolbox's
+/// `importrobot`); the options are `load`'s. Warnings go to `warnings.warn`, errors raise
+/// `UrdfError` (file:line:column).
 #[pyfunction]
-fn import_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyTree> {
-    let (tree, name) = import_file(py, &path.to_string_lossy())?;
-    let mut t = PyTree::from_tree(tree);
-    t.name = name;
+#[pyo3(signature = (path, *, packages=None, xacro_args=None, mesh_roots=None))]
+fn import_urdf(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    packages: Option<std::collections::BTreeMap<String, std::path::PathBuf>>,
+    xacro_args: Option<std::collections::BTreeMap<String, String>>,
+    mesh_roots: Option<Vec<std::path::PathBuf>>,
+) -> PyResult<PyTree> {
+    let opts = load_options(packages, xacro_args, mesh_roots)?;
+    let s = path.to_string_lossy();
+    // A path, even one without a separator or an ending ("arm"): never a built-in name here.
+    let s = if armlab_urdf::load::RobotSource::classify(&s).is_file() {
+        s.into_owned()
+    } else {
+        format!("./{s}")
+    };
+    let loaded = load_tree(py, &s, &opts)?;
+    let mut t = PyTree::from_tree(loaded.tree);
+    t.name = loaded.name;
     Ok(t)
 }
 

@@ -131,3 +131,40 @@ def test_importer_warnings_reach_python_warnings():
     with pytest.warns(UserWarning, match=r"m.urdf:\d+:\d+: .*"):
         tree = armlab.import_urdf_string(text, "m.urdf")
     assert tree.body_names == ["arm"]
+
+
+XACRO_ARM = """<?xml version="1.0"?>
+<robot name="xarm_test" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:arg name="reach" default="0.5"/>
+  <xacro:include filename="$(find parts)/base.xacro"/>
+  <link name="tip"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="tip"/>
+    <origin xyz="$(arg reach) 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>
+"""
+
+
+def test_load_reads_xacro_with_packages_and_args_as_the_cli_does(tmp_path):
+    import armlab
+    import numpy as np
+    parts = tmp_path / "parts"
+    parts.mkdir()
+    (parts / "base.xacro").write_text(
+        '<robot xmlns:xacro="http://www.ros.org/wiki/xacro"><link name="base"/></robot>')
+    f = tmp_path / "arm" / "arm.urdf.xacro"
+    f.parent.mkdir()
+    f.write_text(XACRO_ARM)
+    robot = armlab.load(str(f), packages={"parts": str(parts)}, xacro_args={"reach": "0.75"})
+    T = robot.get_transform(np.zeros(1), "tip")
+    # The joint's origin is (reach, 0, 0.1) from the base: the argument, not the default.
+    assert np.allclose(T[:3, 3], [0.75, 0.0, 0.1], atol=1e-15)
+    tree = armlab.import_urdf(str(f), packages={"parts": str(parts)})
+    assert tree.compile().get_transform(np.zeros(1), "tip")[0, 3] == 0.5
+    # Without the package, $(find parts) is an error naming it, never a built-in robot.
+    with pytest.raises(armlab.UrdfError, match="parts"):
+        armlab.load(str(f))
+    with pytest.raises(armlab.InputError, match="is not a directory"):
+        armlab.load(str(f), packages={"parts": str(tmp_path / "nope")})

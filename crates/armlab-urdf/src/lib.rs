@@ -57,6 +57,7 @@ pub mod convert;
 pub mod desc;
 pub mod error;
 pub mod export;
+pub mod load;
 pub mod mesh;
 pub mod parse;
 pub mod resolve;
