@@ -1,10 +1,12 @@
-//! The inverse kinematics Task 4 asks for, straight from the library: [`numeric`] is
-//! `armlab::ik::numeric` (BFGS gradient projection), [`closed_form`] is `armlab::ik::analytic`
-//! (every branch of a 6R spherical-wrist arm).
+//! The inverse kinematics Task 4 asks for, straight from the library's one constructor,
+//! `armlab::ik::new_solver`, on the shared model: [`numeric`] is `armlab::ik::numeric` (BFGS
+//! gradient projection), [`closed_form`] is `armlab::ik::analytic` (every branch of a 6R
+//! spherical-wrist arm).
 
-use armlab::ik::{AnalyticSolver, IkParams, IkSolution, IkSolver, NumericSolver, Weights};
+use armlab::ik::{new_solver, Algorithm, IkParams, IkSolution, Weights};
 use armlab::spatial::Pose;
 use armlab::Model;
+use std::sync::Arc;
 
 /// The numeric solver's name, as the report prints it.
 pub(crate) const NUMERIC_NAME: &str = "BFGS gradient projection (`armlab::ik::numeric`)";
@@ -22,7 +24,7 @@ pub(crate) struct Branch {
 /// Numeric IK of `end_effector` to `target` (pose in the base frame) with `weights`
 /// (orientation xyz, position xyz) from `initial_guess`, with `params`.
 pub(crate) fn numeric(
-    model: &Model,
+    model: &Arc<Model>,
     end_effector: &str,
     target: &Pose,
     weights: &Weights,
@@ -30,7 +32,7 @@ pub(crate) fn numeric(
     params: &IkParams,
 ) -> armlab::Result<IkSolution> {
     let body = model.body_frame(end_effector, "it cannot be the end effector of IK")?;
-    let mut ik = NumericSolver::new(model.clone(), armlab::ik::Algorithm::Bfgs, params.clone())?;
+    let mut ik = new_solver(model.clone(), Algorithm::Bfgs, params.clone(), body)?;
     ik.solve(body, target, weights, initial_guess)
 }
 
@@ -39,12 +41,22 @@ pub(crate) fn numeric(
 /// reference configuration (free joints of a continuum keep its values; branches come sorted
 /// by distance from it). An unreachable target has no branches.
 pub(crate) fn closed_form(
-    model: &Model,
+    model: &Arc<Model>,
     end_effector: &str,
     target: &Pose,
     reference: &[f64],
 ) -> armlab::Result<Vec<Branch>> {
-    let solver = AnalyticSolver::new(model.clone(), end_effector)?;
+    let body = model.body_frame(end_effector, "it cannot be an end effector")?;
+    let analytic = Algorithm::Analytic;
+    let ik = new_solver(
+        model.clone(),
+        analytic,
+        IkParams::for_algorithm(analytic),
+        body,
+    )?;
+    let Some(solver) = ik.as_analytic() else {
+        return Ok(Vec::new());
+    };
     let mut ws = model.workspace();
     let sols = solver.solve_all(&mut ws, target, reference)?;
     Ok(sols
@@ -73,7 +85,7 @@ mod tests {
     /// from the frames, and every branch reaches the pose.
     #[test]
     fn a_configuration_is_the_first_branch_of_its_own_pose() {
-        let m = armlab::robots::mover6().unwrap().compile().unwrap();
+        let m = Arc::new(armlab::robots::mover6().unwrap().compile().unwrap());
         let q = vec![0.3, 0.2, -0.4, 0.5, 0.6, -0.2];
         let f6 = m.frame("link6").unwrap();
         let mut ws = m.workspace();
@@ -93,7 +105,7 @@ mod tests {
 
     #[test]
     fn the_base_is_not_an_end_effector() {
-        let m = armlab::robots::mover6().unwrap().compile().unwrap();
+        let m = Arc::new(armlab::robots::mover6().unwrap().compile().unwrap());
         let home = m.home_configuration();
         let w = Weights::new([1.0; 6]).unwrap();
         let e = numeric(

@@ -60,7 +60,7 @@
 use crate::driver::{DriverConfig, Joints, Plan};
 use crate::error::{Result, RobotError};
 use crate::protocol::NUM_JOINTS;
-use armlab::ik::{Algorithm, IkParams, IkSolution, IkSolver, NumericSolver, Weights};
+use armlab::ik::{new_solver, Algorithm, IkParams, IkSolution, IkSolver, Weights};
 use armlab::spatial::{pose_to_tform, tform_to_pose, Pose};
 use armlab::traj::{
     quinticpolytraj, transformtraj, trapveltraj, QuinticOptions, TimeScaling, TrapParam,
@@ -265,7 +265,7 @@ pub struct LinearPlan {
 pub struct LinearPlanner {
     model: Arc<Model>,
     body: FrameId,
-    solver: NumericSolver,
+    solver: Box<dyn IkSolver>,
     sol: IkSolution,
     ws: Workspace,
 }
@@ -297,8 +297,7 @@ impl LinearPlanner {
         params.allow_random_restart = false;
         params.solution_tolerance = IK_TOLERANCE;
         params.max_time = Duration::from_secs(2);
-        let solver =
-            NumericSolver::new(model.clone(), Algorithm::Bfgs, params).map_err(model_err)?;
+        let solver = new_solver(model.clone(), Algorithm::Bfgs, params, body).map_err(model_err)?;
         let sol = IkSolution::new(model.nq());
         let ws = model.workspace();
         Ok(LinearPlanner {

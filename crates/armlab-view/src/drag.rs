@@ -2,8 +2,8 @@
 //! ([`armlab::ik::new_solver`]), warm-started at the current configuration, and every
 //! closed-form branch for the ghosts.
 //!
-//! The solver is chosen once per marker body: the closed form when [`AnalyticSolver::new`]
-//! finds the chain of a closed-form family (not the general search of other 6R chains; exact,
+//! The solver is chosen once per marker body: the closed form when
+//! [`new_solver`](armlab::ik::new_solver) builds one for the chain of a closed-form family (not the general search of other 6R chains; exact,
 //! and the branch nearest the current configuration, so a drag
 //! stays on its branch), otherwise Levenberg-Marquardt. When the closed form has no solution
 //! within the limits (an unreachable pose), a bounded Levenberg-Marquardt solve from the
@@ -12,8 +12,8 @@
 //! jumps to another branch.
 
 use armlab::ik::{
-    analytic::Solution, new_solver, pose_miss, Algorithm, AnalyticSolver, IkParams, IkSolution,
-    IkSolver, IkStatus, Weights,
+    analytic::Solution, new_solver, pose_miss, Algorithm, IkParams, IkSolution, IkSolver, IkStatus,
+    Weights,
 };
 use armlab::spatial::Pose;
 use armlab::{FrameId, Model, Workspace};
@@ -62,9 +62,9 @@ pub struct BranchConfig {
 pub struct DragSolver {
     model: Arc<Model>,
     body: FrameId,
+    /// The closed form (it also gives the ghost branches) or Levenberg-Marquardt.
     primary: Box<dyn IkSolver>,
     fallback: Option<Box<dyn IkSolver>>,
-    analytic: Option<AnalyticSolver>,
     out: IkSolution,
     ws: Workspace,
 }
@@ -82,13 +82,17 @@ fn lm_params() -> IkParams {
 impl DragSolver {
     /// The solver for `body` (a body frame, not the base).
     pub fn new(model: Arc<Model>, body: FrameId) -> armlab::Result<Self> {
-        let name = model.frame_name(body).to_string();
         // A closed-form family only: the general search (any other 6R chain) takes
         // milliseconds per pose and may miss the branch being dragged, where the warm-started
         // numeric solve stays on it.
-        let analytic = AnalyticSolver::new(model.clone(), &name)
-            .ok()
-            .filter(|a| !a.may_miss_solutions());
+        let closed_form = new_solver(
+            model.clone(),
+            Algorithm::Analytic,
+            IkParams::for_algorithm(Algorithm::Analytic),
+            body,
+        )
+        .ok()
+        .filter(|s| s.as_analytic().is_some_and(|a| !a.may_miss_solutions()));
         let lm = || {
             new_solver(
                 model.clone(),
@@ -97,16 +101,9 @@ impl DragSolver {
                 body,
             )
         };
-        let (primary, fallback) = if analytic.is_some() {
-            let p = new_solver(
-                model.clone(),
-                Algorithm::Analytic,
-                IkParams::for_algorithm(Algorithm::Analytic),
-                body,
-            )?;
-            (p, Some(lm()?))
-        } else {
-            (lm()?, None)
+        let (primary, fallback) = match closed_form {
+            Some(p) => (p, Some(lm()?)),
+            None => (lm()?, None),
         };
         Ok(DragSolver {
             out: IkSolution::new(model.nq()),
@@ -115,7 +112,6 @@ impl DragSolver {
             body,
             primary,
             fallback,
-            analytic,
         })
     }
 
@@ -126,7 +122,7 @@ impl DragSolver {
 
     /// Whether the body has a closed form (ghost branches).
     pub fn has_closed_form(&self) -> bool {
-        self.analytic.is_some()
+        self.primary.as_analytic().is_some()
     }
 
     /// Solves for `target` from `q0` with `weights`. `q0` must be a valid configuration and
@@ -204,7 +200,7 @@ impl DragSolver {
     /// Every closed-form branch reaching `target` (nearest to `q0` first); empty without a
     /// closed form or when the pose is out of reach.
     pub fn branches(&mut self, target: &Pose, q0: &[f64]) -> armlab::Result<Vec<BranchConfig>> {
-        let Some(a) = self.analytic.as_ref() else {
+        let Some(a) = self.primary.as_analytic() else {
             return Ok(Vec::new());
         };
         let sols = a.solve_all(&mut self.ws, target, q0)?;

@@ -156,7 +156,7 @@ pub enum Error {
     UnknownEulerSequence(String),
     /// [`Algorithm::Analytic`](crate::ik::Algorithm::Analytic) given to the numeric solver.
     #[error(
-        "the closed form is not a numeric algorithm: use the analytic solver (or ik::new_solver)"
+        "the closed form is not a numeric method: use the analytic solver (ik::new_solver with SolverKind::Analytic)"
     )]
     NotNumeric,
     /// A model without moving joints given to an algorithm that moves joints.
@@ -282,6 +282,14 @@ impl std::fmt::Display for ShortList<'_> {
             write!(f, "{}", Short(*x))?;
         }
         f.write_str("]")
+    }
+}
+
+/// A conversion that cannot fail (so that a constructor taking `impl TryInto<Method>` accepts
+/// a [`Method`](crate::ik::Method) as well as an [`Algorithm`](crate::ik::Algorithm)).
+impl From<std::convert::Infallible> for Error {
+    fn from(never: std::convert::Infallible) -> Self {
+        match never {}
     }
 }
 

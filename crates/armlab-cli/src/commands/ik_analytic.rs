@@ -19,12 +19,13 @@
 //! "singularities", "may_miss_solutions", "iterations": 0, "num_random_restarts": 0,
 //! "pose_error_norm", "exit_flag": 0, "status": "success"}`.
 
-use anyhow::{bail, Result};
+use anyhow::{anyhow, bail, Result};
 use armlab::ik::analytic::{AnalyticSolver, Arrangement, Singularities, Solution, Solutions};
-use armlab::ik::{IkSolution, IkWarning};
+use armlab::ik::{new_solver, Algorithm, IkParams, IkSolution, IkWarning};
 use armlab::spatial::Pose;
 use armlab::Model;
 use serde_json::{json, Value};
+use std::sync::Arc;
 
 fn singularity_names(s: &Singularities) -> Vec<&'static str> {
     let mut v = Vec::new();
@@ -113,17 +114,23 @@ fn fmt_config(q: &[f64]) -> String {
 /// Prints every closed-form solution of `target` for `body` (`--all`), within the limits first,
 /// each group nearest `initial_guess` first, as text or JSON.
 pub fn run_all(
-    model: Model,
+    model: impl Into<Arc<Model>>,
     body: &str,
     target: &Pose,
     initial_guess: &[f64],
     json: bool,
 ) -> Result<()> {
+    let model: Arc<Model> = model.into();
     let mut ws = model.workspace();
-    let solver = AnalyticSolver::new(model, body)?;
+    let frame = model.body_frame(body, "it cannot be an end effector")?;
+    let analytic = Algorithm::Analytic;
+    let ik = new_solver(model, analytic, IkParams::for_algorithm(analytic), frame)?;
+    let solver = ik
+        .as_analytic()
+        .ok_or_else(|| anyhow!("internal: no closed-form solver for '{body}'"))?;
     let sols = solver.solve_all(&mut ws, target, initial_guess)?;
     if json {
-        return crate::common::print_json(&all_json(&solver, &sols, initial_guess));
+        return crate::common::print_json(&all_json(solver, &sols, initial_guess));
     }
     if let Some(why) = solver.closed_form_refusal() {
         println!(

@@ -8,6 +8,7 @@ use crate::report::Report;
 use crate::Result;
 use armlab::{Model, RigidBodyTree};
 use armlab_viz::{Layout, View};
+use std::sync::Arc;
 
 /// The Mover6 as the lab loads it, for Tasks 3 and 4.
 #[derive(Debug, Clone)]
@@ -15,8 +16,8 @@ pub struct Mover6 {
     /// The description imported from the URDF (base `base_link`, `link1`..`link6`, every joint
     /// continuous).
     pub tree: RigidBodyTree,
-    /// `tree`, compiled.
-    pub model: Model,
+    /// `tree`, compiled (shared with the IK solvers of Task 4).
+    pub model: Arc<Model>,
 }
 
 /// Step 5: loads the Mover6 from the embedded URDF and shows it at home.
@@ -43,5 +44,8 @@ pub fn run(r: &mut Report) -> Result<Mover6> {
         Layout::Overlay,
         true,
     )?;
-    Ok(Mover6 { tree, model })
+    Ok(Mover6 {
+        tree,
+        model: Arc::new(model),
+    })
 }

@@ -18,6 +18,7 @@ use armlab::ik::{pose_error_norm, IkParams, IkSolution, Weights};
 use armlab::spatial::{pose_to_tform, Pose};
 use armlab::Model;
 use armlab_viz::{Layout, View};
+use std::sync::Arc;
 
 /// The lab's IK weights: orientation x y z, position x y z.
 pub const LAB_WEIGHTS: [f64; 6] = [0.25, 0.25, 0.25, 1.0, 1.0, 1.0];
@@ -63,7 +64,7 @@ struct Solves {
 
 /// Every inverse-kinematics solve of Task 4, for `target` on `model`, with the lab's weights
 /// and seeds derived from `seed`.
-fn solve_all(model: &Model, target: &Pose, seed: u64) -> Result<Solves> {
+fn solve_all(model: &Arc<Model>, target: &Pose, seed: u64) -> Result<Solves> {
     let weights = Weights::new(LAB_WEIGHTS)?;
     let home = model.home_configuration();
     let params = task4_params(task4_restart_seed(seed, 0));

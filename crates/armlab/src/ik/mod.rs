@@ -1,10 +1,15 @@
 //! Inverse kinematics: one interface for every solver, and the parameters, targets and
 //! reports they share.
 //!
-//! - [`IkSolver`]: the trait every solver answers through; [`new_solver`] picks one at run
-//!   time from an [`Algorithm`].
-//! - [`numeric`]: BFGS gradient projection (the default) and Levenberg-Marquardt, the toolbox's
-//!   `inverseKinematics` ([`NumericSolver`]).
+//! - [`IkSolver`]: the trait every solver answers through; [`new_solver`] builds every one at
+//!   run time from a [`SolverChoice`]: the kind ([`SolverKind`]: numeric, generalized, the
+//!   closed form) and the method ([`Method`]: BFGS, Levenberg-Marquardt) apart; the front
+//!   ends' names `bfgs`, `lm`, `analytic` ([`Algorithm`]) convert into one.
+//! - [`optim`]: the one optimisation core, BFGS gradient projection and Levenberg-Marquardt
+//!   within box bounds over any least-squares [`optim::Objective`], with one budget and one
+//!   restart loop; the numeric and the generalized solvers both run on it.
+//! - [`numeric`]: BFGS gradient projection (the default) and Levenberg-Marquardt on the pose
+//!   residual, the toolbox's `inverseKinematics` ([`NumericSolver`]).
 //! - [`analytic`]: closed-form solutions with every branch for 6R arms with a spherical wrist
 //!   ([`AnalyticSolver`]); through the trait, the nearest solution within the limits.
 //! - [`gik`]: generalized IK with the toolbox's constraint objects ([`GikSolver`]); through the
@@ -24,6 +29,7 @@
 pub mod analytic;
 pub mod gik;
 pub mod numeric;
+pub mod optim;
 mod params;
 mod report;
 mod solver;
@@ -32,7 +38,7 @@ mod target;
 pub use analytic::AnalyticSolver;
 pub use gik::GikSolver;
 pub use numeric::NumericSolver;
-pub use params::{Algorithm, IkParams};
+pub use params::{Algorithm, IkParams, Method, SolverChoice, SolverKind};
 pub use report::{ExitFlag, IkReport, IkSolution, IkStatus, IkWarning};
 pub use solver::{new_solver, IkSolver};
 pub use target::{check_target, pose_error, pose_error_norm, pose_miss, PoseMiss, Weights};

@@ -1,21 +1,144 @@
-//! The algorithm choice and the solver parameters (the toolbox's `SolverAlgorithm` and
-//! `SolverParameters`), shared by every solver.
+//! The solver choice (the kind of solver, [`SolverKind`], apart from the method, [`Method`];
+//! the front ends' names, [`Algorithm`]) and the solver parameters (the toolbox's
+//! `SolverAlgorithm` and `SolverParameters`), shared by every solver.
 
 use crate::error::{Error, Result};
 use std::time::Duration;
 
-/// The solver algorithm (the toolbox's `SolverAlgorithm`).
+/// The optimisation method (the toolbox's `SolverAlgorithm` of the numeric and generalized
+/// solvers).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
-pub enum Algorithm {
-    /// `BFGSGradientProjection`: quasi-Newton with an active set that keeps the joints inside
-    /// their limits at every step. The default.
+pub enum Method {
+    /// `BFGSGradientProjection`: quasi-Newton with an active set that keeps the variables
+    /// inside their bounds at every step ([`optim::bfgs`](super::optim::bfgs)). The default.
     #[default]
     Bfgs,
-    /// `LevenbergMarquardt`: error-damped LM (Sugihara 2011), limits clamped after each step.
+    /// `LevenbergMarquardt`: error-damped LM (Sugihara 2011), bounds clamped after each step
+    /// ([`optim::lm`](super::optim::lm)).
     LevenbergMarquardt,
-    /// armlab's closed form ([`analytic::AnalyticSolver`](super::analytic::AnalyticSolver)):
-    /// every branch of a 6R arm with a spherical wrist, the nearest within the limits returned
-    /// (no toolbox counterpart; `analyticalInverseKinematics` is the nearest).
+}
+
+impl Method {
+    /// The name the CLI and the JSON use: `bfgs` or `lm`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Bfgs => "bfgs",
+            Method::LevenbergMarquardt => "lm",
+        }
+    }
+}
+
+/// Which solver (apart from its [`Method`]): what [`new_solver`](super::new_solver) builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+pub enum SolverKind {
+    /// [`NumericSolver`](super::NumericSolver): the toolbox's `inverseKinematics`, one body's
+    /// pose. The default.
+    #[default]
+    Numeric,
+    /// [`GikSolver`](super::GikSolver): the toolbox's `generalizedInverseKinematics`, a list of
+    /// constraints (through [`IkSolver`](super::IkSolver), one pose target).
+    Generalized,
+    /// [`AnalyticSolver`](super::AnalyticSolver): armlab's closed form, every branch of a 6R
+    /// arm (the method does not apply).
+    Analytic,
+}
+
+/// A solver choice: the kind of solver and, for the numeric and generalized solvers, the
+/// optimisation method (the closed form ignores it). [`Algorithm`] (the CLI's
+/// `--solver bfgs|lm|analytic`) and [`Method`] (a numeric solver) convert into it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+pub struct SolverChoice {
+    /// The kind of solver.
+    pub kind: SolverKind,
+    /// The method of a numeric or generalized solver.
+    pub method: Method,
+}
+
+impl SolverChoice {
+    /// The numeric solver with `method`.
+    pub const fn numeric(method: Method) -> Self {
+        SolverChoice {
+            kind: SolverKind::Numeric,
+            method,
+        }
+    }
+
+    /// The generalized solver with `method`.
+    pub const fn generalized(method: Method) -> Self {
+        SolverChoice {
+            kind: SolverKind::Generalized,
+            method,
+        }
+    }
+
+    /// The closed form.
+    pub const fn analytic() -> Self {
+        SolverChoice {
+            kind: SolverKind::Analytic,
+            method: Method::Bfgs,
+        }
+    }
+
+    /// The front ends' name of this choice ([`Algorithm`]): the method of a numeric or
+    /// generalized solver, or the closed form.
+    pub fn algorithm(self) -> Algorithm {
+        match (self.kind, self.method) {
+            (SolverKind::Analytic, _) => Algorithm::Analytic,
+            (_, Method::Bfgs) => Algorithm::Bfgs,
+            (_, Method::LevenbergMarquardt) => Algorithm::LevenbergMarquardt,
+        }
+    }
+
+    /// The name the CLI and the JSON use: `bfgs`, `lm` or `analytic` ([`Algorithm::name`]).
+    pub fn name(self) -> &'static str {
+        self.algorithm().name()
+    }
+}
+
+impl From<Algorithm> for SolverChoice {
+    /// `bfgs` and `lm` are the numeric solver with that method, `analytic` the closed form.
+    fn from(a: Algorithm) -> Self {
+        match a {
+            Algorithm::Bfgs => SolverChoice::numeric(Method::Bfgs),
+            Algorithm::LevenbergMarquardt => SolverChoice::numeric(Method::LevenbergMarquardt),
+            Algorithm::Analytic => SolverChoice::analytic(),
+        }
+    }
+}
+
+impl From<Method> for SolverChoice {
+    /// The numeric solver with that method.
+    fn from(m: Method) -> Self {
+        SolverChoice::numeric(m)
+    }
+}
+
+impl TryFrom<Algorithm> for Method {
+    type Error = Error;
+    /// `bfgs` and `lm`; the closed form is not a method ([`Error::NotNumeric`]).
+    fn try_from(a: Algorithm) -> Result<Self> {
+        match a {
+            Algorithm::Bfgs => Ok(Method::Bfgs),
+            Algorithm::LevenbergMarquardt => Ok(Method::LevenbergMarquardt),
+            Algorithm::Analytic => Err(Error::NotNumeric),
+        }
+    }
+}
+
+/// The front ends' names for a solver (the CLI's `--solver bfgs|lm|analytic`, the JSON's
+/// `algorithm`): a numeric solver's method or the closed form. It converts into a
+/// [`SolverChoice`], the kind and the method apart, which is what the solvers take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+pub enum Algorithm {
+    /// `BFGSGradientProjection` ([`Method::Bfgs`]). The default.
+    #[default]
+    Bfgs,
+    /// `LevenbergMarquardt` ([`Method::LevenbergMarquardt`]).
+    LevenbergMarquardt,
+    /// armlab's closed form ([`SolverKind::Analytic`],
+    /// [`analytic::AnalyticSolver`](super::analytic::AnalyticSolver)): every branch of a 6R arm
+    /// with a spherical wrist, the nearest within the limits returned (no toolbox counterpart;
+    /// `analyticalInverseKinematics` is the nearest).
     Analytic,
 }
 
@@ -90,12 +213,14 @@ impl IkParams {
         }
     }
 
-    /// The defaults of `algorithm` (the closed form uses `SolutionTolerance` and
-    /// `EnforceJointLimits` of the BFGS defaults and ignores the rest).
-    pub fn for_algorithm(algorithm: Algorithm) -> Self {
-        match algorithm {
-            Algorithm::Bfgs | Algorithm::Analytic => Self::bfgs(),
-            Algorithm::LevenbergMarquardt => Self::levenberg_marquardt(),
+    /// The defaults of `choice` (an [`Algorithm`], a [`Method`] or a [`SolverChoice`]): its
+    /// method's (the closed form uses `SolutionTolerance` and `EnforceJointLimits` of the BFGS
+    /// defaults and ignores the rest).
+    pub fn for_algorithm(choice: impl Into<SolverChoice>) -> Self {
+        let choice = choice.into();
+        match (choice.kind, choice.method) {
+            (SolverKind::Analytic, _) | (_, Method::Bfgs) => Self::bfgs(),
+            (_, Method::LevenbergMarquardt) => Self::levenberg_marquardt(),
         }
     }
 

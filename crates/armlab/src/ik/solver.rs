@@ -2,15 +2,17 @@
 //! of a solver.
 
 use super::analytic::AnalyticSolver;
+use super::gik::GikSolver;
 use super::numeric::NumericSolver;
-use super::{Algorithm, IkParams, IkSolution, Weights};
+use super::{Algorithm, IkParams, IkSolution, SolverChoice, SolverKind, Weights};
 use crate::error::Result;
 use crate::model::{FrameId, Model};
 use crate::spatial::{tform_to_pose, Pose, Tform};
 use std::sync::Arc;
 
 /// An inverse-kinematics solver: the toolbox's `inverseKinematics` object, whatever the
-/// algorithm (BFGS gradient projection, Levenberg-Marquardt, the closed form).
+/// kind (numeric, generalized, the closed form) and the method (BFGS gradient projection,
+/// Levenberg-Marquardt). [`new_solver`] builds every one.
 ///
 /// A solver owns a share of its [`Model`] (`Arc<Model>`) and every buffer it needs, is
 /// [`Send`], and can live in a struct for the life of a program. Each solve takes the
@@ -38,8 +40,25 @@ pub trait IkSolver: Send + std::fmt::Debug {
     /// The model this solver solves for.
     fn model(&self) -> &Arc<Model>;
 
-    /// The algorithm.
-    fn algorithm(&self) -> Algorithm;
+    /// The kind of solver and its method.
+    fn choice(&self) -> SolverChoice;
+
+    /// The front ends' name of the choice: `bfgs`, `lm` or `analytic`.
+    fn algorithm(&self) -> Algorithm {
+        self.choice().algorithm()
+    }
+
+    /// The closed-form solver, if this is one (for what only it answers: every branch,
+    /// [`AnalyticSolver::solve_all`]).
+    fn as_analytic(&self) -> Option<&AnalyticSolver> {
+        None
+    }
+
+    /// The generalized solver, if this is one (for what only it answers: a list of
+    /// constraints, [`GikSolver::solve_constraints`]).
+    fn as_generalized_mut(&mut self) -> Option<&mut GikSolver> {
+        None
+    }
 
     /// The parameters.
     fn params(&self) -> &IkParams;
@@ -94,21 +113,47 @@ pub trait IkSolver: Send + std::fmt::Debug {
     }
 }
 
-/// A solver chosen at run time: [`NumericSolver`] for BFGS and Levenberg-Marquardt,
-/// [`AnalyticSolver`] for the closed form. `end_effector` is the body it will mostly solve
-/// for: the closed form reads that body's chain now (and refuses a chain outside its
-/// families here, before any solve); any solve may still name another body.
+/// The one constructor of every solver, chosen at run time by `choice` (a [`SolverChoice`],
+/// or an [`Algorithm`] as the front ends name it: `bfgs` and `lm` are the numeric solver):
+///
+/// - [`SolverKind::Numeric`]: [`NumericSolver`] with the choice's method;
+/// - [`SolverKind::Generalized`]: [`GikSolver`] with the choice's method (give it constraints
+///   through [`IkSolver::as_generalized_mut`]; through the trait alone it solves one pose
+///   target);
+/// - [`SolverKind::Analytic`]: [`AnalyticSolver`] for `end_effector`'s chain (read now: a chain
+///   outside the closed form's families is refused here, before any solve; its richer answers
+///   through [`IkSolver::as_analytic`]).
+///
+/// `end_effector` is the body the solver will mostly solve for (the numeric and generalized
+/// solvers do not read it, and any solve may name another body; each solve checks its body).
+/// The solver shares `model` (an [`Arc`]: nothing is copied).
+///
+/// ```
+/// use armlab::ik::{new_solver, Method, SolverChoice, IkParams, IkStatus, Weights};
+/// use armlab::ik::gik::PositionTarget;
+/// use std::sync::Arc;
+/// let model = Arc::new(armlab::robots::mover6()?.compile()?);
+/// let body = model.frame("link6")?;
+/// let choice = SolverChoice::generalized(Method::LevenbergMarquardt);
+/// let mut ik = new_solver(model.clone(), choice, IkParams::for_algorithm(choice), body)?;
+/// let mut reach = PositionTarget::new("link6");
+/// reach.target_position = [0.3, 0.1, 0.3];
+/// let gik = ik.as_generalized_mut().expect("a generalized solver");
+/// let (sol, _) = gik.solve_constraints(&[reach.into()], &model.home_configuration())?;
+/// assert_eq!(sol.report.status, IkStatus::Success);
+/// # Ok::<(), armlab::Error>(())
+/// ```
 pub fn new_solver(
     model: Arc<Model>,
-    algorithm: Algorithm,
+    choice: impl Into<SolverChoice>,
     params: IkParams,
     end_effector: FrameId,
 ) -> Result<Box<dyn IkSolver>> {
-    Ok(match algorithm {
-        Algorithm::Bfgs | Algorithm::LevenbergMarquardt => {
-            Box::new(NumericSolver::new(model, algorithm, params)?)
-        }
-        Algorithm::Analytic => {
+    let choice = choice.into();
+    Ok(match choice.kind {
+        SolverKind::Numeric => Box::new(NumericSolver::new(model, choice.method, params)?),
+        SolverKind::Generalized => Box::new(GikSolver::new(model, choice.method, params)?),
+        SolverKind::Analytic => {
             Box::new(AnalyticSolver::for_frame(model, end_effector)?.with_params(params)?)
         }
     })

@@ -6,6 +6,7 @@ use super::family::{Arrangement, Unsupported};
 use super::search::Search;
 use super::solver::*;
 use super::subproblems::{sp4_coefficients, Angle, Harmonic};
+use super::tolerances::*;
 use crate::error::{Error, Result};
 use crate::ik::IkParams;
 use crate::model::{FrameId, Model};

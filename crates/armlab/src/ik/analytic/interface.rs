@@ -4,8 +4,8 @@
 use super::{AnalyticSolver, Solutions};
 use crate::error::Result;
 use crate::ik::{
-    check_target, pose_error_norm, Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkSolver,
-    IkStatus, IkWarning, Weights,
+    check_target, pose_error_norm, ExitFlag, IkParams, IkReport, IkSolution, IkSolver, IkStatus,
+    IkWarning, SolverChoice, Weights,
 };
 use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
@@ -27,8 +27,12 @@ impl IkSolver for AnalyticSolver {
         &self.model
     }
 
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::Analytic
+    fn choice(&self) -> SolverChoice {
+        SolverChoice::analytic()
+    }
+
+    fn as_analytic(&self) -> Option<&AnalyticSolver> {
+        Some(self)
     }
 
     fn params(&self) -> &IkParams {

@@ -73,6 +73,7 @@ mod solution;
 mod solver;
 mod subproblems;
 mod three_parallel;
+mod tolerances;
 mod wrist;
 
 pub use family::{Arrangement, Unsupported};
@@ -83,4 +84,5 @@ pub use search::{
 pub use solution::{
     Branch, Elbow, SearchRoot, Shoulder, Singularities, Solution, Solutions, Wrist, MAX_SOLUTIONS,
 };
-pub use solver::{AnalyticSolver, EXACT_TOL, FAMILY_TOL, POLISHED_TOLERANCE, VERIFY_TOLERANCE};
+pub use solver::AnalyticSolver;
+pub use tolerances::{EXACT_TOL, FAMILY_TOL, POLISHED_TOLERANCE, VERIFY_TOLERANCE};

@@ -3,6 +3,7 @@
 use super::solution::*;
 use super::solver::*;
 use super::subproblems::{rotate, sp1, sp4_coefficients, Angle, Harmonic, Roots};
+use super::tolerances::*;
 use nalgebra::Vector3;
 
 impl AnalyticSolver {

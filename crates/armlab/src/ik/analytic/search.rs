@@ -72,11 +72,11 @@
 //! 8 roots); none in the loops (the candidates are a fixed array of `SEARCH_MAX_POLISH`).
 
 use super::chain::{closest_points, Chain};
-use super::solution::*;
-use super::solver::*;
+use super::solution::MAX_SOLUTIONS;
 use super::subproblems::{rotate, sp1, Angle, Harmonic};
+use super::tolerances::{FAMILY_TOL, GEOM_TOL, POLISHED_TOLERANCE};
 use crate::spatial::{angdiff, wrap_to_pi, Pose};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{PI, TAU};
 
 /// Grid points per turn of each of the two searched joints: `64 x 64 = 4096` points, a
@@ -409,17 +409,25 @@ fn reverse(c: &Chain) -> Chain {
     Chain::from_lines(c.body, frames, q_index, h, o, mi)
 }
 
-impl AnalyticSolver {
-    /// Every solution the search finds (see the module's documentation), added to `out`
-    /// unsorted, each named [`Branch::search`] by its rank in `(q1, q2, ...)` order within
-    /// `(-pi, pi]`.
-    pub(super) fn general_search(&self, ctx: &Ctx, out: &mut Solutions) {
-        let Some(search) = self.search.as_deref() else {
-            return;
-        };
-        out.searched = true;
+impl Search {
+    /// Every solution the search finds for `target` (see the module's documentation) on the
+    /// solver's `chain` of size `scale`, polished to the rotation `r_g = R_d R_M^T` and the
+    /// position `p_d` of the target: written into `found` (joints wrapped into `(-pi, pi]`)
+    /// with their position and orientation errors in `errs`, in `(q1, q2, ...)` order; returns
+    /// how many.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn find(
+        &self,
+        chain: &Chain,
+        scale: f64,
+        target: &Pose,
+        r_g: &Matrix3<f64>,
+        p_d: &Vector3<f64>,
+        found: &mut [[f64; 6]; MAX_SOLUTIONS],
+        errs: &mut [(f64, f64); MAX_SOLUTIONS],
+    ) -> usize {
+        let search = self;
         let sc = &search.chain;
-        let target = &ctx.target;
         // The target of the searched chain, T_d M^-1 (or T_d^-1 M for the reverse).
         let g = if search.reversed {
             target.inverse() * search.m_inv
@@ -457,7 +465,7 @@ impl AnalyticSolver {
                 let (c, u) = &reach[j];
                 let cp = pre.r.tr_mul(&(c - pre.p));
                 let up = pre.r.tr_mul(u);
-                cells[i * n + j] = self.cell(search, &cp, &up);
+                cells[i * n + j] = search.cell(scale, &cp, &up);
             }
         }
         // The local minima: the SEARCH_MAX_POLISH lowest, in a fixed array (the worst one
@@ -492,16 +500,13 @@ impl AnalyticSolver {
         }
         let cands = &mut cands[..nc];
         cands.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut found = [[0.0; 6]; MAX_SOLUTIONS];
-        let mut errs = [(0.0, 0.0); MAX_SOLUTIONS];
         let mut nf = 0;
-        let r_g = self.r_g(ctx);
         for (_, q) in cands.iter() {
             if nf >= MAX_SOLUTIONS {
                 break;
             }
             let mut q = search.to_solver(complete(search, q, &g));
-            let (pe, oe) = self.chain.polish(&mut q, &r_g, &ctx.p_d, self.scale);
+            let (pe, oe) = chain.polish(&mut q, r_g, p_d, scale);
             if !(pe <= POLISHED_TOLERANCE && oe <= POLISHED_TOLERANCE) {
                 continue;
             }
@@ -514,7 +519,7 @@ impl AnalyticSolver {
             errs[nf] = (pe, oe);
             nf += 1;
         }
-        // Names by rank in lexicographic order of the wrapped joints.
+        // In lexicographic order of the wrapped joints (the names' ranks).
         let mut order: [usize; MAX_SOLUTIONS] = std::array::from_fn(|k| k);
         order[..nf].sort_unstable_by(|&a, &b| {
             let (x, y) = (&found[a], &found[b]);
@@ -523,34 +528,24 @@ impl AnalyticSolver {
                 .find(|o| o.is_ne())
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
+        let (f0, e0) = (*found, *errs);
         for (rank, &k) in order[..nf].iter().enumerate() {
-            let f: [Fit; 6] = std::array::from_fn(|j| self.fit(ctx, j, found[k][j]));
-            let errors = if ctx.verify {
-                errs[k]
-            } else {
-                (f64::NAN, f64::NAN)
-            };
-            let branch = Branch {
-                search: Some(SearchRoot {
-                    index: rank as u8 + 1,
-                    found: nf as u8,
-                }),
-                ..Branch::default()
-            };
-            out.items[out.len] = Solution::from_fits(&f, branch, Singularities::default(), errors);
-            out.len += 1;
+            found[rank] = f0[k];
+            errs[rank] = e0[k];
         }
+        nf
     }
 
     /// The roots of the inner problem at one grid point, `c'` and `u'` the target point and
     /// axis seen from `E1 E2`.
     #[inline(always)]
-    fn cell(&self, s: &Search, cp: &Vector3<f64>, up: &Vector3<f64>) -> Cell {
+    fn cell(&self, scale: f64, cp: &Vector3<f64>, up: &Vector3<f64>) -> Cell {
+        let s = self;
         let t = cp - s.o3;
         let (r2, d) = (t.norm_squared(), s.ih[0].dot(&t));
         let mut cell = Cell::default();
         if s.mode != Mode::General {
-            self.cell_special(s, r2, d, &t, up, &mut cell);
+            s.cell_special(scale, r2, d, &t, up, &mut cell);
             return cell;
         }
         let m = SEARCH_INNER_SAMPLES;
@@ -568,7 +563,7 @@ impl AnalyticSolver {
                 let fa = condition(&s.table[k], r2, d);
                 let fb = condition(&s.table[next], r2, d);
                 let q5 = refine(s, r2, d, a, b, fa, fb);
-                if let Some(root) = self.root(s, q5, r2, d, &t, up) {
+                if let Some(root) = s.root(q5, r2, d, &t, up) {
                     cell.push(root);
                 }
             }
@@ -583,15 +578,15 @@ impl AnalyticSolver {
     #[inline(always)]
     fn cell_special(
         &self,
-        s: &Search,
+        scale: f64,
         r2: f64,
         d: f64,
         t: &Vector3<f64>,
         up: &Vector3<f64>,
         cell: &mut Cell,
     ) {
+        let s = self;
         let meet = s.mode == Mode::Meet;
-        let scale = self.scale;
         let e5 = if meet { r2 } else { d - s.ih[0].dot(&s.g) };
         let amp5 = if meet { scale * scale } else { scale } * GEOM_TOL;
         let (q5s, n5) = s.q5_eq.roots(e5 - s.k0, amp5, 1e-12).isolated();
@@ -605,7 +600,7 @@ impl AnalyticSolver {
             let amp4 = if meet { scale } else { scale * scale } * GEOM_TOL;
             let (q4s, n4) = Harmonic::new(a, b).roots(e, amp4, 1e-12).isolated();
             for a4 in &q4s[..n4] {
-                if let Some(root) = self.finish_root(s, *a4, *a5, t, up) {
+                if let Some(root) = s.finish_root(*a4, *a5, t, up) {
                     cell.push(root);
                 }
             }
@@ -614,22 +609,15 @@ impl AnalyticSolver {
 
     /// `q4` from a root `q5` of `F` (Cramer's rule), then [`finish_root`](Self::finish_root).
     #[inline(always)]
-    fn root(
-        &self,
-        s: &Search,
-        q5: f64,
-        r2: f64,
-        d: f64,
-        t: &Vector3<f64>,
-        up: &Vector3<f64>,
-    ) -> Option<Root> {
+    fn root(&self, q5: f64, r2: f64, d: f64, t: &Vector3<f64>, up: &Vector3<f64>) -> Option<Root> {
+        let s = self;
         let a5 = Angle::of(q5);
         let (dd, dc, ds) = cramer(&s.inner(a5.s, a5.c), r2, d);
         if dd == 0.0 || !dd.is_finite() {
             return None;
         }
         let a4 = Angle::from_sc(ds / dd, dc / dd);
-        self.finish_root(s, a4, a5, t, up)
+        s.finish_root(a4, a5, t, up)
     }
 
     /// `q3` from `q4` and `q5` (subproblem 1 about axis 3 turning `v - o3` onto
@@ -637,12 +625,12 @@ impl AnalyticSolver {
     #[inline(always)]
     fn finish_root(
         &self,
-        s: &Search,
         a4: Angle,
         a5: Angle,
         t: &Vector3<f64>,
         up: &Vector3<f64>,
     ) -> Option<Root> {
+        let s = self;
         let h = &s.ih;
         let v = s.g + rotate(&h[1], a4.s, a4.c, &s.x(a5.s, a5.c));
         let a3 = sp1(&h[0], &v, t);

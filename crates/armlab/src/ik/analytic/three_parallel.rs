@@ -29,6 +29,7 @@ use super::position::elbow_label;
 use super::solution::*;
 use super::solver::*;
 use super::subproblems::{rotate, sp1, Angle};
+use super::tolerances::*;
 
 impl AnalyticSolver {
     /// Every solution of the three-parallel family (see the module's documentation), each

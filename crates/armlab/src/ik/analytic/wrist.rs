@@ -7,6 +7,7 @@ use super::chain::ArmFrame;
 use super::solution::*;
 use super::solver::*;
 use super::subproblems::{rotate, Angle};
+use super::tolerances::*;
 
 impl AnalyticSolver {
     /// The wrist for one arm solution (the target seen from its joint 3, `arm`): up to 2

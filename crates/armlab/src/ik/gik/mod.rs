@@ -12,9 +12,10 @@
 //! [`ConstraintViolation::violation`] for each kind. The solver minimises
 //! `f = 1/2 sum_i w_i r_i^2` over the configuration inside the **box** made of every
 //! [`JointBounds`] intersected with the model's limits (the latter when `enforce_joint_limits`
-//! is set), by BFGS gradient projection or error-damped Levenberg-Marquardt with the numeric
-//! solver's rules (see [`numeric`](crate::ik::numeric): the same parameters, exit flags, polish
-//! and seeded random restarts within the box). The Jacobian of every residual is exact, from
+//! is set), by BFGS gradient projection or error-damped Levenberg-Marquardt of the optimisation core
+//! ([`optim`](crate::ik::optim), the numeric solver's methods: the same parameters, exit flags,
+//! polish and seeded random restarts within the box; BFGS without the numeric solver's stall
+//! tests, handover and first-step cap). The Jacobian of every residual is exact, from
 //! the model's geometric Jacobians of the end effector and the reference body.
 //!
 //! # Residuals
@@ -35,7 +36,6 @@
 //! trait is one pose target.
 
 mod constraints;
-mod descent;
 mod problem;
 mod report;
 mod residuals;

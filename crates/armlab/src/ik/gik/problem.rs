@@ -1,36 +1,17 @@
 //! The generalized IK's least-squares problem: the resolved constraints' residuals and exact
-//! Jacobian at a configuration, the algorithms' buffers, and the iteration and time budget.
+//! Jacobian at a configuration, an [`Objective`] of the optimisation core.
 
 // Numeric loops index several parallel buffers by joint.
 #![allow(clippy::needless_range_loop)]
 
 use super::residuals::Term;
 use super::ConstraintKind;
-use crate::ik::ExitFlag;
+use crate::ik::optim::{
+    least_squares_gradient, least_squares_normal_matrix, Cost as Eval, Objective,
+};
 use crate::model::{JacobianFrame, Model, QSource, Workspace};
-use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix6, Matrix6xX, OMatrix, OVector};
 use std::sync::Arc;
-use std::time::Instant;
-
-/// Iterations between two clock reads.
-pub(super) const CLOCK_EVERY: usize = 4;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Var {
-    Free,
-    AtLower,
-    AtUpper,
-    Frozen,
-}
-
-/// Cost and norm at one configuration.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Eval {
-    /// `f = 1/2 sum w_i r_i^2`.
-    pub(super) f: f64,
-    /// `|W r|`.
-    pub(super) norm: f64,
-}
 
 /// The resolved constraints and what evaluating them needs.
 #[derive(Debug)]
@@ -56,7 +37,7 @@ pub(super) struct Problem {
 
 impl Problem {
     /// Residuals (and with `jac` their Jacobian) at `x`.
-    pub(super) fn eval(&mut self, x: &[f64], jac: bool) -> Eval {
+    pub(super) fn evaluate(&mut self, x: &[f64], jac: bool) -> Eval {
         let Problem {
             model,
             ws,
@@ -121,19 +102,6 @@ impl Problem {
         }
     }
 
-    /// `g = J^T W r` of the last evaluation with `jac`; frozen variables get 0.
-    pub(super) fn gradient(&self, state: &[Var], g: &mut DVector<f64>) {
-        for j in 0..g.len() {
-            g[j] = if state[j] == Var::Frozen {
-                0.0
-            } else {
-                (0..self.m)
-                    .map(|i| self.jm[(i, j)] * self.w[i] * self.r[i])
-                    .sum()
-            };
-        }
-    }
-
     /// Marks the variables on the paths of every constrained frame.
     pub(super) fn mark_movable(&mut self) {
         let model = &*self.model;
@@ -176,87 +144,35 @@ impl Problem {
     }
 }
 
-/// The algorithm's buffers.
-#[derive(Debug)]
-pub(super) struct State {
-    pub(super) h: DMatrix<f64>,
-    pub(super) x: DVector<f64>,
-    pub(super) x_new: DVector<f64>,
-    pub(super) g: DVector<f64>,
-    pub(super) g_new: DVector<f64>,
-    pub(super) s: DVector<f64>,
-    pub(super) y: DVector<f64>,
-    pub(super) hy: DVector<f64>,
-    pub(super) lo: DVector<f64>,
-    pub(super) hi: DVector<f64>,
-    pub(super) state: Vec<Var>,
-}
+impl Objective<Dyn> for Problem {
+    type Eval = Eval;
 
-impl State {
-    pub(super) fn new(n: usize) -> Self {
-        let v = || DVector::zeros(n);
-        State {
-            h: DMatrix::identity(n, n),
-            x: v(),
-            x_new: v(),
-            g: v(),
-            g_new: v(),
-            s: v(),
-            y: v(),
-            hy: v(),
-            lo: v(),
-            hi: v(),
-            state: vec![Var::Free; n],
-        }
+    #[inline]
+    fn eval(&mut self, x: &[f64]) -> Eval {
+        Problem::evaluate(self, x, false)
     }
 
-    pub(super) fn classify(&mut self, movable: &[bool]) {
-        for i in 0..self.x.len() {
-            self.state[i] = if !movable[i] || self.lo[i] >= self.hi[i] {
-                Var::Frozen
-            } else if self.x[i] <= self.lo[i] {
-                Var::AtLower
-            } else if self.x[i] >= self.hi[i] {
-                Var::AtUpper
-            } else {
-                Var::Free
-            };
-        }
+    /// The residuals again at `x`, with their Jacobian this time.
+    #[inline]
+    fn gradient(&mut self, x: &[f64], _at: &Eval, g: &mut OVector<f64, Dyn>) {
+        Problem::evaluate(self, x, true);
+        least_squares_gradient(
+            &self.jm,
+            self.w.as_slice(),
+            self.r.as_slice(),
+            self.m,
+            &self.movable,
+            g,
+        );
     }
 
-    /// `H -= H e_i e_i^T H / H_ii`, then exact zeros in row and column `i`.
-    pub(super) fn project_out(&mut self, i: usize) {
-        let n = self.h.nrows();
-        let hii = self.h[(i, i)];
-        if hii > 0.0 {
-            for k in 0..n {
-                self.hy[k] = self.h[(k, i)];
-            }
-            self.h.ger(-1.0 / hii, &self.hy, &self.hy, 1.0);
-        }
-        for k in 0..n {
-            self.h[(k, i)] = 0.0;
-            self.h[(i, k)] = 0.0;
-        }
+    #[inline]
+    fn linearize(&mut self, x: &[f64], at: &Eval, g: &mut OVector<f64, Dyn>) {
+        self.gradient(x, at, g);
     }
-}
 
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Budget {
-    pub(super) max_iterations: usize,
-    pub(super) deadline: Option<Instant>,
-}
-
-impl Budget {
-    pub(super) fn stop_reason(&self, iterations: usize) -> Option<ExitFlag> {
-        if iterations >= self.max_iterations {
-            Some(ExitFlag::IterationLimitExceeded)
-        } else if iterations % CLOCK_EVERY == 0
-            && self.deadline.is_some_and(|d| Instant::now() >= d)
-        {
-            Some(ExitFlag::TimeLimitExceeded)
-        } else {
-            None
-        }
+    #[inline]
+    fn normal_matrix(&self, h: &mut OMatrix<f64, Dyn, Dyn>) {
+        least_squares_normal_matrix(&self.jm, self.w.as_slice(), self.m, h);
     }
 }

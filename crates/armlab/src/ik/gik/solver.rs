@@ -5,24 +5,17 @@
 // Numeric loops index several parallel buffers by joint.
 #![allow(clippy::needless_range_loop)]
 
+use super::problem::Problem;
 use super::residuals::{resolve, Term};
 use super::{Constraint, ConstraintKind, ConstraintViolation, ConstraintViolations};
 use crate::error::{join_names, Error, Result};
-use crate::ik::numeric::{restart_window, POLISH_BELOW, POLISH_BIAS, POLISH_ITERATIONS};
-use crate::ik::{
-    check_target, Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkSolver, IkStatus,
-    IkWarning, Weights,
-};
+use crate::ik::optim::{self, Buffers, Method, Restarts};
+use crate::ik::{check_target, IkParams, IkSolution, IkSolver, IkWarning, SolverChoice, Weights};
 use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
-use nalgebra::{DMatrix, DVector, Matrix6xX};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX};
 use std::sync::Arc;
 use std::time::Instant;
-
-use super::descent::{run_bfgs, run_lm};
-use super::problem::{Budget, Problem, State};
 
 /// Generalized inverse kinematics for one model: the toolbox's
 /// `generalizedInverseKinematics` object.
@@ -53,29 +46,30 @@ use super::problem::{Budget, Problem, State};
 /// ```
 #[derive(Debug)]
 pub struct GikSolver {
-    algorithm: Algorithm,
+    method: Method,
     params: IkParams,
     pb: Problem,
-    st: State,
+    b: Buffers<Dyn>,
     q_init: Vec<f64>,
     best: Vec<f64>,
 }
 
 impl GikSolver {
-    /// A solver for `model` with `algorithm` ([`Algorithm::Bfgs`] or
-    /// [`Algorithm::LevenbergMarquardt`]) and `params` (the numeric solver's; use
-    /// [`IkParams::for_algorithm`] for the toolbox's defaults). Fails on a model without moving
-    /// joints, bad parameters or [`Algorithm::Analytic`].
-    pub fn new(
-        model: impl Into<Arc<Model>>,
-        algorithm: Algorithm,
-        params: IkParams,
-    ) -> Result<Self> {
+    /// A solver for `model` with `method` (a [`Method`], or an
+    /// [`Algorithm`](crate::ik::Algorithm) other than `Analytic`) and `params` (the numeric
+    /// solver's; use [`IkParams::for_algorithm`] for the toolbox's defaults). Fails on a model
+    /// without moving joints, bad parameters or
+    /// [`Algorithm::Analytic`](crate::ik::Algorithm::Analytic).
+    /// [`new_solver`](crate::ik::new_solver) builds this solver for
+    /// [`SolverKind::Generalized`](crate::ik::SolverKind::Generalized).
+    pub fn new<M>(model: impl Into<Arc<Model>>, method: M, params: IkParams) -> Result<Self>
+    where
+        M: TryInto<Method>,
+        Error: From<M::Error>,
+    {
         let model = model.into();
+        let method = method.try_into()?;
         params.check()?;
-        if algorithm == Algorithm::Analytic {
-            return Err(Error::NotNumeric);
-        }
         let n = model.nq();
         if n == 0 {
             return Err(Error::NoMovingJoints("generalized inverse kinematics"));
@@ -98,10 +92,15 @@ impl GikSolver {
             model,
         };
         Ok(GikSolver {
-            algorithm,
+            method,
             params,
             pb,
-            st: State::new(n),
+            b: {
+                // The toolbox's BFGS (no stall tests, no handover, no first-step cap).
+                let mut b = Buffers::new(Dyn(n));
+                b.bfgs_stall_tests = false;
+                b
+            },
             q_init: vec![0.0; n],
             best: vec![0.0; n],
         })
@@ -193,7 +192,7 @@ impl GikSolver {
         out.reset(model.nq());
         self.run(q0, out);
         // Violations at the answer.
-        self.pb.eval(&self.best, false);
+        self.pb.evaluate(&self.best, false);
         violations.entries.clear();
         for ((t, &off), &kind) in self
             .pb
@@ -211,7 +210,8 @@ impl GikSolver {
         Ok(())
     }
 
-    /// The box, the initial guess (clamped, with warnings), the restart loop.
+    /// The box, the initial guess (clamped, with warnings), the optimisation core's restart
+    /// loop.
     fn run(&mut self, q0: &[f64], out: &mut IkSolution) {
         let model = self.pb.model.clone();
         let n = model.nq();
@@ -222,8 +222,8 @@ impl GikSolver {
                 lo = lo.max(model.lower[k]);
                 hi = hi.min(model.upper[k]);
             }
-            self.st.lo[k] = lo;
-            self.st.hi[k] = hi;
+            self.b.lo[k] = lo;
+            self.b.hi[k] = hi;
             let v = q0[k];
             self.q_init[k] = if v < lo || v > hi {
                 let c = v.clamp(lo, hi);
@@ -236,90 +236,29 @@ impl GikSolver {
             } else {
                 v
             };
-            self.st.x[k] = self.q_init[k];
         }
-        let start = Instant::now();
-        let deadline = start.checked_add(p.max_time);
-        let polish = IkParams {
-            gradient_tolerance: 0.0,
-            error_change_tolerance: 0.0,
-            damping_bias: POLISH_BIAS,
-            use_error_damping: true,
-            ..p.clone()
+        self.b.movable.copy_from_slice(&self.pb.movable);
+        let restarts = Restarts {
+            method: self.method,
+            start: &self.q_init,
+            handover_below: 0.0,
+            handover_iterations: 0,
+            started: Instant::now(),
         };
-        let run = match self.algorithm {
-            Algorithm::LevenbergMarquardt => run_lm,
-            Algorithm::Bfgs | Algorithm::Analytic => run_bfgs,
-        };
-        let mut rng: Option<ChaCha8Rng> = None;
-        let (mut total, mut restarts) = (0usize, 0usize);
-        let mut best_norm = f64::INFINITY;
-        let mut best_flag = ExitFlag::IterationLimitExceeded;
-        self.best.copy_from_slice(&self.q_init);
-        loop {
-            let budget = Budget {
-                max_iterations: p.max_iterations - total,
-                deadline,
-            };
-            let (mut flag, iterations, mut norm) = run(&mut self.pb, &mut self.st, p, budget);
-            total += iterations;
-            let budget_hit = matches!(
-                flag,
-                ExitFlag::IterationLimitExceeded | ExitFlag::TimeLimitExceeded
-            );
-            if norm >= p.solution_tolerance
-                && norm < POLISH_BELOW
-                && total < p.max_iterations
-                && !budget_hit
-            {
-                let b = Budget {
-                    max_iterations: (p.max_iterations - total).min(POLISH_ITERATIONS),
-                    deadline,
-                };
-                let (_, it, nrm) = run_lm(&mut self.pb, &mut self.st, &polish, b);
-                total += it;
-                norm = nrm;
-                if norm < p.solution_tolerance {
-                    flag = ExitFlag::LocalMinimumFound;
-                }
-            }
-            if norm < best_norm || best_norm.is_infinite() {
-                best_norm = norm;
-                best_flag = flag;
-                self.best.copy_from_slice(self.st.x.as_slice());
-            }
-            let stop = best_norm < p.solution_tolerance
-                || !p.allow_random_restart
-                || budget_hit
-                || total >= p.max_iterations
-                || deadline.is_some_and(|d| Instant::now() >= d)
-                || !self.pb.movable.iter().any(|m| *m);
-            if stop {
-                break;
-            }
-            restarts += 1;
-            let rng = rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(p.seed));
-            for k in 0..n {
-                self.st.x[k] = if self.pb.movable[k] {
-                    let (a, b) = restart_window(self.st.lo[k], self.st.hi[k], self.q_init[k]);
-                    crate::model::uniform_in(rng, a, b)
-                } else {
-                    self.q_init[k]
-                };
-            }
-        }
+        // Restarts within the box (or a 2 pi window about the guess).
+        let q_init = &self.q_init;
+        let window =
+            |b: &Buffers<Dyn>, k: usize| optim::restart_window(b.lo[k], b.hi[k], q_init[k]);
+        out.report = optim::solve(
+            &mut self.b,
+            &mut self.pb,
+            p,
+            &restarts,
+            &mut self.best,
+            window,
+            |_, _| None,
+        );
         out.config.copy_from_slice(&self.best);
-        out.report = IkReport {
-            iterations: total,
-            num_random_restarts: restarts,
-            pose_error_norm: best_norm,
-            exit_flag: best_flag,
-            status: if best_norm < p.solution_tolerance {
-                IkStatus::Success
-            } else {
-                IkStatus::BestAvailable
-            },
-        };
     }
 }
 
@@ -328,8 +267,12 @@ impl IkSolver for GikSolver {
         &self.pb.model
     }
 
-    fn algorithm(&self) -> Algorithm {
-        self.algorithm
+    fn choice(&self) -> SolverChoice {
+        SolverChoice::generalized(self.method)
+    }
+
+    fn as_generalized_mut(&mut self) -> Option<&mut GikSolver> {
+        Some(self)
     }
 
     fn params(&self) -> &IkParams {

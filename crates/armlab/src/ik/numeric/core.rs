@@ -1,64 +1,39 @@
-//! Buffers shared by both algorithms, generic over the dimension so that a robot with 6, 7 or 8
-//! configuration entries runs on fixed-size matrices and any other size on matrices allocated
-//! once.
+//! The numeric IK's buffers and its objective: the optimisation core's [`Buffers`] (fixed
+//! sizes for 6, 7 and 8 configuration entries, allocated once otherwise), the error Jacobian
+//! Levenberg-Marquardt keeps, and the pose residual of [`cost`](super::cost) as an
+//! [`Objective`] of the core ([`PoseObjective`]).
 
-use super::cost::Evaluator;
-use crate::ik::{ExitFlag, IkParams};
+use super::cost::{Eval, Evaluator};
+use crate::ik::optim::{Buffers, Evaluation, Objective};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U6};
-use std::time::Instant;
 
-/// The state of one variable with respect to its bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum VarState {
-    /// Strictly inside (or unbounded).
-    Free,
-    /// On its lower bound (the constraint `-x <= -lb` is active).
-    AtLower,
-    /// On its upper bound (the constraint `x <= ub` is active).
-    AtUpper,
-    /// Not a variable of this solve: off the body's path, or `lb == ub`.
-    Frozen,
+impl Evaluation for Eval {
+    #[inline]
+    fn f(&self) -> f64 {
+        self.f
+    }
+    #[inline]
+    fn norm(&self) -> f64 {
+        self.norm
+    }
 }
 
-/// Every buffer a run needs; `D` is `U6`, `U7` or `U8` for that many configuration entries and
-/// `Dyn` otherwise.
+/// Every buffer a solve needs; `D` is `U6`, `U7` or `U8` for that many configuration entries
+/// and `Dyn` otherwise.
 #[derive(Debug)]
 pub(crate) struct Core<D: Dim>
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
 {
-    /// BFGS inverse Hessian, or LM normal matrix.
-    pub h: OMatrix<f64, D, D>,
-    pub x: OVector<f64, D>,
-    pub x_new: OVector<f64, D>,
-    pub g: OVector<f64, D>,
-    pub g_new: OVector<f64, D>,
-    pub s: OVector<f64, D>,
-    pub y: OVector<f64, D>,
-    pub hy: OVector<f64, D>,
-    /// Bounds used by the run (+-inf when limits are not enforced).
-    pub lo: OVector<f64, D>,
-    pub hi: OVector<f64, D>,
+    /// The optimisation core's buffers; `b.movable` marks the body's path.
+    pub b: Buffers<D>,
     /// Error Jacobian (LM).
     pub je: OMatrix<f64, U6, D>,
     /// `W Je` (LM).
     pub wje: OMatrix<f64, U6, D>,
-    pub state: Vec<VarState>,
-    /// Which variables move in this solve (the body's path).
-    pub movable: Vec<bool>,
     /// Which variables turn the body's path only through revolute joints by whole turns (a
     /// change of `2 pi` leaves the body's pose unchanged): the ones a wrap may turn.
     pub periodic: Vec<bool>,
-    /// A run hands over to the Gauss-Newton polish once `PoseErrorNorm` is below this with no
-    /// bound active (0: never; set by the solver for each run).
-    pub handover_below: f64,
-    /// BFGS drops an active bound whose multiplier exceeds this times `|H g|` (the toolbox's
-    /// 2; 0 on a redundant problem, see [`REDUNDANT_RELEASE`](super::REDUNDANT_RELEASE)).
-    pub release_factor: f64,
-    /// BFGS scales `H = I` so that its first step moves no variable by more than this
-    /// (infinite: no scaling, the toolbox's start; see
-    /// [`REDUNDANT_FIRST_STEP`](super::REDUNDANT_FIRST_STEP)).
-    pub first_step_max: f64,
 }
 
 impl<D: Dim> Core<D>
@@ -66,189 +41,181 @@ where
     DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
 {
     pub fn new(d: D) -> Self {
-        let n = d.value();
-        let v = || OVector::<f64, D>::zeros_generic(d, nalgebra::U1);
         Core {
-            h: OMatrix::<f64, D, D>::identity_generic(d, d),
-            x: v(),
-            x_new: v(),
-            g: v(),
-            g_new: v(),
-            s: v(),
-            y: v(),
-            hy: v(),
-            lo: v(),
-            hi: v(),
+            b: Buffers::new(d),
             je: OMatrix::<f64, U6, D>::zeros_generic(U6, d),
             wje: OMatrix::<f64, U6, D>::zeros_generic(U6, d),
-            state: vec![VarState::Free; n],
-            movable: vec![false; n],
-            periodic: vec![false; n],
-            handover_below: 0.0,
-            release_factor: 2.0,
-            first_step_max: f64::INFINITY,
+            periodic: vec![false; d.value()],
         }
     }
 
-    /// Marks each variable free, at a bound or frozen, from `x` and the bounds.
-    pub fn classify(&mut self) {
-        for i in 0..self.x.nrows() {
-            self.state[i] = if !self.movable[i] || self.lo[i] >= self.hi[i] {
-                VarState::Frozen
-            } else if self.x[i] <= self.lo[i] {
-                VarState::AtLower
-            } else if self.x[i] >= self.hi[i] {
-                VarState::AtUpper
-            } else {
-                VarState::Free
-            };
-        }
+    /// The buffers and the pose objective of `ev` over this core's Jacobian buffers.
+    #[cfg(test)]
+    pub fn split<'a>(
+        &'a mut self,
+        ev: &'a mut Evaluator,
+    ) -> (&'a mut Buffers<D>, PoseObjective<'a, D>) {
+        let (b, obj, _) = self.parts(ev);
+        (b, obj)
     }
-}
 
-/// The budget of one run: what is left of the solve's iterations and time.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Budget {
-    pub max_iterations: usize,
-    pub deadline: Option<Instant>,
-}
-
-impl Budget {
-    /// True once the deadline has passed.
+    /// The buffers, the pose objective of `ev` over this core's Jacobian buffers, and which
+    /// variables are periodic.
     #[inline]
-    pub fn out_of_time(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+    pub fn parts<'a>(
+        &'a mut self,
+        ev: &'a mut Evaluator,
+    ) -> (&'a mut Buffers<D>, PoseObjective<'a, D>, &'a [bool]) {
+        (
+            &mut self.b,
+            PoseObjective {
+                ev,
+                je: &mut self.je,
+                wje: &mut self.wje,
+            },
+            &self.periodic,
+        )
     }
+}
 
-    /// Why a run must stop before its next iteration, if it must: the iteration limit, or the
-    /// deadline (read every [`CLOCK_EVERY`] iterations).
+/// The toolbox's pose residual `e = [log(R_d R^T); p_d - p]` with weights `W` as an objective
+/// of the optimisation core: the cost, the exact gradient through the inverse right Jacobian
+/// of SO(3), and the error Jacobian for Levenberg-Marquardt (see [`cost`](super::cost)).
+#[derive(Debug)]
+pub(crate) struct PoseObjective<'a, D: Dim>
+where
+    DefaultAllocator: Allocator<U6, D>,
+{
+    pub ev: &'a mut Evaluator,
+    je: &'a mut OMatrix<f64, U6, D>,
+    wje: &'a mut OMatrix<f64, U6, D>,
+}
+
+impl<D: Dim> Objective<D> for PoseObjective<'_, D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+{
+    type Eval = Eval;
+
     #[inline]
-    pub fn stop_reason(&self, iterations: usize) -> Option<ExitFlag> {
-        if iterations >= self.max_iterations {
-            Some(ExitFlag::IterationLimitExceeded)
-        } else if iterations % CLOCK_EVERY == 0 && self.out_of_time() {
-            Some(ExitFlag::TimeLimitExceeded)
-        } else {
-            None
-        }
-    }
-}
-
-/// Iterations over which the cost must at least halve (armlab's stall test, [`StallTest`]).
-pub(crate) const STALL_WINDOW: usize = 50;
-
-/// Iterations of BFGS's bound stall test: with a bound active at the end of a window of this
-/// many iterations, the cost must have fallen below [`BOUND_STALL_RATIO`] times its value at
-/// the window's start, or the run ends with flag 5 (armlab's addition; see the module
-/// `bfgs`).
-pub(crate) const BOUND_STALL_WINDOW: usize = 10;
-
-/// The cost ratio of [`BOUND_STALL_WINDOW`].
-pub(crate) const BOUND_STALL_RATIO: f64 = 0.9;
-
-/// armlab's stall test, shared by BFGS, LM and the generalized IK's LM (the toolbox has none):
-/// a run whose cost does not at least halve over [`STALL_WINDOW`] iterations is crawling along
-/// a valley or a bound, and ends with flag 5, leaving the budget to a restart. BFGS also runs
-/// one with [`BOUND_STALL_WINDOW`] and [`BOUND_STALL_RATIO`] that only counts while a bound is
-/// active.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct StallTest {
-    /// The cost at the start of the current window.
-    f_window: f64,
-    /// Iterations per window.
-    window: usize,
-    /// The largest ratio of the cost at a window's end to its start that is not a stall.
-    ratio: f64,
-}
-
-impl StallTest {
-    /// A test whose first window starts at cost `f`: [`STALL_WINDOW`] iterations to halve it.
-    pub fn new(f: f64) -> Self {
-        Self::with(STALL_WINDOW, 0.5, f)
+    fn eval(&mut self, x: &[f64]) -> Eval {
+        self.ev.eval(x)
     }
 
-    /// A test of windows of `window` iterations (above 0) over which the cost must fall below
-    /// `ratio` times its value at the window's start; the first starts at cost `f`.
-    pub fn with(window: usize, ratio: f64, f: f64) -> Self {
-        StallTest {
-            f_window: f,
-            window,
-            ratio,
-        }
-    }
-
-    /// Whether the run has stalled, checked when `iterations` (above 0) closes a window: the
-    /// cost `f` is more than `ratio` times the window's first; otherwise a new window starts at
-    /// `f`.
+    /// The path FK of the last evaluation is the one at `x`.
     #[inline]
-    pub fn stalled(&mut self, iterations: usize, f: f64) -> bool {
-        self.stalled_if(true, iterations, f)
+    fn gradient(&mut self, _x: &[f64], at: &Eval, g: &mut OVector<f64, D>) {
+        self.ev.gradient(at, g);
     }
 
-    /// [`stalled`](Self::stalled), but a window that closes with `counts` false is never a
-    /// stall (a new window starts at `f` all the same).
     #[inline]
-    pub fn stalled_if(&mut self, counts: bool, iterations: usize, f: f64) -> bool {
-        if iterations == 0 || iterations % self.window != 0 {
-            return false;
-        }
-        if counts && f > self.ratio * self.f_window {
-            return true;
-        }
-        self.f_window = f;
-        false
-    }
-}
-
-/// How one run ended.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct RunOutcome {
-    pub exit_flag: ExitFlag,
-    pub iterations: usize,
-    /// `PoseErrorNorm` at the run's final `x`.
-    pub norm: f64,
-    /// The run stopped to hand over to the polish (below [`Core::handover_below`]), not on one
-    /// of its exits: `exit_flag` means nothing.
-    pub handed_over: bool,
-}
-
-impl RunOutcome {
-    /// A run that ended with `exit_flag` after `iterations`, at pose error norm `norm`.
-    pub fn new(exit_flag: ExitFlag, iterations: usize, norm: f64) -> Self {
-        RunOutcome {
-            exit_flag,
-            iterations,
-            norm,
-            handed_over: false,
+    fn linearize(&mut self, _x: &[f64], at: &Eval, g: &mut OVector<f64, D>) {
+        self.ev.error_jacobian(at, self.je, g);
+        let n = g.nrows();
+        for k in 0..6 {
+            for j in 0..n {
+                self.wje[(k, j)] = self.ev.w[k] * self.je[(k, j)];
+            }
         }
     }
+
+    #[inline]
+    fn normal_matrix(&self, h: &mut OMatrix<f64, D, D>) {
+        h.gemm_tr(1.0, self.je, self.wje, 0.0);
+    }
 }
-
-/// Iterations between two clock reads (a read costs about as much as a tenth of an iteration).
-pub(crate) const CLOCK_EVERY: usize = 4;
-
-/// One algorithm run from `core.x`, leaving its result in `core.x`.
-pub(crate) type RunFn<D> = fn(&mut Core<D>, &mut Evaluator, &IkParams, Budget) -> RunOutcome;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ik::numeric::path::PathFk;
+    use crate::ik::optim::{bfgs, Budget};
+    use crate::ik::IkParams;
+    use nalgebra::Dyn;
+
+    /// The Mover6's link6 against a target away from `x` (no bounds, no handover, the
+    /// toolbox's release rule, no cap on the first step), with the gradient at `x` in `c.b.g`.
+    fn mover6_run_setup(x: [f64; 6]) -> (Core<Dyn>, Evaluator) {
+        let model = crate::robots::mover6().unwrap().compile().unwrap();
+        let mut path = PathFk::new(&model);
+        path.build(&model, 6);
+        let target = crate::spatial::pose_from_xyz_rpy([0.25, -0.1, 0.3], [0.4, 1.2, -0.3]);
+        let mut ev = Evaluator {
+            path,
+            body: 6,
+            r_d: *target.rotation.matrix(),
+            p_d: target.translation.vector,
+            w: [1.0; 6],
+        };
+        let mut c = Core::<Dyn>::new(Dyn(6));
+        for i in 0..6 {
+            c.b.x[i] = x[i];
+            c.b.lo[i] = f64::NEG_INFINITY;
+            c.b.hi[i] = f64::INFINITY;
+            c.b.movable[i] = true;
+        }
+        let e = ev.eval(c.b.x.as_slice());
+        ev.gradient(&e, &mut c.b.g);
+        (c, ev)
+    }
+
+    /// One BFGS iteration from `x0` with `c`'s settings; returns the new point.
+    fn one_iteration(c: &mut Core<Dyn>, ev: &mut Evaluator, x0: &[f64; 6]) -> [f64; 6] {
+        c.b.x.copy_from_slice(x0);
+        let budget = Budget {
+            max_iterations: 1,
+            deadline: None,
+        };
+        let (b, mut obj) = c.split(ev);
+        let out = bfgs::run(b, &mut obj, &IkParams::bfgs(), budget);
+        assert_eq!(out.iterations, 1);
+        std::array::from_fn(|i| b.x[i])
+    }
 
     #[test]
-    fn stall_tests_close_windows_at_their_length_and_ratio() {
-        // Windows of 10 iterations, the cost must fall below 0.9 of the window's start.
-        let mut t = StallTest::with(10, 0.9, 1.0);
-        assert!(!t.stalled(5, 0.99)); // not a window's end
-        assert!(!t.stalled(10, 0.85)); // 0.85 < 0.9: a new window starts at 0.85
-        assert!(t.stalled(20, 0.8)); // 0.8 > 0.9 * 0.85 = 0.765
-                                     // A window that does not count never stalls, and still restarts the window.
-        let mut t = StallTest::with(10, 0.9, 1.0);
-        assert!(!t.stalled_if(false, 10, 0.99));
-        assert!(!t.stalled_if(true, 20, 0.8)); // 0.8 < 0.9 * 0.99
-        assert!(t.stalled_if(true, 30, 0.75)); // 0.75 > 0.9 * 0.8 = 0.72
-                                               // The default: 50 iterations to halve.
-        let mut t = StallTest::new(1.0);
-        assert!(!t.stalled(49, 0.9));
-        assert!(t.stalled(50, 0.51));
+    fn a_release_factor_of_zero_drops_an_inward_bound_at_once() {
+        let x0 = [0.3, -0.2, 0.5, 0.1, 0.6, -0.4];
+        let (mut c, mut ev) = mover6_run_setup(x0);
+        // The joint with the smallest gradient gets a bound at x0 on the side its descent
+        // leaves: a positive multiplier, but one below 2 |H g| (H = I without that joint).
+        let k = (0..6)
+            .min_by(|a, b| c.b.g[*a].abs().total_cmp(&c.b.g[*b].abs()))
+            .unwrap();
+        let gk = c.b.g[k];
+        assert!(gk != 0.0);
+        if gk > 0.0 {
+            c.b.hi[k] = x0[k];
+        } else {
+            c.b.lo[k] = x0[k];
+        }
+        let hg_rest = (0..6)
+            .filter(|i| *i != k)
+            .map(|i| c.b.g[i] * c.b.g[i])
+            .sum::<f64>()
+            .sqrt();
+        assert!(gk.abs() < 2.0 * hg_rest, "{gk} vs {hg_rest}");
+        // The toolbox's rule keeps it on its bound for this iteration...
+        c.b.release_factor = 2.0;
+        let x1 = one_iteration(&mut c, &mut ev, &x0);
+        assert_eq!(x1[k], x0[k]);
+        assert!((0..6).any(|i| x1[i] != x0[i]));
+        // ...a factor of 0 drops it and the joint moves into the box, along -g.
+        c.b.release_factor = 0.0;
+        let x1 = one_iteration(&mut c, &mut ev, &x0);
+        assert!((x1[k] - x0[k]) * gk < 0.0, "{} -> {}", x0[k], x1[k]);
+    }
+
+    #[test]
+    fn the_first_step_moves_no_variable_by_more_than_its_cap() {
+        let x0 = [0.0; 6];
+        let (mut c, mut ev) = mover6_run_setup(x0);
+        let largest = |x1: &[f64; 6]| (0..6).map(|i| (x1[i] - x0[i]).abs()).fold(0.0, f64::max);
+        // From H = I the first step is -g (or a backtracked part of it): more than 0.1 here.
+        let uncapped = largest(&one_iteration(&mut c, &mut ev, &x0));
+        assert!(uncapped > 0.1, "{uncapped}");
+        c.b.first_step_max = 0.1;
+        let capped = largest(&one_iteration(&mut c, &mut ev, &x0));
+        assert!(capped <= 0.1 + 1e-15, "{capped}");
+        assert!(capped > 0.0);
     }
 }

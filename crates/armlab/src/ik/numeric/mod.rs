@@ -50,8 +50,12 @@
 //!
 //! The pose error, cost and gradient are in the private module `cost`
 //! (`e = [log(R_d R^T); p_d - p]`, the exact gradient through the inverse right Jacobian of
-//! SO(3)); the algorithms in `bfgs` (the toolbox's method step by step, Armijo constants
-//! [`ARMIJO_BETA`] and [`ARMIJO_SIGMA`]) and `lm`. Besides the polish, LM differs from the
+//! SO(3)), an [`Objective`](crate::ik::optim::Objective) of the optimisation core (the private
+//! module `core`); the algorithms and the restart loop are the core's, written once for every
+//! solver ([`optim::bfgs`](crate::ik::optim::bfgs): the toolbox's method step by step, Armijo
+//! constants [`ARMIJO_BETA`] and [`ARMIJO_SIGMA`]; [`optim::lm`](crate::ik::optim::lm);
+//! [`optim::solve`](crate::ik::optim::solve)). This module sets them for the pose problem: the
+//! bounds, the handover thresholds and BFGS's rules on a redundant problem. Besides the polish, LM differs from the
 //! toolbox in three documented ways: the bias is divided by 2.5 after an accepted step (never
 //! below `DampingBias`), a joint on a bound that the step pushes outwards is held for that
 //! iteration, and a run whose cost does not halve within 50 iterations ends with flag 5. BFGS
@@ -75,42 +79,28 @@
 // Numeric loops index several parallel buffers by joint.
 #![allow(clippy::needless_range_loop)]
 
-mod bfgs;
 mod core;
 pub(crate) mod cost;
-mod lm;
 mod path;
 
-pub use bfgs::{BETA as ARMIJO_BETA, SIGMA as ARMIJO_SIGMA};
-pub(crate) use core::StallTest;
-pub(crate) use lm::cholesky_solve;
+pub use crate::ik::optim::{
+    ARMIJO_BETA, ARMIJO_SIGMA, POLISH_BELOW, POLISH_BIAS, POLISH_ITERATIONS, TOOLBOX_RELEASE,
+};
 
-use self::core::{Budget, Core, RunFn, RunOutcome};
+use self::core::Core;
 use self::cost::Evaluator;
+use super::optim::{self, Evaluation, Method, Restarts};
 use super::{
-    check_target, Algorithm, ExitFlag, IkParams, IkReport, IkSolution, IkSolver, IkStatus,
-    IkWarning, Weights,
+    check_target, IkParams, IkReport, IkSolution, IkSolver, IkWarning, SolverChoice, Weights,
 };
 use crate::error::{join_names, Error, Result};
 use crate::model::{FrameId, Model, QSource};
 use crate::spatial::Pose;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, Dyn, U6, U7, U8};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// A run that stops with `PoseErrorNorm` below this (but above the tolerance) is polished.
-pub const POLISH_BELOW: f64 = 1e-2;
-/// Iterations a polish may take at most. A polish is an LM run, so it also ends as soon as its
-/// cost does not halve over 50 iterations; near a singularity (a shoulder or wrist almost
-/// aligned at the solution) convergence is linear and 20 iterations were too few: on the
-/// peer-bench kit's 10,000 Mover6 poses from q = 0 they left 67 LM and 2 BFGS failures that a
-/// longer polish solves.
-pub const POLISH_ITERATIONS: usize = 200;
-/// The damping bias of the polish (against `DampingBias = 0.0025` for LM itself).
-pub const POLISH_BIAS: f64 = 1e-10;
 /// A BFGS run hands over to the polish once `PoseErrorNorm` is below this with no bound
 /// active, unless the problem is redundant (more variables than non-zero weights). Median and
 /// mean BFGS iterations on the peer-bench kit's Mover6 poses from q = 0 (a polish of at most
@@ -132,9 +122,6 @@ pub const HANDOVER_ITERATIONS: usize = 40;
 /// handover against 0.2: median 30.7 -> 25.3 us, the mean unchanged (46 us): the polish of
 /// the handovers that fail (a quarter of them) costs what the others save.
 pub const REDUNDANT_HANDOVER_BELOW: f64 = 0.2;
-/// The toolbox's rule for dropping an active bound in BFGS: its multiplier exceeds twice
-/// `|H g|`.
-pub const TOOLBOX_RELEASE: f64 = 2.0;
 /// armlab's rule on a redundant problem: BFGS drops the active bound with the largest positive
 /// multiplier (the gradient points into the box) at once, whatever `|H g|`. With the toolbox's
 /// factor of 2 a bound reached early (a random start, or q = 0 clamped onto the Panda's joint 4
@@ -196,7 +183,7 @@ macro_rules! with_core {
 #[derive(Debug)]
 pub struct NumericSolver {
     model: Arc<Model>,
-    algorithm: Algorithm,
+    method: Method,
     params: IkParams,
     eval: Evaluator,
     engine: Engine,
@@ -206,21 +193,21 @@ pub struct NumericSolver {
 }
 
 impl NumericSolver {
-    /// A solver for `model` with `algorithm` ([`Algorithm::Bfgs`] or
-    /// [`Algorithm::LevenbergMarquardt`]) and `params` (use [`IkParams::for_algorithm`] for the
-    /// toolbox's defaults). Fails on a model without moving joints, on a negative or
-    /// non-finite tolerance, or on [`Algorithm::Analytic`] (that is
-    /// [`AnalyticSolver`](crate::ik::AnalyticSolver)).
-    pub fn new(
-        model: impl Into<Arc<Model>>,
-        algorithm: Algorithm,
-        params: IkParams,
-    ) -> Result<Self> {
+    /// A solver for `model` with `method` (a [`Method`], or an
+    /// [`Algorithm`](crate::ik::Algorithm) other than `Analytic`) and `params` (use
+    /// [`IkParams::for_algorithm`] for the toolbox's defaults). Fails on a model without moving
+    /// joints, on a negative or non-finite tolerance, or on
+    /// [`Algorithm::Analytic`](crate::ik::Algorithm::Analytic) (that is
+    /// [`AnalyticSolver`](crate::ik::AnalyticSolver)). [`new_solver`](crate::ik::new_solver)
+    /// builds this solver for [`SolverKind::Numeric`](crate::ik::SolverKind::Numeric).
+    pub fn new<M>(model: impl Into<Arc<Model>>, method: M, params: IkParams) -> Result<Self>
+    where
+        M: TryInto<Method>,
+        Error: From<M::Error>,
+    {
         let model = model.into();
+        let method = method.try_into()?;
         params.check()?;
-        if algorithm == Algorithm::Analytic {
-            return Err(Error::NotNumeric);
-        }
         let n = model.nq();
         if n == 0 {
             return Err(Error::NoMovingJoints("inverse kinematics"));
@@ -234,7 +221,7 @@ impl NumericSolver {
         let path = path::PathFk::new(&model);
         Ok(NumericSolver {
             model,
-            algorithm,
+            method,
             params,
             eval: Evaluator {
                 path,
@@ -250,16 +237,22 @@ impl NumericSolver {
         })
     }
 
-    /// A solver with the toolbox's defaults for `algorithm`.
-    pub fn with_defaults(model: impl Into<Arc<Model>>, algorithm: Algorithm) -> Result<Self> {
-        Self::new(model, algorithm, IkParams::for_algorithm(algorithm))
+    /// A solver with the toolbox's defaults for `method` (a [`Method`], or an
+    /// [`Algorithm`](crate::ik::Algorithm) other than `Analytic`).
+    pub fn with_defaults<M>(model: impl Into<Arc<Model>>, method: M) -> Result<Self>
+    where
+        M: TryInto<Method>,
+        Error: From<M::Error>,
+    {
+        let method = method.try_into()?;
+        Self::new::<Method>(model, method, IkParams::for_algorithm(method))
     }
 
     /// Marks the variables that move `body` (its path to the base, mimic sources included).
     fn mark_path(&mut self, body: usize) -> Result<()> {
         let model = &*self.model;
         let (movable, periodic) =
-            with_core!(&mut self.engine, c => (&mut c.movable, &mut c.periodic));
+            with_core!(&mut self.engine, c => (&mut c.b.movable, &mut c.periodic));
         movable.iter_mut().for_each(|m| *m = false);
         periodic.iter_mut().for_each(|m| *m = true);
         let mut i = body;
@@ -298,8 +291,8 @@ impl IkSolver for NumericSolver {
         &self.model
     }
 
-    fn algorithm(&self) -> Algorithm {
-        self.algorithm
+    fn choice(&self) -> SolverChoice {
+        SolverChoice::numeric(self.method)
     }
 
     fn params(&self) -> &IkParams {
@@ -372,30 +365,13 @@ impl IkSolver for NumericSolver {
             model,
             &mut self.eval,
             &self.params,
-            self.algorithm,
+            self.method,
             &self.q_init,
             &mut self.best,
             start,
         ));
         out.config.copy_from_slice(&self.best);
         Ok(())
-    }
-}
-
-/// The sampling window of a restart for joint `k`: the finite limits, or a `2 pi` window about
-/// the initial guess for an infinite limit (shifted to lie against a finite bound).
-pub(crate) fn restart_window(lo: f64, hi: f64, centre: f64) -> (f64, f64) {
-    match (lo.is_finite(), hi.is_finite()) {
-        (true, true) => (lo, hi),
-        (false, false) => (centre - PI, centre + PI),
-        (true, false) => {
-            let a = (centre - PI).max(lo);
-            (a, a + 2.0 * PI)
-        }
-        (false, true) => {
-            let b = (centre + PI).min(hi);
-            (b - 2.0 * PI, b)
-        }
     }
 }
 
@@ -410,15 +386,20 @@ pub const FULL_TURN_SLACK: f64 = 1e-3;
 /// from the guess where the limits span more than one (a UR arm's `+-2 pi`). A value in the
 /// gap of limits that span a little less than a full turn is clamped. True if any variable
 /// moved.
-fn wrap_into_limits<D: Dim>(c: &mut Core<D>, model: &Model, q_init: &[f64]) -> bool
+fn wrap_into_limits<D: Dim>(
+    c: &mut optim::Buffers<D>,
+    periodic: &[bool],
+    model: &Model,
+    q_init: &[f64],
+) -> bool
 where
-    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     let mut moved = false;
     for k in 0..c.x.nrows() {
         let (lo, hi) = (model.lower[k], model.upper[k]);
         let x = c.x[k];
-        if c.periodic[k] && c.lo[k] == f64::NEG_INFINITY && lo.is_finite() && hi.is_finite() {
+        if periodic[k] && c.lo[k] == f64::NEG_INFINITY && lo.is_finite() && hi.is_finite() {
             // `fit_limits` rounds exactly for |x - reference| < 1e15; x comes from a run's
             // steps and the reference is within the (finite) limits.
             let reference = q_init[k].clamp(lo, hi);
@@ -441,14 +422,16 @@ where
     moved
 }
 
-/// The restart loop over one algorithm, generic over the dimension.
+/// One solve on the engine of dimension `D`: the bounds (continuous joints searched without
+/// theirs), the handover and BFGS settings for this problem, then the optimisation core's
+/// restart loop with the pose objective.
 #[allow(clippy::too_many_arguments)]
 fn solve_generic<D: Dim>(
     c: &mut Core<D>,
     model: &Model,
     ev: &mut Evaluator,
     p: &IkParams,
-    algorithm: Algorithm,
+    method: Method,
     q_init: &[f64],
     best: &mut [f64],
     start: Instant,
@@ -457,188 +440,63 @@ where
     DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
 {
     let n = q_init.len();
-    let run: RunFn<D> = match algorithm {
-        Algorithm::LevenbergMarquardt => lm::run::<D>,
-        // `NumericSolver::new` refuses `Analytic`.
-        Algorithm::Bfgs | Algorithm::Analytic => bfgs::run::<D>,
-    };
     // Whether some joint is searched as continuous (a full turn of limits).
     let mut turns = false;
-    for k in 0..n {
-        let (lo, hi) = (model.lower[k], model.upper[k]);
-        if p.enforce_joint_limits && c.periodic[k] && hi - lo >= 2.0 * PI - FULL_TURN_SLACK {
-            c.lo[k] = f64::NEG_INFINITY;
-            c.hi[k] = f64::INFINITY;
-            turns = true;
-        } else if p.enforce_joint_limits {
-            c.lo[k] = lo;
-            c.hi[k] = hi;
-        } else {
-            c.lo[k] = f64::NEG_INFINITY;
-            c.hi[k] = f64::INFINITY;
+    {
+        let b = &mut c.b;
+        for k in 0..n {
+            let (lo, hi) = (model.lower[k], model.upper[k]);
+            if p.enforce_joint_limits && c.periodic[k] && hi - lo >= 2.0 * PI - FULL_TURN_SLACK {
+                b.lo[k] = f64::NEG_INFINITY;
+                b.hi[k] = f64::INFINITY;
+                turns = true;
+            } else if p.enforce_joint_limits {
+                b.lo[k] = lo;
+                b.hi[k] = hi;
+            } else {
+                b.lo[k] = f64::NEG_INFINITY;
+                b.hi[k] = f64::INFINITY;
+            }
         }
-        c.x[k] = q_init[k];
     }
     // The handover to the polish (a problem that is not redundant).
+    let b = &mut c.b;
     let variables = (0..n)
-        .filter(|&k| c.movable[k] && c.lo[k] < c.hi[k])
+        .filter(|&k| b.movable[k] && b.lo[k] < b.hi[k])
         .count();
     let weighted = ev.w.iter().filter(|w| **w > 0.0).count();
     let redundant = variables > weighted;
-    let handover = match (redundant, algorithm) {
-        (true, Algorithm::LevenbergMarquardt) => 0.0,
-        (true, _) => REDUNDANT_HANDOVER_BELOW,
-        (false, Algorithm::LevenbergMarquardt) => LM_HANDOVER_BELOW,
-        (false, _) => HANDOVER_BELOW,
+    let handover = match (redundant, method) {
+        (true, Method::LevenbergMarquardt) => 0.0,
+        (true, Method::Bfgs) => REDUNDANT_HANDOVER_BELOW,
+        (false, Method::LevenbergMarquardt) => LM_HANDOVER_BELOW,
+        (false, Method::Bfgs) => HANDOVER_BELOW,
     };
     // BFGS's active set and first step on a redundant problem (armlab's choices).
     if redundant {
-        c.release_factor = REDUNDANT_RELEASE;
-        c.first_step_max = REDUNDANT_FIRST_STEP;
+        b.release_factor = REDUNDANT_RELEASE;
+        b.first_step_max = REDUNDANT_FIRST_STEP;
     } else {
-        c.release_factor = TOOLBOX_RELEASE;
-        c.first_step_max = f64::INFINITY;
+        b.release_factor = TOOLBOX_RELEASE;
+        b.first_step_max = f64::INFINITY;
     }
-    let deadline = start.checked_add(p.max_time);
-    // Gauss-Newton polish: error damping with a tiny bias, no gradient or error-change exit.
-    let polish = IkParams {
-        gradient_tolerance: 0.0,
-        error_change_tolerance: 0.0,
-        damping_bias: POLISH_BIAS,
-        use_error_damping: true,
-        ..p.clone()
+    let (b, mut obj, periodic) = c.parts(ev);
+    let restarts = Restarts {
+        method,
+        start: q_init,
+        handover_below: handover,
+        handover_iterations: HANDOVER_ITERATIONS,
+        started: start,
     };
-    // The polish from the current point, at most `cap` iterations within what is left.
-    let polish_run = |c: &mut Core<D>, ev: &mut Evaluator, total: usize, cap: usize| {
-        lm::run(
-            c,
-            ev,
-            &polish,
-            Budget {
-                max_iterations: (p.max_iterations - total).min(cap),
-                deadline,
-            },
-        )
+    // Restarts within the model's limits (or a 2 pi window about the guess).
+    let window = |_: &optim::Buffers<D>, k: usize| {
+        optim::restart_window(model.lower[k], model.upper[k], q_init[k])
     };
-    let mut rng: Option<ChaCha8Rng> = None;
-    let mut total = 0usize;
-    let mut restarts = 0usize;
-    let mut best_norm = f64::INFINITY;
-    let mut best_flag = ExitFlag::IterationLimitExceeded;
-    best.copy_from_slice(q_init);
-    loop {
-        let budget = Budget {
-            max_iterations: p.max_iterations - total,
-            deadline,
-        };
-        c.handover_below = handover;
-        let mut out = run(c, ev, p, budget);
-        // No handover in the polish or a resumed run.
-        c.handover_below = 0.0;
-        total += out.iterations;
-        if out.handed_over {
-            let polished = polish_run(c, ev, total, HANDOVER_ITERATIONS);
-            total += polished.iterations;
-            out = if polished.norm < p.solution_tolerance {
-                RunOutcome::new(ExitFlag::LocalMinimumFound, 0, polished.norm)
-            } else if total >= p.max_iterations {
-                RunOutcome::new(ExitFlag::IterationLimitExceeded, 0, polished.norm)
-            } else if deadline.is_some_and(|d| Instant::now() >= d) {
-                RunOutcome::new(ExitFlag::TimeLimitExceeded, 0, polished.norm)
-            } else {
-                // The run resumes from the polished point, without a handover this time.
-                let resumed = run(
-                    c,
-                    ev,
-                    p,
-                    Budget {
-                        max_iterations: p.max_iterations - total,
-                        deadline,
-                    },
-                );
-                total += resumed.iterations;
-                resumed
-            };
-        }
-        let RunOutcome {
-            mut exit_flag,
-            mut norm,
-            ..
-        } = out;
-        if norm >= p.solution_tolerance
-            && norm < POLISH_BELOW
-            && total < p.max_iterations
-            && !matches!(
-                exit_flag,
-                ExitFlag::IterationLimitExceeded | ExitFlag::TimeLimitExceeded
-            )
-        {
-            let polished = polish_run(c, ev, total, POLISH_ITERATIONS);
-            total += polished.iterations;
-            norm = polished.norm;
-            if norm < p.solution_tolerance {
-                exit_flag = ExitFlag::LocalMinimumFound;
-            }
-        }
-        if turns && wrap_into_limits(c, model, q_init) {
-            // The same pose up to rounding, unless a joint was clamped into its limits.
-            norm = ev.eval(c.x.as_slice()).norm;
-        }
-        if norm < best_norm || best_norm.is_infinite() {
-            best_norm = norm;
-            best_flag = exit_flag;
-            best.copy_from_slice(c.x.as_slice());
-        }
-        let stop = best_norm < p.solution_tolerance
-            || !p.allow_random_restart
-            || matches!(
-                exit_flag,
-                ExitFlag::IterationLimitExceeded | ExitFlag::TimeLimitExceeded
-            )
-            || total >= p.max_iterations
-            || deadline.is_some_and(|d| Instant::now() >= d);
-        if stop {
-            break;
-        }
-        restarts += 1;
-        let rng = rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(p.seed));
-        for k in 0..n {
-            c.x[k] = if c.movable[k] {
-                let (a, b) = restart_window(model.lower[k], model.upper[k], q_init[k]);
-                crate::model::uniform_in(rng, a, b)
-            } else {
-                q_init[k]
-            };
-        }
-    }
-    IkReport {
-        iterations: total,
-        num_random_restarts: restarts,
-        pose_error_norm: best_norm,
-        exit_flag: best_flag,
-        status: if best_norm < p.solution_tolerance {
-            IkStatus::Success
-        } else {
-            IkStatus::BestAvailable
-        },
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn restart_windows_are_finite_and_2pi_wide_for_infinite_limits() {
-        assert_eq!(restart_window(-1.0, 2.0, 0.5), (-1.0, 2.0));
-        let (a, b) = restart_window(f64::NEG_INFINITY, f64::INFINITY, 10.0);
-        assert!((a - (10.0 - PI)).abs() < 1e-15 && (b - (10.0 + PI)).abs() < 1e-15);
-        // Lower bound 0, guess at 0: the window [0, 2 pi] lies against the bound.
-        let (a, b) = restart_window(0.0, f64::INFINITY, 0.0);
-        assert_eq!(a, 0.0);
-        assert!((b - 2.0 * PI).abs() < 1e-15);
-        let (a, b) = restart_window(f64::NEG_INFINITY, 1.0, 5.0);
-        assert_eq!(b, 1.0);
-        assert!((a - (1.0 - 2.0 * PI)).abs() < 1e-15);
-    }
+    // Continuous joints back into their limits: the same pose up to rounding, unless a joint
+    // was clamped into its limits.
+    let after_run = |b: &mut optim::Buffers<D>, obj: &mut core::PoseObjective<'_, D>| {
+        (turns && wrap_into_limits(b, periodic, model, q_init))
+            .then(|| obj.ev.eval(b.x.as_slice()).norm())
+    };
+    optim::solve(b, &mut obj, p, &restarts, best, window, after_run)
 }

@@ -1,6 +1,8 @@
-//! BFGS gradient projection (the toolbox's `BFGSGradientProjection`).
+//! BFGS gradient projection (the toolbox's `BFGSGradientProjection`), on any
+//! [`Objective`] within the box of [`Buffers`] (written once: the numeric and the generalized
+//! IK both run it).
 //!
-//! Each joint `i` gives two constraints, `x_i <= ub_i` and `-x_i <= -lb_i`. The active set `A` holds
+//! Each variable `i` gives two constraints, `x_i <= ub_i` and `-x_i <= -lb_i`. The active set `A` holds
 //! the bounds that hold with equality; the inverse Hessian approximation `H` (starting at `I`) is
 //! kept projected onto the null space of `A`, so `s = -H g` never leaves an active bound.
 //! Per iteration:
@@ -25,9 +27,9 @@
 //! iterations cannot improve the answer's status.
 //!
 //! armlab hands the local phase over to Gauss-Newton: once `PoseErrorNorm` is below
-//! [`HANDOVER_BELOW`](super::HANDOVER_BELOW) with no bound active, on a problem that is not
+//! [`HANDOVER_BELOW`](crate::ik::numeric::HANDOVER_BELOW) with no bound active, on a problem that is not
 //! redundant (no more variables than non-zero weights), the run stops and the solver polishes
-//! its point for at most [`HANDOVER_ITERATIONS`](super::HANDOVER_ITERATIONS) iterations (see
+//! its point for at most [`HANDOVER_ITERATIONS`](crate::ik::numeric::HANDOVER_ITERATIONS) iterations (see
 //! the module `numeric`); if that does not reach `SolutionTolerance`, BFGS resumes from the
 //! polished point without a handover. BFGS from `H = I` needs about as many iterations to learn
 //! the curvature near a solution as it took to get there: on the peer-bench kit's Mover6 poses
@@ -35,13 +37,13 @@
 //!
 //! On a redundant problem (more variables than non-zero weights: a 7-joint arm and a full
 //! pose) armlab changes three things, each measured on the Panda (see the constants): the
-//! handover happens below [`REDUNDANT_HANDOVER_BELOW`](super::REDUNDANT_HANDOVER_BELOW); the
+//! handover happens below [`REDUNDANT_HANDOVER_BELOW`](crate::ik::numeric::REDUNDANT_HANDOVER_BELOW); the
 //! active bound with the largest positive multiplier is dropped whatever `|H g|`
-//! ([`REDUNDANT_RELEASE`](super::REDUNDANT_RELEASE)): with the toolbox's rule a bound
+//! ([`REDUNDANT_RELEASE`](crate::ik::numeric::REDUNDANT_RELEASE)): with the toolbox's rule a bound
 //! reached early, far from the target, is kept until the run has converged on it, at a KKT
 //! point of the bounds that is no solution of the arm's; and `H = I` is scaled so that the
 //! first step moves no free variable by more than
-//! [`REDUNDANT_FIRST_STEP`](super::REDUNDANT_FIRST_STEP) (a full gradient step lands joints
+//! [`REDUNDANT_FIRST_STEP`](crate::ik::numeric::REDUNDANT_FIRST_STEP) (a full gradient step lands joints
 //! on their bounds).
 //!
 //! armlab adds LM's stall test (the toolbox has none for BFGS): a run whose cost does not at
@@ -54,14 +56,17 @@
 //! Panda with the toolbox's rules ended on a bound (4,351 of 4,374 in a sample of 3000 solves), most after creeping
 //! along it for tens of iterations; the test took the Panda's mean iterations from 74.6 to
 //! 67.2 (10,000 poses, success 99.99 -> 100 %) and the Mover6's with its driver limits from
-//! 54.5 to 52.9 (99.99 % either way).
+//! 54.5 to 52.9 (99.99 % either way). Both stall tests run unless
+//! [`Buffers::bfgs_stall_tests`] is false (the generalized IK's runs, as before the core was
+//! shared).
 
-use super::core::{
-    Budget, Core, RunOutcome, StallTest, VarState, BOUND_STALL_RATIO, BOUND_STALL_WINDOW,
+use super::{
+    Budget, Buffers, Evaluation, Objective, RunOutcome, StallTest, VarState, BOUND_STALL_RATIO,
+    BOUND_STALL_WINDOW,
 };
-use super::cost::Evaluator;
-use crate::ik::{ExitFlag, IkParams};
-use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, U6};
+use crate::ik::params::IkParams;
+use crate::ik::report::ExitFlag;
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim};
 
 /// Armijo backtracking factor.
 pub const BETA: f64 = 0.4;
@@ -69,11 +74,9 @@ pub const BETA: f64 = 0.4;
 pub const SIGMA: f64 = 1e-5;
 
 /// Zeroes row and column `i` of `H` through the projection `H -= H e_i e_i^T H / H_ii`.
-fn project_out<D: Dim>(c: &mut Core<D>, i: usize)
+fn project_out<D: Dim>(c: &mut Buffers<D>, i: usize)
 where
-    DefaultAllocator: nalgebra::allocator::Allocator<D, D>
-        + nalgebra::allocator::Allocator<D>
-        + nalgebra::allocator::Allocator<U6, D>,
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     let n = c.h.nrows();
     let hii = c.h[(i, i)];
@@ -90,15 +93,16 @@ where
     }
 }
 
-/// One BFGS gradient projection run from `c.x`.
-pub(crate) fn run<D: Dim>(
-    c: &mut Core<D>,
-    ev: &mut Evaluator,
+/// One BFGS gradient projection run from `c.x` on `obj` (the bounds, the movable variables
+/// and the settings in `c`), its result left in `c.x`.
+pub fn run<D: Dim, O: Objective<D>>(
+    c: &mut Buffers<D>,
+    obj: &mut O,
     p: &IkParams,
     budget: Budget,
 ) -> RunOutcome
 where
-    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     let n = c.x.nrows();
     let tol = p.solution_tolerance;
@@ -109,12 +113,12 @@ where
             project_out(c, i);
         }
     }
-    let mut cur = ev.eval(c.x.as_slice());
+    let mut cur = obj.eval(c.x.as_slice());
     let mut iterations = 0;
-    if cur.norm < tol {
-        return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm);
+    if cur.norm() < tol {
+        return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm());
     }
-    ev.gradient(&cur, &mut c.g);
+    obj.gradient(c.x.as_slice(), &cur, &mut c.g);
     // armlab's cap on the first step (redundant problems only, see `REDUNDANT_FIRST_STEP`).
     let mut g_max = 0.0f64;
     for i in 0..n {
@@ -125,24 +129,28 @@ where
     if g_max > c.first_step_max {
         c.h *= c.first_step_max / g_max;
     }
-    let mut stall = StallTest::new(cur.f);
-    let mut bound_stall = StallTest::with(BOUND_STALL_WINDOW, BOUND_STALL_RATIO, cur.f);
+    let mut stall = StallTest::new(cur.f());
+    let mut bound_stall = StallTest::with(BOUND_STALL_WINDOW, BOUND_STALL_RATIO, cur.f());
     loop {
         if let Some(flag) = budget.stop_reason(iterations) {
-            return RunOutcome::new(flag, iterations, cur.norm);
+            return RunOutcome::new(flag, iterations, cur.norm());
         }
-        if stall.stalled(iterations, cur.f) {
-            return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+        if c.bfgs_stall_tests && stall.stalled(iterations, cur.f()) {
+            return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm());
         }
         // armlab's bound stall test: a slow run with a bound active ends early (the bounds
         // are looked at only where a window closes).
-        if iterations > 0 && iterations % BOUND_STALL_WINDOW == 0 {
+        if c.bfgs_stall_tests && iterations > 0 && iterations % BOUND_STALL_WINDOW == 0 {
             let on_bound = c
                 .state
                 .iter()
                 .any(|s| matches!(s, VarState::AtUpper | VarState::AtLower));
-            if bound_stall.stalled_if(on_bound, iterations, cur.f) {
-                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+            if bound_stall.stalled_if(on_bound, iterations, cur.f()) {
+                return RunOutcome::new(
+                    ExitFlag::ChangeInErrorBelowMinimum,
+                    iterations,
+                    cur.norm(),
+                );
             }
         }
         iterations += 1;
@@ -164,7 +172,7 @@ where
             }
         }
         if hg_norm < p.gradient_tolerance && a_max <= 0.0 {
-            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm());
         }
         if i_max != usize::MAX && a_max > c.release_factor * hg_norm {
             // Drop the bound: P e_i = e_i since the other active bounds are other coordinates.
@@ -174,7 +182,7 @@ where
             hg_norm = c.s.norm();
         }
         if !hg_norm.is_finite() {
-            return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm());
         }
         c.s.neg_mut();
         let gs = c.g.dot(&c.s);
@@ -185,7 +193,7 @@ where
             } else {
                 ExitFlag::SearchDirectionInvalid
             };
-            return RunOutcome::new(flag, iterations, cur.norm);
+            return RunOutcome::new(flag, iterations, cur.norm());
         }
 
         // Ratio test over the inactive bounds.
@@ -212,7 +220,7 @@ where
         let mut gamma = gamma_max;
         let new = loop {
             if gamma < p.step_tolerance {
-                return RunOutcome::new(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
+                return RunOutcome::new(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm());
             }
             for i in 0..n {
                 let xi = c.x[i] + gamma * c.s[i];
@@ -222,31 +230,31 @@ where
                 // The full capped step: put the blocking joint on its bound exactly.
                 c.x_new[hit] = if c.s[hit] > 0.0 { c.hi[hit] } else { c.lo[hit] };
             }
-            let trial = ev.eval(c.x_new.as_slice());
-            if trial.f <= cur.f + SIGMA * gamma * gs {
+            let trial = obj.eval(c.x_new.as_slice());
+            if trial.f() <= cur.f() + SIGMA * gamma * gs {
                 break trial;
             }
             gamma *= BETA;
         };
         let landed = hit != usize::MAX && gamma == gamma_max;
-        if new.norm < tol {
+        if new.norm() < tol {
             c.x.copy_from(&c.x_new);
-            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, new.norm);
+            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, new.norm());
         }
-        if new.norm < c.handover_below
+        if new.norm() < c.handover_below
             && !landed
             && c.state
                 .iter()
                 .all(|s| matches!(s, VarState::Free | VarState::Frozen))
         {
             c.x.copy_from(&c.x_new);
-            let mut out = RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, new.norm);
+            let mut out = RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, new.norm());
             out.handed_over = true;
             return out;
         }
         cur = new;
-        // The workspace holds the FK of x_new, the last point evaluated.
-        ev.gradient(&cur, &mut c.g_new);
+        // x_new is the last point evaluated.
+        obj.gradient(c.x_new.as_slice(), &cur, &mut c.g_new);
 
         if landed {
             c.state[hit] = if c.s[hit] > 0.0 {
@@ -283,7 +291,7 @@ where
                         return RunOutcome::new(
                             ExitFlag::HessianNotPositiveSemidefinite,
                             iterations,
-                            cur.norm,
+                            cur.norm(),
                         );
                     }
                 }
@@ -297,98 +305,12 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ik::numeric::path::PathFk;
     use nalgebra::{DMatrix, Dyn};
-
-    /// The Mover6's link6 against a target away from `x` (no bounds, no handover, the
-    /// toolbox's release rule, no cap on the first step), with the gradient at `x` in `c.g`.
-    fn mover6_run_setup(x: [f64; 6]) -> (Core<Dyn>, Evaluator) {
-        let model = crate::robots::mover6().unwrap().compile().unwrap();
-        let mut path = PathFk::new(&model);
-        path.build(&model, 6);
-        let target = crate::spatial::pose_from_xyz_rpy([0.25, -0.1, 0.3], [0.4, 1.2, -0.3]);
-        let mut ev = Evaluator {
-            path,
-            body: 6,
-            r_d: *target.rotation.matrix(),
-            p_d: target.translation.vector,
-            w: [1.0; 6],
-        };
-        let mut c = Core::<Dyn>::new(Dyn(6));
-        for i in 0..6 {
-            c.x[i] = x[i];
-            c.lo[i] = f64::NEG_INFINITY;
-            c.hi[i] = f64::INFINITY;
-            c.movable[i] = true;
-        }
-        let e = ev.eval(c.x.as_slice());
-        ev.gradient(&e, &mut c.g);
-        (c, ev)
-    }
-
-    /// One BFGS iteration from `x0` with `c`'s settings; returns the new point.
-    fn one_iteration(c: &mut Core<Dyn>, ev: &mut Evaluator, x0: &[f64; 6]) -> [f64; 6] {
-        c.x.copy_from_slice(x0);
-        let budget = Budget {
-            max_iterations: 1,
-            deadline: None,
-        };
-        let out = run(c, ev, &IkParams::bfgs(), budget);
-        assert_eq!(out.iterations, 1);
-        std::array::from_fn(|i| c.x[i])
-    }
-
-    #[test]
-    fn a_release_factor_of_zero_drops_an_inward_bound_at_once() {
-        let x0 = [0.3, -0.2, 0.5, 0.1, 0.6, -0.4];
-        let (mut c, mut ev) = mover6_run_setup(x0);
-        // The joint with the smallest gradient gets a bound at x0 on the side its descent
-        // leaves: a positive multiplier, but one below 2 |H g| (H = I without that joint).
-        let k = (0..6)
-            .min_by(|a, b| c.g[*a].abs().total_cmp(&c.g[*b].abs()))
-            .unwrap();
-        let gk = c.g[k];
-        assert!(gk != 0.0);
-        if gk > 0.0 {
-            c.hi[k] = x0[k];
-        } else {
-            c.lo[k] = x0[k];
-        }
-        let hg_rest = (0..6)
-            .filter(|i| *i != k)
-            .map(|i| c.g[i] * c.g[i])
-            .sum::<f64>()
-            .sqrt();
-        assert!(gk.abs() < 2.0 * hg_rest, "{gk} vs {hg_rest}");
-        // The toolbox's rule keeps it on its bound for this iteration...
-        c.release_factor = 2.0;
-        let x1 = one_iteration(&mut c, &mut ev, &x0);
-        assert_eq!(x1[k], x0[k]);
-        assert!((0..6).any(|i| x1[i] != x0[i]));
-        // ...a factor of 0 drops it and the joint moves into the box, along -g.
-        c.release_factor = 0.0;
-        let x1 = one_iteration(&mut c, &mut ev, &x0);
-        assert!((x1[k] - x0[k]) * gk < 0.0, "{} -> {}", x0[k], x1[k]);
-    }
-
-    #[test]
-    fn the_first_step_moves_no_variable_by_more_than_its_cap() {
-        let x0 = [0.0; 6];
-        let (mut c, mut ev) = mover6_run_setup(x0);
-        let largest = |x1: &[f64; 6]| (0..6).map(|i| (x1[i] - x0[i]).abs()).fold(0.0, f64::max);
-        // From H = I the first step is -g (or a backtracked part of it): more than 0.1 here.
-        let uncapped = largest(&one_iteration(&mut c, &mut ev, &x0));
-        assert!(uncapped > 0.1, "{uncapped}");
-        c.first_step_max = 0.1;
-        let capped = largest(&one_iteration(&mut c, &mut ev, &x0));
-        assert!(capped <= 0.1 + 1e-15, "{capped}");
-        assert!(capped > 0.0);
-    }
 
     #[test]
     fn projecting_out_a_bound_zeroes_its_row_and_column() {
         // H = [[2, 1], [1, 2]]; H - H e0 e0^T H / H00 = [[0, 0], [0, 2 - 1/2]] by hand.
-        let mut c = Core::<Dyn>::new(Dyn(2));
+        let mut c = Buffers::<Dyn>::new(Dyn(2));
         c.h = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0]);
         project_out(&mut c, 0);
         assert_eq!(c.h, DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.5]));

@@ -1,26 +1,28 @@
-//! Error-damped Levenberg-Marquardt (Sugihara 2011; the toolbox's `LevenbergMarquardt`).
+//! Error-damped Levenberg-Marquardt (Sugihara 2011; the toolbox's `LevenbergMarquardt`), on any
+//! [`Objective`] within the box of [`Buffers`] (written once: the numeric and the generalized
+//! IK both run it, and so does the numeric IK's Gauss-Newton polish).
 //!
 //! Step: `dq = -(Je^T W Je + lambda I)^-1 grad f` with
 //! `lambda = UseErrorDamping * f + bias`, `bias` starting at `DampingBias`. When the cost rises
 //! the step is rejected and `bias` is multiplied by 2.5; after an accepted step it is divided by
 //! 2.5, never below `DampingBias` (armlab's choice: the toolbox documents only the increase).
-//! Joint limits are enforced by clamping after each step. Exits: gradient below
+//! Bounds are enforced by clamping after each step. Exits: gradient below
 //! `GradientTolerance` (flag 1), step below `StepTolerance` (4), error change below
 //! `ErrorChangeTolerance` (5), iteration (2) and time (3) limits, and, as for BFGS,
 //! `PoseErrorNorm < SolutionTolerance` (1). armlab adds a stall test: a run whose cost does not
 //! at least halve over 50 iterations ends with flag 5, leaving the budget to a restart. Like
 //! BFGS, a run on a problem that is not redundant hands over to the solver's Gauss-Newton
-//! polish once `PoseErrorNorm` is below [`LM_HANDOVER_BELOW`](super::LM_HANDOVER_BELOW) with
+//! polish once `PoseErrorNorm` is below [`LM_HANDOVER_BELOW`](crate::ik::numeric::LM_HANDOVER_BELOW) with
 //! no variable on a bound (the bias of 0.0025 makes the convergence near a solution linear).
 
-use super::core::{Budget, Core, RunOutcome, StallTest, VarState};
-use super::cost::Evaluator;
-use crate::ik::{ExitFlag, IkParams};
-use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U6};
+use super::{Budget, Buffers, Evaluation, Objective, RunOutcome, StallTest, VarState};
+use crate::ik::params::IkParams;
+use crate::ik::report::ExitFlag;
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector};
 
 /// Solves `A x = b` in place for symmetric positive definite `A` (Cholesky, lower triangle
 /// overwritten); `b` becomes `x`. False when `A` is not positive definite.
-pub(crate) fn cholesky_solve<D: Dim>(a: &mut OMatrix<f64, D, D>, b: &mut OVector<f64, D>) -> bool
+pub fn cholesky_solve<D: Dim>(a: &mut OMatrix<f64, D, D>, b: &mut OVector<f64, D>) -> bool
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
@@ -60,53 +62,49 @@ where
     true
 }
 
-/// One error-damped LM run from `c.x`.
-pub(crate) fn run<D: Dim>(
-    c: &mut Core<D>,
-    ev: &mut Evaluator,
+/// One error-damped LM run from `c.x` on `obj` (the bounds, the movable variables and the
+/// handover threshold in `c`), its result left in `c.x`.
+pub fn run<D: Dim, O: Objective<D>>(
+    c: &mut Buffers<D>,
+    obj: &mut O,
     p: &IkParams,
     budget: Budget,
 ) -> RunOutcome
 where
-    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<U6, D>,
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     let n = c.x.nrows();
     let tol = p.solution_tolerance;
     c.classify();
-    let mut cur = ev.eval(c.x.as_slice());
-    if cur.norm < tol {
-        return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm);
+    let mut cur = obj.eval(c.x.as_slice());
+    if cur.norm() < tol {
+        return RunOutcome::new(ExitFlag::LocalMinimumFound, 0, cur.norm());
     }
     let mut need_jacobian = true;
     let mut bias = p.damping_bias;
     let mut iterations = 0;
-    let mut stall = StallTest::new(cur.f);
+    let mut stall = StallTest::new(cur.f());
     loop {
         if need_jacobian {
-            // The workspace holds the FK of c.x (the last point evaluated and accepted).
-            ev.error_jacobian(&cur, &mut c.je, &mut c.g);
+            // c.x is the last point evaluated (and accepted).
+            obj.linearize(c.x.as_slice(), &cur, &mut c.g);
             for i in 0..n {
                 if c.state[i] == VarState::Frozen {
                     c.g[i] = 0.0;
                 }
             }
-            for k in 0..6 {
-                for j in 0..n {
-                    c.wje[(k, j)] = ev.w[k] * c.je[(k, j)];
-                }
-            }
             need_jacobian = false;
         }
         if let Some(flag) = budget.stop_reason(iterations) {
-            return RunOutcome::new(flag, iterations, cur.norm);
+            return RunOutcome::new(flag, iterations, cur.norm());
         }
         iterations += 1;
         if c.g.norm() < p.gradient_tolerance {
-            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm());
         }
         // (Je^T W Je + lambda I) dq = -g; frozen variables get an identity row, dq = 0.
-        let lambda = if p.use_error_damping { cur.f } else { 0.0 } + bias;
-        c.h.gemm_tr(1.0, &c.je, &c.wje, 0.0);
+        let lambda = if p.use_error_damping { cur.f() } else { 0.0 } + bias;
+        obj.normal_matrix(&mut c.h);
         c.s.copy_from(&c.g);
         c.s.neg_mut();
         for i in 0..n {
@@ -126,7 +124,7 @@ where
             }
         }
         if !cholesky_solve(&mut c.h, &mut c.s) {
-            return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm());
         }
         for i in 0..n {
             c.x_new[i] = (c.x[i] + c.s[i]).clamp(c.lo[i], c.hi[i]);
@@ -134,41 +132,50 @@ where
         c.y.copy_from(&c.x_new);
         c.y -= &c.x;
         if c.y.norm() < p.step_tolerance {
-            return RunOutcome::new(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm);
+            return RunOutcome::new(ExitFlag::StepSizeBelowMinimum, iterations, cur.norm());
         }
-        let trial = ev.eval(c.x_new.as_slice());
-        if trial.f < cur.f {
-            let change = cur.f - trial.f;
+        let trial = obj.eval(c.x_new.as_slice());
+        if trial.f() < cur.f() {
+            let change = cur.f() - trial.f();
             c.x.copy_from(&c.x_new);
             cur = trial;
-            if cur.norm < tol {
-                return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+            if cur.norm() < tol {
+                return RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm());
             }
-            if cur.norm < c.handover_below
+            if cur.norm() < c.handover_below
                 && (0..n).all(|i| {
                     c.state[i] == VarState::Frozen || (c.x[i] > c.lo[i] && c.x[i] < c.hi[i])
                 })
             {
                 // armlab's handover to the polish (see the module `numeric`).
-                let mut out = RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm);
+                let mut out = RunOutcome::new(ExitFlag::LocalMinimumFound, iterations, cur.norm());
                 out.handed_over = true;
                 return out;
             }
             if change < p.error_change_tolerance {
-                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+                return RunOutcome::new(
+                    ExitFlag::ChangeInErrorBelowMinimum,
+                    iterations,
+                    cur.norm(),
+                );
             }
             bias = (bias / 2.5).max(p.damping_bias);
             need_jacobian = true;
-            if stall.stalled(iterations, cur.f) {
+            if stall.stalled(iterations, cur.f()) {
                 // A crawl along a valley or a limit: the error change is too small to matter.
-                return RunOutcome::new(ExitFlag::ChangeInErrorBelowMinimum, iterations, cur.norm);
+                return RunOutcome::new(
+                    ExitFlag::ChangeInErrorBelowMinimum,
+                    iterations,
+                    cur.norm(),
+                );
             }
         } else {
             bias *= 2.5;
             if !bias.is_finite() {
-                return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm);
+                return RunOutcome::new(ExitFlag::SearchDirectionInvalid, iterations, cur.norm());
             }
-            // The workspace now holds the rejected point's FK; the Jacobian at c.x is kept.
+            // The objective's last evaluation is the rejected point; its Jacobian at c.x is
+            // kept.
         }
     }
 }
