@@ -247,6 +247,9 @@ pub enum Error {
     /// A trajectory request that cannot be met (see [`crate::traj::TrajError`]).
     #[error(transparent)]
     Traj(#[from] crate::traj::TrajError),
+    /// A dynamics request that cannot be met (see [`crate::dynamics::DynamicsError`]).
+    #[error(transparent)]
+    Dynamics(#[from] crate::dynamics::DynamicsError),
 }
 
 /// A number as error messages print it: Rust's shortest round-trip form, in scientific notation

@@ -12,6 +12,8 @@
 //!   allocate in their loops.
 //! - [`spatial`]: transforms, rotations, quaternions, Euler angles (conventions documented there).
 //! - [`ik`]: inverse kinematics.
+//! - [`dynamics`]: rigid-body dynamics (`inverseDynamics`, `forwardDynamics`, `massMatrix`,
+//!   `gravityTorque`, `velocityProduct`, `centerOfMass`, `externalForce`) over the same model.
 //! - [`batch`]: FK, Jacobians and IK over many configurations or targets, on every core.
 //! - [`robots`]: built-in robots (`mover6`, `lab-task1`).
 //! - [`traj`]: trajectories (`trapveltraj`, `cubicpolytraj`, `quinticpolytraj`,
@@ -36,6 +38,7 @@
 //! ```
 
 pub mod batch;
+pub mod dynamics;
 pub mod error;
 pub mod ik;
 pub mod model;

@@ -269,6 +269,10 @@ pub(super) fn compile(tree: &RigidBodyTree) -> Result<Model> {
         upper: Vec::new(),
         home: Vec::new(),
         max_velocity: Vec::new(),
+        inertia: std::iter::once(crate::dynamics::BodyInertia::default())
+            .chain(tree.bodies().iter().map(crate::dynamics::BodyInertia::of))
+            .collect(),
+        gravity: tree.gravity(),
     };
     m.names.push(tree.base_name().to_string());
     m.parent.push(0);

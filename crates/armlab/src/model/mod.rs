@@ -14,7 +14,7 @@ mod workspace;
 
 pub use kinematics::{JacobianFrame, Kinematics};
 
-pub(crate) use kinematics::{fk_steps, jacobian_column};
+pub(crate) use kinematics::{fk_steps, jacobian_column, joint_axis_at};
 pub use workspace::Workspace;
 
 pub(crate) use compile::Step;
@@ -113,6 +113,10 @@ pub struct Model {
     pub(crate) upper: Vec<f64>,
     pub(crate) home: Vec<f64>,
     pub(crate) max_velocity: Vec<Option<f64>>,
+    /// Per frame: mass properties for the dynamics (the base's are zero).
+    pub(crate) inertia: Vec<crate::dynamics::BodyInertia>,
+    /// Gravity in the base frame (m/s^2), the tree's property.
+    pub(crate) gravity: Vector3<f64>,
 }
 
 impl Model {

@@ -16,6 +16,8 @@ pub struct Workspace {
     pub(crate) poses: Vec<Pose>,
     /// Jacobian buffer, 6 x nq.
     pub(crate) jac: Matrix6xX<f64>,
+    /// The buffers of the dynamics algorithms ([`crate::dynamics`]).
+    pub(crate) dynamics: crate::dynamics::Buffers,
 }
 
 impl Workspace {
@@ -26,6 +28,7 @@ impl Workspace {
             model_id: model.id,
             poses: vec![Pose::identity(); n],
             jac: Matrix6xX::zeros(model.nq()),
+            dynamics: crate::dynamics::Buffers::new(model),
         }
     }
 

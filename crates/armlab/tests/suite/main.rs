@@ -5,6 +5,7 @@ mod alloc;
 mod batch;
 mod common;
 mod description_bounds;
+mod dynamics;
 mod errors;
 mod gik;
 mod ik_analytic;
