@@ -36,6 +36,8 @@ enum Command {
     Bench(commands::bench::Args),
     /// The geometric Jacobian of a body (6 x n, angular rows first, base frame).
     Jacobian(commands::jacobian::Args),
+    /// Rigid-body dynamics: joint torques, accelerations, the mass matrix or the centre of mass.
+    Dynamics(commands::dynamics::Args),
     /// A random configuration within the joint limits (seeded, reproducible).
     Random(commands::random::Args),
     /// Drive the Mover6 (or a simulated one): status, enable, reference, jog, move.
@@ -91,6 +93,7 @@ fn main() -> ExitCode {
         Command::Gik(a) => commands::gik::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Jacobian(a) => commands::jacobian::run(a),
+        Command::Dynamics(a) => commands::dynamics::run(a),
         Command::Random(a) => commands::random::run(a),
         Command::Robot(a) => commands::robot::run(a),
         Command::Sim(a) => commands::sim::run(a),

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod details;
+pub mod dynamics;
 pub mod export;
 pub mod fk;
 pub mod gik;

@@ -70,6 +70,13 @@ pub struct Args {
     /// Draw q, qd, qdd against t with the joint limits to an SVG or PNG file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Also report the joint torques along the trajectory (inverse dynamics, no external
+    /// wrenches) and flag the joints whose torque exceeds the description's effort limit.
+    #[arg(long)]
+    pub torques: bool,
+    /// Gravity X,Y,Z for --torques, m/s^2 (default the robot's: 0,0,0 as in MATLAB).
+    #[arg(long, allow_hyphen_values = true, requires = "torques")]
+    pub gravity: Option<String>,
 }
 
 /// Parses `"q1,..,qn;q1,..,qn;.."` into an `n x p` matrix (one column per waypoint).
@@ -344,13 +351,18 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(path) = &a.csv {
         write_file(path, csv(&names, &tr).as_bytes())?;
     }
+    let torques = super::dynamics::TrajTorques::new(&model, &tr, a.torques, a.gravity.as_deref())?;
     if a.json {
-        return common::print_json(&serde_json::json!({
+        let mut out = serde_json::json!({
             "t": tr.t,
             "q": per_sample(&tr.q),
             "qd": per_sample(&tr.qd),
             "qdd": per_sample(&tr.qdd),
-        }));
+        });
+        if let Some(t) = &torques {
+            t.add_json(&mut out, per_sample(&t.tau));
+        }
+        return common::print_json(&out);
     }
     let (t0, t1) = (tr.t[0], tr.t[tr.t.len() - 1]);
     println!(
@@ -363,6 +375,9 @@ pub fn run(a: Args) -> Result<()> {
     println!("{:<12} {:>14} {:>14}", "joint", "peak |qd|", "peak |qdd|");
     for (i, name) in names.iter().enumerate() {
         println!("{name:<12} {:>14.6} {:>14.6}", peak[i].0, peak[i].1);
+    }
+    if let Some(t) = &torques {
+        t.print();
     }
     for (what, p) in [("csv", &a.csv), ("plot", &a.plot)] {
         if let Some(p) = p {

@@ -3,6 +3,8 @@
 
 mod cli_core;
 mod common;
+mod dynamics_cli;
+mod dynamics_pinocchio;
 mod hostile_args;
 mod ik_cli;
 mod limits;
