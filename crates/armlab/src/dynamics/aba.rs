@@ -11,7 +11,7 @@
 use super::spatial::{Twist, Wrench};
 use super::{Buffers, WrenchRow};
 use crate::Model;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// Fills `b.qdd`; `Some(frame)` when the articulated inertia of `frame`'s joint is not
 /// positive (a singular mass matrix).
@@ -49,11 +49,17 @@ pub(super) fn aba(
             pa.f -= e.f;
         }
         b.pa[i] = pa.to_vector();
-        b.ia[i] = inert.to_matrix();
+        b.ia[i] = if model.inertia[i].massive {
+            inert.to_matrix()
+        } else {
+            Matrix6::zeros()
+        };
     }
     for i in (1..n).rev() {
         let p = model.parent[i];
         match b.qref[i] {
+            // A fixed frame with nothing of mass below it and no wrench passes nothing on.
+            None if !b.sub_massive[i] && fext.is_none() => {}
             None => {
                 let (ia, pa) = (b.ia[i], b.pa[i]);
                 b.ia[p] += ia;
@@ -65,7 +71,7 @@ pub(super) fn aba(
                 let u = ia * s;
                 let d = s.dot(&u);
                 let scale = (0..6).map(|r| ia[(r, r)].abs()).fold(0.0, f64::max);
-                if !(d > 1e-14 * scale) {
+                if d.is_nan() || d <= 1e-14 * scale {
                     return Some(i);
                 }
                 let dinv = 1.0 / d;
@@ -73,10 +79,23 @@ pub(super) fn aba(
                 b.u[i] = u;
                 b.dinv[i] = dinv;
                 b.uu[i] = uu;
-                let ia_a = ia - u * u.transpose() * dinv;
-                let pa = b.pa[i] + ia_a * b.c[i].to_vector() + u * (uu * dinv);
-                b.ia[p] += ia_a;
-                b.pa[p] += pa;
+                // Ia = IA - U U^T / D; the parent gets Ia and pA + Ia c + U u / D, that is
+                // pA + IA c + U (u - U^T c) / D.
+                let mut pa = b.pa[i];
+                let mut k = uu * dinv;
+                if qd.is_some() {
+                    let c = b.c[i].to_vector();
+                    pa += ia * c;
+                    k -= u.dot(&c) * dinv;
+                }
+                b.pa[p] += pa + u * k;
+                let (src, dst) = (ia.as_slice(), b.ia[p].as_mut_slice());
+                for col in 0..6 {
+                    let uc = u[col] * dinv;
+                    for row in 0..6 {
+                        dst[col * 6 + row] += src[col * 6 + row] - u[row] * uc;
+                    }
+                }
             }
         }
     }

@@ -22,7 +22,7 @@ pub(super) fn com(model: &Model, b: &mut Buffers) -> Option<Vector3<f64>> {
         b.hsub[p] += h;
     }
     let total = b.msub[0];
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return None;
     }
     let inv = 1.0 / total;
@@ -31,9 +31,8 @@ pub(super) fn com(model: &Model, b: &mut Buffers) -> Option<Vector3<f64>> {
         if let Some((k, scale)) = b.qref[i] {
             let s = &b.s[i];
             let col = (s.v * b.msub[i] + s.w.cross(&b.hsub[i])) * (scale * inv);
-            for r in 0..3 {
-                b.com_jac[(r, k)] += col[r];
-            }
+            let mut jk = b.com_jac.column_mut(k);
+            jk += col;
         }
     }
     Some(b.hsub[0] * inv)

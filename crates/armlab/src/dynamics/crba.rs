@@ -51,7 +51,7 @@ pub(super) fn solve(b: &mut Buffers, tau: &[f64]) -> Option<usize> {
         for k in 0..c {
             d -= l[k * nq + c] * l[k * nq + c];
         }
-        if !(d > 1e-14 * scale) {
+        if d.is_nan() || d <= 1e-14 * scale {
             return Some(c);
         }
         let d = d.sqrt();
@@ -64,8 +64,8 @@ pub(super) fn solve(b: &mut Buffers, tau: &[f64]) -> Option<usize> {
             l[c * nq + r] = v / d;
         }
     }
-    for k in 0..nq {
-        b.rhs[k] = tau[k] - b.tau[k];
+    for ((r, t), bias) in b.rhs.iter_mut().zip(tau).zip(&b.tau) {
+        *r = t - bias;
     }
     // L y = rhs, then L^T x = y.
     for r in 0..nq {

@@ -165,6 +165,8 @@ pub(crate) struct Buffers {
     dinv: Vec<f64>,
     uu: Vec<f64>,
     c: Vec<Twist>,
+    /// Per frame: whether a body of its subtree has mass or inertia. Constant.
+    sub_massive: Vec<bool>,
     /// Subtree mass and first moment (centre of mass).
     msub: Vec<f64>,
     hsub: Vec<Vector3<f64>>,
@@ -192,6 +194,14 @@ impl Buffers {
                     QSource::Mimic { index, mult, .. } => Some((index, mult)),
                 })
                 .collect(),
+            sub_massive: {
+                let mut m: Vec<bool> = model.inertia.iter().map(|b| b.massive).collect();
+                for i in (1..n).rev() {
+                    let p = model.parent[i];
+                    m[p] |= m[i];
+                }
+                m
+            },
             v: vec![Twist::ZERO; n],
             a: vec![Twist::ZERO; n],
             f: vec![Wrench::ZERO; n],
@@ -290,10 +300,8 @@ impl Model {
     ) -> Result<()> {
         self.check_config(q)?;
         ws.check(self)?;
-        for (what, v) in vectors {
-            if let Some(v) = v {
-                self.check_joint_vector(what, v)?;
-            }
+        for (what, v) in vectors.into_iter().filter_map(|(w, v)| v.map(|v| (w, v))) {
+            self.check_joint_vector(what, v)?;
         }
         if let Some(f) = fext {
             self.check_fext(f)?;

@@ -161,26 +161,13 @@ impl BodyInertia {
     pub(crate) fn world(&self, x: &Pose) -> WorldInertia {
         let r = x.rotation.matrix();
         let cw = x.translation.vector + r * self.c;
-        let t = r * self.ic;
         let m = self.m;
         let h = cw * m;
-        let sq = cw.norm_squared();
-        // The symmetric product t * r^T, six entries, plus the parallel-axis shift.
-        let e = |a: usize, b: usize| {
-            t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)] - h[a] * cw[b]
-        };
-        let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
-        let i = Matrix3::new(
-            e(0, 0) + m * sq,
-            xy,
-            xz,
-            xy,
-            e(1, 1) + m * sq,
-            yz,
-            xz,
-            yz,
-            e(2, 2) + m * sq,
-        );
+        let mut i = r * self.ic * r.transpose() - h * cw.transpose();
+        let sq = m * cw.norm_squared();
+        for k in 0..3 {
+            i[(k, k)] += sq;
+        }
         WorldInertia { m, h, i }
     }
 }

@@ -330,6 +330,7 @@ fn energy(model: &Model, ws: &mut armlab::Workspace, q: &[f64], qd: &[f64]) -> f
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn energy_is_conserved_along_a_free_swing() {
     for model in models() {
         let mut ws = model.workspace();
