@@ -21,7 +21,7 @@
 //! or any translation under a `<unit>`, lands in the wrong place (see the test
 //! `collada_units_and_node_transforms_apply_and_up_axis_does_not`).
 
-use crate::mesh::TriMesh;
+use crate::trimesh::TriMesh;
 use nalgebra::{Matrix4, Rotation3, Unit, Vector3};
 use roxmltree::Node;
 use std::collections::HashMap;

@@ -4,7 +4,7 @@
 //! [`JointKind::Continuous`], rpy angles are as written, an inertia is about the centre of mass
 //! in the `<inertial>` frame. [`crate::convert`] turns this into an [`armlab::RigidBodyTree`].
 
-use crate::error::Pos;
+use crate::pos::Pos;
 
 /// An `<origin xyz rpy>`: a translation (m) and URDF roll-pitch-yaw (rad), meaning the rotation
 /// `Rz(yaw) Ry(pitch) Rx(roll)`. Missing attributes are zero.

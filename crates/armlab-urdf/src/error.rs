@@ -2,20 +2,7 @@
 
 use std::fmt;
 
-/// A position in the URDF text: 1-based line and column (columns count characters).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, serde::Serialize)]
-pub struct Pos {
-    /// Line, from 1.
-    pub line: u32,
-    /// Column, from 1.
-    pub column: u32,
-}
-
-impl fmt::Display for Pos {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}", self.line, self.column)
-    }
-}
+pub use crate::pos::Pos;
 
 /// What went wrong. Every variant is reported inside an [`UrdfError`], which adds the file,
 /// line, column and element.
@@ -152,7 +139,7 @@ pub enum ErrorKind {
     Core(String),
     /// Expanding a xacro file failed (see [`crate::xacro::XacroErrorKind`]).
     #[error("{0}")]
-    Expand(crate::xacro::XacroErrorKind),
+    Expand(crate::xacro::error::XacroErrorKind),
 }
 
 /// An import error: the file, the position, the element and what went wrong.

@@ -59,7 +59,9 @@ pub mod error;
 pub mod export;
 pub mod mesh;
 pub mod parse;
+mod pos;
 pub mod resolve;
+mod trimesh;
 pub mod validate;
 pub mod xacro;
 
@@ -171,7 +173,7 @@ pub fn read_urdf_text(path: &Path) -> Result<String> {
         let bytes = e.as_bytes();
         // The valid prefix is UTF-8, so its line index gives the position.
         let prefix = std::str::from_utf8(&bytes[..at]).unwrap_or("");
-        let pos = parse::LineIndex::new(prefix).pos(at);
+        let pos = pos::LineIndex::new(prefix).pos(at);
         UrdfError::new(&file, pos, "", ErrorKind::NotUtf8(at))
     })
 }

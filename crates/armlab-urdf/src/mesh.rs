@@ -18,43 +18,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// A triangle mesh in its shape's frame, scale applied: `vertices[i] = scale .* file_vertex[i]`
-/// (metres, as the file's units times the URDF `scale`).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TriMesh {
-    /// Vertex positions.
-    pub vertices: Vec<[f64; 3]>,
-    /// Triangles as indices into `vertices`, counter-clockwise as the file gives them.
-    pub triangles: Vec<[u32; 3]>,
-}
-
-impl TriMesh {
-    /// Axis-aligned bounds `(min, max)`; `None` for an empty mesh.
-    pub fn bounds(&self) -> Option<([f64; 3], [f64; 3])> {
-        let first = *self.vertices.first()?;
-        let mut lo = first;
-        let mut hi = first;
-        for v in &self.vertices {
-            for k in 0..3 {
-                lo[k] = lo[k].min(v[k]);
-                hi[k] = hi[k].max(v[k]);
-            }
-        }
-        Some((lo, hi))
-    }
-
-    /// The mesh with every vertex multiplied by `scale` per axis.
-    pub fn scaled(mut self, scale: [f64; 3]) -> TriMesh {
-        if scale != [1.0; 3] {
-            for v in &mut self.vertices {
-                for k in 0..3 {
-                    v[k] *= scale[k];
-                }
-            }
-        }
-        self
-    }
-}
+pub use crate::trimesh::TriMesh;
 
 /// A mesh that could not be loaded.
 #[derive(Debug, thiserror::Error)]

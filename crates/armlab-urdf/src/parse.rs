@@ -19,41 +19,8 @@
 
 use crate::desc::*;
 use crate::error::{ErrorKind, Pos, Result, UrdfError, Warning};
+use crate::pos::LineIndex;
 use roxmltree::{Document, Node, ParsingOptions};
-
-/// Byte offset to line and column, built once per document (roxmltree's own `text_pos_at`
-/// rescans from the start, which is quadratic over a whole file).
-pub(crate) struct LineIndex<'a> {
-    text: &'a str,
-    starts: Vec<usize>,
-}
-
-impl<'a> LineIndex<'a> {
-    pub(crate) fn new(text: &'a str) -> Self {
-        let mut starts = vec![0];
-        starts.extend(
-            text.bytes()
-                .enumerate()
-                .filter(|(_, b)| *b == b'\n')
-                .map(|(i, _)| i + 1),
-        );
-        LineIndex { text, starts }
-    }
-
-    pub(crate) fn pos(&self, byte: usize) -> Pos {
-        let byte = byte.min(self.text.len());
-        let line = self.starts.partition_point(|&s| s <= byte) - 1;
-        let start = self.starts[line];
-        let column = self
-            .text
-            .get(start..byte)
-            .map_or(byte - start, |s| s.chars().count());
-        Pos {
-            line: line as u32 + 1,
-            column: column as u32 + 1,
-        }
-    }
-}
 
 const XACRO_NS_HINT: &str = "xacro";
 
@@ -155,7 +122,7 @@ fn count_refs(text: &str, names: &std::collections::HashMap<&str, usize>, counts
 /// expansion ([`MAX_ENTITY_EXPANSION`]): a scan that skips comments, CDATA, processing
 /// instructions, quoted attribute values and the DOCTYPE. It only bounds what the parser will
 /// do; malformed text is left to the parser to report.
-fn precheck(text: &str, file: &str, lines: &LineIndex) -> Result<()> {
+pub(crate) fn precheck(text: &str, file: &str, lines: &LineIndex) -> Result<()> {
     let b = text.as_bytes();
     let mut depth = 0usize;
     let mut i = 0usize;
@@ -797,21 +764,4 @@ pub fn parse_str(text: &str, file: &str) -> Result<(Robot, Vec<Warning>)> {
         p.warn(last_unknown.unwrap_or(root), msg);
     }
     Ok((robot, p.warnings))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn line_index_matches_a_hand_count() {
-        let t = "ab\ncdé\n\nx";
-        let li = LineIndex::new(t);
-        assert_eq!(li.pos(0), Pos { line: 1, column: 1 });
-        assert_eq!(li.pos(3), Pos { line: 2, column: 1 });
-        // 'x' is after "ab\n" (3) + "cdé\n" (5 bytes) + "\n" (1) = byte 9, line 4.
-        assert_eq!(li.pos(9), Pos { line: 4, column: 1 });
-        // The newline after é is byte 7, column 4 (c, d, é counted as one character each).
-        assert_eq!(li.pos(7), Pos { line: 2, column: 4 });
-    }
 }

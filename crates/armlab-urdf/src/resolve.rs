@@ -173,7 +173,12 @@ impl SearchPath {
             let mut anywhere: Vec<PathBuf> = self.base_dir.iter().cloned().collect();
             anywhere.extend(self.mesh_roots.iter().cloned());
             if path.is_absolute() {
+                // An absolute name (what `$(find pkg)/meshes/x.stl` expands to, or
+                // `file://$(find pkg)/..`) may lie inside any allowed folder: the
+                // description's, a mesh root, a search-path directory, or a package named
+                // explicitly (`--package NAME=DIR`, the file's own package).
                 anywhere.extend(self.dirs.iter().cloned());
+                anywhere.extend(self.packages.iter().map(|(_, d)| d.clone()));
                 tries.push((path.to_path_buf(), anywhere));
             } else {
                 // Against the description's directory: inside it or inside a mesh root (so

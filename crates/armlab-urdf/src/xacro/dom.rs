@@ -1,8 +1,7 @@
 //! The XML tree the expander works on: elements with qualified names as written
 //! (`xacro:if`, `link`, `gazebo:plugin`), attributes and text, each with its source position.
 
-use crate::error::Pos;
-use crate::parse::LineIndex;
+use crate::pos::{LineIndex, Pos};
 use roxmltree::{Document, Node as XNode, ParsingOptions};
 use std::collections::BTreeMap;
 use std::rc::Rc;
@@ -70,6 +69,11 @@ pub(crate) fn is_xacro_uri(uri: &str) -> bool {
 
 /// Parses `text` (file index `file`). XML errors come back as `(position, message)`.
 pub(crate) fn parse_doc(text: &str, file: u32) -> Result<Doc, (Pos, String)> {
+    let lines = LineIndex::new(text);
+    // The URDF importer's scan before the XML parser (nesting depth at most
+    // `parse::MAX_DEPTH`, entity expansion): roxmltree and `convert` below recurse once per
+    // level (20,000 nested elements overflowed the stack).
+    crate::parse::precheck(text, "", &lines).map_err(|e| (e.pos(), e.kind().to_string()))?;
     let opts = ParsingOptions {
         allow_dtd: true,
         nodes_limit: 50_000_000,
@@ -90,7 +94,6 @@ pub(crate) fn parse_doc(text: &str, file: u32) -> Result<Doc, (Pos, String)> {
             msg,
         )
     })?;
-    let lines = LineIndex::new(text);
     let mut namespaces = BTreeMap::new();
     let root = convert(doc.root_element(), file, &lines, &mut namespaces);
     let declared = doc
@@ -150,6 +153,11 @@ fn convert(
         .namespace()
         .filter(|u| !is_xacro_uri(u) || written_with_prefix(n));
     let name = qualified(n, uri, tag.name(), namespaces);
+    let src = Src {
+        file,
+        pos: lines.pos(n.range().start),
+        ctx: 0,
+    };
     let attrs = n
         .attributes()
         .map(|a| Attr {
@@ -159,35 +167,39 @@ fn convert(
         })
         .collect();
     let mut children = Vec::new();
+    // Adjacent text pieces (text and CDATA, and text split by comments) are merged into one
+    // buffer, copied once when the run ends (`format!("{prev}{t}")` on every piece was
+    // quadratic: 40,000 lines of `xxx<!---->` took 42 s).
+    let mut pending: Option<(String, Src)> = None;
+    let flush = |pending: &mut Option<(String, Src)>, children: &mut Vec<Node>| {
+        if let Some((t, src)) = pending.take() {
+            children.push(Node::Text(Rc::from(t), src));
+        }
+    };
     for c in n.children() {
         if c.is_element() {
+            flush(&mut pending, &mut children);
             children.push(Node::Elem(Rc::new(convert(c, file, lines, namespaces))));
         } else if c.is_text() {
             let t = c.text().unwrap_or("");
-            let src = Src {
-                file,
-                pos: lines.pos(c.range().start),
-                ctx: 0,
-            };
-            // Adjacent text pieces (text and CDATA) are merged.
-            if let Some(Node::Text(prev, s)) = children.last() {
-                let merged: Rc<str> = Rc::from(format!("{prev}{t}"));
-                let s = *s;
-                children.pop();
-                children.push(Node::Text(merged, s));
-            } else {
-                children.push(Node::Text(Rc::from(t), src));
+            match &mut pending {
+                Some((buf, _)) => buf.push_str(t),
+                None => {
+                    let src = Src {
+                        file,
+                        pos: lines.pos(c.range().start),
+                        ctx: 0,
+                    };
+                    pending = Some((t.to_string(), src));
+                }
             }
         }
     }
+    flush(&mut pending, &mut children);
     Elem {
         name,
         attrs,
         children,
-        src: Src {
-            file,
-            pos: lines.pos(n.range().start),
-            ctx: 0,
-        },
+        src,
     }
 }

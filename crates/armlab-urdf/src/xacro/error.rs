@@ -2,7 +2,7 @@
 //! [`crate::UrdfError`] (kind [`crate::ErrorKind::Expand`]) with the xacro file, line, column,
 //! element and the chain of macro calls and includes that led there.
 
-use crate::error::Pos;
+use crate::pos::Pos;
 
 /// Why xacro expansion failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -40,15 +40,18 @@
 //! ```
 
 mod dom;
-mod error;
+pub(crate) mod error;
 mod expand;
 mod expr;
 mod files;
+mod limits;
+mod model;
 mod scope;
 mod value;
 mod yaml;
 
 pub use error::XacroErrorKind;
+pub use limits::{Limits, EXPANSION_STACK_BYTES, MAX_NESTING};
 
 use crate::error::{ErrorKind, Pos, UrdfError, Warning};
 use crate::resolve::{own_package, SearchPath};
@@ -59,42 +62,27 @@ use files::Access;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Bounds on one expansion. Each is checked as the expansion goes; reaching one is an error
-/// ([`XacroErrorKind::Limit`], [`XacroErrorKind::MacroDepth`]), never a hang or an abort.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Limits {
-    /// Deepest nesting of macro calls (and of property evaluations). Default 100.
-    pub max_macro_depth: usize,
-    /// Deepest nesting of includes. Default 32.
-    pub max_include_depth: usize,
-    /// Most includes in one expansion. Default 1,000.
-    pub max_includes: usize,
-    /// Largest file read (xacro or YAML), in bytes. Default 16 MiB.
-    pub max_file_bytes: u64,
-    /// Most bytes read over all files. Default 64 MiB.
-    pub max_total_bytes: usize,
-    /// Most elements in the expanded document. Default 1,000,000.
-    pub max_elements: usize,
-    /// Largest expanded document, in bytes (about). Default 64 MiB.
-    pub max_output_bytes: usize,
-    /// Most work units (elements visited, expression nodes evaluated, list items built). Default
-    /// 20,000,000 (about a second or two of work).
-    pub max_steps: usize,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            max_macro_depth: 100,
-            max_include_depth: 32,
-            max_includes: 1_000,
-            max_file_bytes: 16 << 20,
-            max_total_bytes: 64 << 20,
-            max_elements: 1_000_000,
-            max_output_bytes: 64 << 20,
-            max_steps: 20_000_000,
+/// Runs `f` on a thread with [`EXPANSION_STACK_BYTES`] of stack.
+fn on_expansion_stack<T: Send>(
+    f: impl FnOnce() -> Result<T, UrdfError> + Send,
+) -> Result<T, UrdfError> {
+    std::thread::scope(|s| {
+        match std::thread::Builder::new()
+            .name("xacro".into())
+            .stack_size(EXPANSION_STACK_BYTES)
+            .spawn_scoped(s, f)
+        {
+            Ok(h) => h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            Err(e) => Err(UrdfError::new(
+                "<xacro>",
+                Pos::default(),
+                "",
+                ErrorKind::Expand(XacroErrorKind::Invalid(format!(
+                    "cannot start the expansion's thread: {e}"
+                ))),
+            )),
         }
-    }
+    })
 }
 
 /// Options of an expansion.
@@ -314,6 +302,14 @@ pub fn expand_file(
     opts: &XacroOptions,
 ) -> Result<Expanded, UrdfError> {
     let path = path.as_ref();
+    on_expansion_stack(|| expand_file_here(path, search, opts))
+}
+
+fn expand_file_here(
+    path: &Path,
+    search: &SearchPath,
+    opts: &XacroOptions,
+) -> Result<Expanded, UrdfError> {
     let display = path.display().to_string();
     let search = with_own_package(search, path);
     let dir = path.parent().map(|p| {
@@ -340,6 +336,15 @@ pub fn expand_file(
 /// `search.base_dir` (the current directory when `None`), which with the search path's packages
 /// and directories is where files may be read from.
 pub fn expand_str(
+    text: &str,
+    name: &str,
+    search: &SearchPath,
+    opts: &XacroOptions,
+) -> Result<Expanded, UrdfError> {
+    on_expansion_stack(|| expand_str_here(text, name, search, opts))
+}
+
+fn expand_str_here(
     text: &str,
     name: &str,
     search: &SearchPath,

@@ -4,31 +4,12 @@
 //! defines it (lazy evaluation, xacro's default); a property being evaluated is marked so that a
 //! property whose value needs itself is refused as a circular definition.
 
-use super::dom::{Elem, Src};
-use super::value::Value;
+use super::dom::Elem;
+use super::model::Value;
+pub(crate) use super::model::{Scope, Slot};
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::rc::Rc;
-
-/// A stored property.
-#[derive(Debug, Clone)]
-pub(crate) enum Slot {
-    /// Text not evaluated yet, and where it was defined.
-    Lazy(Rc<str>, Src),
-    /// Being evaluated (a second request is a circular definition).
-    Evaluating,
-    /// The value.
-    Val(Value),
-}
-
-/// One table of properties; `parent` is the enclosing scope (`None` at the top).
-#[derive(Debug, Default)]
-pub(crate) struct Scope {
-    pub vars: RefCell<HashMap<String, Slot>>,
-    pub parent: Option<Rc<Scope>>,
-    /// A namespace made by `xacro:include ns=".."` (skipped by `scope="parent"` from macros).
-    pub is_ns: bool,
-}
 
 impl Scope {
     pub(crate) fn child(parent: &Rc<Scope>, is_ns: bool) -> Rc<Scope> {

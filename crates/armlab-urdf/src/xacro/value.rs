@@ -1,44 +1,104 @@
 //! Values of the expression language (a subset of Python's), with Python's `str()` formatting.
 
-use super::dom::Elem;
-use super::scope::Scope;
+pub(crate) use super::model::Value;
 use std::fmt::Write as _;
 use std::rc::Rc;
 
-/// A value of a `${..}` expression or of a property.
-#[derive(Debug, Clone)]
-pub(crate) enum Value {
-    /// `None`.
-    None,
-    /// `True` / `False`.
-    Bool(bool),
-    /// A Python `int`, bounded to 64 bits (overflow is an error, not a big integer).
-    Int(i64),
-    /// A Python `float`.
-    Float(f64),
-    /// A string.
-    Str(Rc<str>),
-    /// A list (also what `range`, `map`, `zip` give).
-    List(Rc<Vec<Value>>),
-    /// A tuple.
-    Tuple(Rc<Vec<Value>>),
-    /// A dict in insertion order (YAML maps; dict literals).
-    Dict(Rc<Vec<(Value, Value)>>),
-    /// An XML block (`*param` of a macro, a property block).
-    Block(Rc<Elem>),
-    /// A property namespace (`xacro:include ns=".."`).
-    Scope(Rc<Scope>),
-    /// A built-in function or module (`math`, `python`, `xacro`).
-    Builtin(&'static str),
-    /// A method bound to its receiver, e.g. `'a,b'.split`.
-    Method(Rc<Value>, Rc<str>),
-    /// A lambda: parameter names and body.
-    Lambda(Rc<(Vec<String>, super::expr::Expr)>),
-}
+/// Deepest nesting of a value that a property or parameter may hold (lists, tuples and dicts
+/// inside each other; YAML's own bound is 64). Values are built by recursion-free steps, but
+/// printing, comparing and dropping them recurses once per level: a chain of properties each
+/// wrapping the last (`${[p1]}`, `${[p2]}`, ..) would otherwise build one as deep as the file is
+/// long.
+pub(crate) const MAX_VALUE_DEPTH: usize = 100;
 
 impl Value {
     pub(crate) fn str(s: &str) -> Value {
         Value::Str(Rc::from(s))
+    }
+
+    /// Whether the value nests deeper than `max` levels; `visited` counts the items looked at
+    /// (the work done). Recurses at most `max + 1` levels.
+    pub(crate) fn deeper_than(&self, max: usize, visited: &mut usize) -> bool {
+        fn any_deeper<'v>(
+            items: impl Iterator<Item = &'v Value>,
+            max: usize,
+            visited: &mut usize,
+        ) -> bool {
+            for x in items {
+                if max == 0 {
+                    return true;
+                }
+                *visited += 1;
+                if x.deeper_than(max - 1, visited) {
+                    return true;
+                }
+            }
+            false
+        }
+        match self {
+            Value::List(v) | Value::Tuple(v) => any_deeper(v.iter(), max, visited),
+            Value::Dict(d) => any_deeper(d.iter().flat_map(|(k, v)| [k, v]), max, visited),
+            Value::Method(recv, _) => any_deeper(std::iter::once(&**recv), max, visited),
+            _ => false,
+        }
+    }
+
+    /// The length in bytes of `str(value)` (`quote`: of `repr(value)`), or `None` when it is
+    /// more than `cap`; `visited` counts the items and string bytes looked at (the work done,
+    /// at most about `cap`). Lets `str()`, `repr()`, `%s` and the expander check a printed
+    /// form's size before building it (`str([('x' * 1000000)] * 100000)` is 100 GB).
+    pub(crate) fn printed_len(
+        &self,
+        quote: bool,
+        cap: usize,
+        visited: &mut usize,
+    ) -> Option<usize> {
+        let seq = |v: &[Value], open: usize, visited: &mut usize| -> Option<usize> {
+            let mut n = open;
+            for (i, x) in v.iter().enumerate() {
+                *visited += 1;
+                n += usize::from(i > 0) * 2 + x.printed_len(true, cap.checked_sub(n)?, visited)?;
+                if n > cap {
+                    return None;
+                }
+            }
+            Some(n)
+        };
+        let n = match self {
+            Value::Str(s) => {
+                *visited += s.len() / 8 + 1;
+                if quote {
+                    if s.len().saturating_mul(4) + 2 <= cap {
+                        s.len() * 4 + 2
+                    } else {
+                        py_str_repr_len(s)
+                    }
+                } else {
+                    s.len()
+                }
+            }
+            Value::List(v) => seq(v, 2, visited)?,
+            Value::Tuple(v) => seq(v, 2 + usize::from(v.len() == 1), visited)?,
+            Value::Dict(d) => {
+                let mut n = 2;
+                for (i, (k, v)) in d.iter().enumerate() {
+                    *visited += 1;
+                    n += usize::from(i > 0) * 2 + 2;
+                    n += k.printed_len(true, cap.checked_sub(n)?, visited)?;
+                    n += v.printed_len(true, cap.checked_sub(n)?, visited)?;
+                    if n > cap {
+                        return None;
+                    }
+                }
+                n
+            }
+            Value::Block(e) => e.name.len() + 8,
+            Value::Method(_, m) => m.len() + 9,
+            // Numbers, None, booleans and the rest print in at most 32 bytes (`repr` of a
+            // float is at most 24, of an i64 20, of a built-in's name about 40).
+            _ => 48,
+        };
+        (n <= cap).then_some(n)
     }
 
     /// Python's type name, for messages.
@@ -205,6 +265,24 @@ impl Value {
 
 /// Python's `repr()` of a string: single quotes unless the text holds a single quote and no
 /// double quote.
+/// The length of [`py_str_repr`]`(s)`, counted without building it.
+pub(crate) fn py_str_repr_len(s: &str) -> usize {
+    let q = if s.contains('\'') && !s.contains('"') {
+        '"'
+    } else {
+        '\''
+    };
+    2 + s
+        .chars()
+        .map(|c| match c {
+            '\\' | '\n' | '\r' | '\t' => 2,
+            c if c == q => 2,
+            c if (c as u32) < 0x20 || c as u32 == 0x7f => 4,
+            c => c.len_utf8(),
+        })
+        .sum::<usize>()
+}
+
 pub(crate) fn py_str_repr(s: &str) -> String {
     let q = if s.contains('\'') && !s.contains('"') {
         '"'

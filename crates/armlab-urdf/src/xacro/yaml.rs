@@ -6,7 +6,7 @@
 use super::expr::{Eval, EvalError, Host, Names};
 use super::scope::Scope;
 use super::value::Value;
-use saphyr::{LoadableYamlNode, Scalar, Yaml};
+use saphyr::{Scalar, ScalarStyle, Yaml, YamlLoader};
 use std::rc::Rc;
 
 /// Deepest nesting of YAML collections accepted.
@@ -22,13 +22,40 @@ const UNITS: [(&str, f64); 6] = [
     ("inches", 0.0254),
 ];
 
-/// Parses YAML text (its first document; an empty file is `None`).
+/// Parses YAML text holding one document (an empty file is `None`). A file of several
+/// documents is refused (xacro's `yaml.safe_load` refuses them too), and so is an integer that
+/// does not fit 64 bits (it used to become a float silently).
 pub(crate) fn load(text: &str) -> Result<Value, String> {
-    let docs = Yaml::load_from_str(text).map_err(|e| e.to_string())?;
-    match docs.first() {
-        None => Ok(Value::None),
-        Some(d) => convert(d, 0),
+    let mut parser = saphyr_parser::Parser::new_from_str(text);
+    let mut loader: YamlLoader<Yaml> = YamlLoader::default();
+    // Scalars stay text (`Yaml::Representation`) so that `convert` sees integers as written.
+    loader.early_parse(false);
+    parser.load(&mut loader, true).map_err(|e| e.to_string())?;
+    if let Some(e) = loader.error() {
+        return Err(e.to_string());
     }
+    let docs = loader.into_documents();
+    match docs.as_slice() {
+        [] => Ok(Value::None),
+        [d] => convert(d, 0),
+        more => Err(format!(
+            "the file holds {} YAML documents (separated by ---); load_yaml reads a file of one",
+            more.len()
+        )),
+    }
+}
+
+/// Whether a plain scalar reads as a YAML 1.2 core-schema integer (decimal with an optional
+/// sign, `0x..`, `0o..`), whatever its size.
+fn looks_integer(s: &str) -> bool {
+    let digits = |t: &str, radix: u32| !t.is_empty() && t.chars().all(|c| c.is_digit(radix));
+    if let Some(h) = s.strip_prefix("0x") {
+        return digits(h, 16);
+    }
+    if let Some(o) = s.strip_prefix("0o") {
+        return digits(o, 8);
+    }
+    digits(s.strip_prefix(['-', '+']).unwrap_or(s), 10)
 }
 
 fn scalar(s: &Scalar) -> Value {
@@ -47,7 +74,23 @@ fn convert(y: &Yaml, depth: usize) -> Result<Value, String> {
     }
     Ok(match y {
         Yaml::Value(s) => scalar(s),
-        Yaml::Representation(s, _, _) => Value::str(s),
+        Yaml::Representation(s, style, tag) => {
+            if *style == ScalarStyle::Plain
+                && tag.is_none()
+                && looks_integer(s)
+                && !matches!(Scalar::parse_from_cow(s.clone()), Scalar::Integer(_))
+            {
+                let cut: String = s.chars().take(40).collect();
+                let more = if cut.len() < s.len() { "..." } else { "" };
+                return Err(format!(
+                    "the integer {cut}{more} does not fit in 64 bits (expressions use 64-bit integers)"
+                ));
+            }
+            match Yaml::value_from_cow_and_metadata(s.clone(), *style, tag.as_ref()) {
+                Yaml::Representation(s, _, _) => Value::str(&s),
+                parsed => convert(&parsed, depth)?,
+            }
+        }
         Yaml::Sequence(v) => Value::List(Rc::new(
             v.iter()
                 .map(|x| convert(x, depth + 1))
@@ -83,8 +126,8 @@ fn convert(y: &Yaml, depth: usize) -> Result<Value, String> {
     })
 }
 
-/// A host with nothing but xacro's globals, for unit-tag expressions.
-struct Globals(usize);
+/// A host with nothing but xacro's globals, for unit-tag expressions: work done, nesting.
+struct Globals(usize, usize);
 
 impl Host for Globals {
     fn get(&mut self, _: &Rc<Scope>, _: &str) -> Result<Option<Value>, EvalError> {
@@ -116,10 +159,24 @@ impl Host for Globals {
         }
         Ok(())
     }
+    fn enter(&mut self) -> Result<(), EvalError> {
+        self.1 += 1;
+        if self.1 > super::limits::MAX_NESTING {
+            self.1 -= 1;
+            return Err(EvalError::Other(format!(
+                "expression nested deeper than {}",
+                super::limits::MAX_NESTING
+            )));
+        }
+        Ok(())
+    }
+    fn leave(&mut self) {
+        self.1 -= 1;
+    }
 }
 
 fn eval_number(s: &str) -> Result<f64, String> {
-    let mut host = Globals(0);
+    let mut host = Globals(0, 0);
     let mut ev = Eval::new(Names::Xacro(Rc::new(Scope::default())), &mut host);
     match ev.eval_str(s) {
         Ok(v) => v

@@ -41,6 +41,7 @@ impl Host for Expander<'_> {
                 let r = self.eval_text(&text, &t);
                 self.here = here;
                 self.evaluating.pop();
+                let r = r.and_then(|v| self.bounded_value(v).map_err(|k| self.nested(k)));
                 match r {
                     Ok(v) => {
                         let v = literal(v);
@@ -90,8 +91,10 @@ impl Host for Expander<'_> {
     }
 
     fn find(&mut self, name: &str) -> Result<String, EvalError> {
+        // An absolute path, as ROS's `$(find)` gives: a mesh named `$(find pkg)/meshes/x.stl`
+        // then resolves inside the package whatever the current directory.
         self.package_dir(name)
-            .map(|d| d.display().to_string())
+            .map(|d| std::path::absolute(&d).unwrap_or(d).display().to_string())
             .map_err(|k| self.nested(k))
     }
 
@@ -114,5 +117,13 @@ impl Host for Expander<'_> {
 
     fn tick(&mut self, n: usize) -> Result<(), EvalError> {
         self.charge(n).map_err(|k| self.nested(k))
+    }
+
+    fn enter(&mut self) -> Result<(), EvalError> {
+        self.enter_level().map_err(|k| self.nested(k))
+    }
+
+    fn leave(&mut self) {
+        self.leave_level();
     }
 }

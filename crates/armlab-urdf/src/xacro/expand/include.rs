@@ -67,6 +67,19 @@ impl Expander<'_> {
             .resolve_file(&spec)
             .map_err(|k| self.error(fsrc, &e.name, k))?;
         let paths = if spec.contains(['*', '?', '[']) {
+            // The folder is listed only when it may be read from: a folder outside is refused
+            // before it is looked at, and nothing in it is named.
+            let dir = path.parent().unwrap_or(Path::new("/"));
+            if let Err(r @ Refusal::Outside(_)) = self.access.check_dir(dir) {
+                return Err(self.error(
+                    fsrc,
+                    &e.name,
+                    K::File {
+                        path: spec.clone(),
+                        reason: r.reason(),
+                    },
+                ));
+            }
             let g = glob(&path);
             if g.is_empty() {
                 self.warnings.push(Warning {
@@ -81,7 +94,9 @@ impl Expander<'_> {
             vec![path]
         };
         for p in paths {
-            if optional && !p.exists() {
+            // An optional include skips a file that is missing inside the allowed folders; one
+            // outside them is refused, missing or not (the same words either way).
+            if optional && self.access.check(&p) == Err(Refusal::Missing) {
                 continue;
             }
             self.includes += 1;
@@ -130,19 +145,13 @@ impl Expander<'_> {
 
     pub(super) fn yaml(&mut self, file: &str) -> Result<Value, EvalError> {
         let path = self.resolve_file(file).map_err(|k| self.nested(k))?;
-        let (_, text) = self.access.read(&path).map_err(|reason| {
+        let (_, text) = self.access.read(&path, u64::MAX).map_err(|r| {
             self.nested(K::File {
                 path: path.display().to_string(),
-                reason,
+                reason: r.reason(),
             })
         })?;
-        self.bytes_read += text.len();
-        if self.bytes_read > self.limits.max_total_bytes {
-            return Err(self.nested(K::Limit {
-                what: "the total size of the files read",
-                limit: self.limits.max_total_bytes,
-            }));
-        }
+        self.count_read(text.len()).map_err(|k| self.nested(k))?;
         self.charge(text.len() / 16).map_err(|k| self.nested(k))?;
         crate::xacro::yaml::load(&text).map_err(|reason| {
             self.nested(K::Yaml {

@@ -279,7 +279,10 @@ impl Expander<'_> {
                 bad(format!("missing parameters: {}", undefined.join(", "))),
             ));
         }
-        let old = self.push_ctx(Frame::Macro(e.clone()));
+        let old = self.push_ctx(Frame::Macro(
+            e.xacro_tag().unwrap_or(&e.name).to_string(),
+            e.src,
+        ));
         self.macro_stack.push(name.to_string());
         let r = self.expand_nodes(&m.body.children, &local, &local_macros, out, None);
         self.macro_stack.pop();

@@ -3,11 +3,11 @@
 
 use super::dom::{is_xacro_uri, parse_doc, Attr, Doc, Elem, Node, Src};
 use super::error::{XacroError, XacroErrorKind as K};
-use super::expr::{Eval, EvalError, Host, Names};
-use super::files::Access;
+use super::expr::{Eval, EvalError, Host, Names, MAX_LEN};
+use super::files::{Access, Refusal};
+use super::limits::{Limits, MAX_NESTING};
 use super::scope::{MacroDef, MacroSlot, Macros, Scope, Slot};
-use super::value::{py_parse_float, py_parse_int, Value};
-use super::Limits;
+use super::value::{py_parse_float, py_parse_int, Value, MAX_VALUE_DEPTH};
 use crate::error::Warning;
 use crate::resolve::SearchPath;
 use std::collections::{BTreeMap, HashMap};
@@ -27,7 +27,9 @@ pub(crate) type XResult<T> = Result<T, XacroError>;
 #[derive(Debug, Clone)]
 pub(crate) enum Frame {
     Top,
-    Macro(Rc<Elem>),
+    /// A macro call: the macro's name and the call's place (no `Rc`: the table leaves the
+    /// expansion's thread inside [`super::Expanded`]).
+    Macro(String, Src),
     Include(Src),
 }
 
@@ -40,11 +42,9 @@ pub(crate) fn describe(ctxs: &[(u32, Frame)], names: &[String], mut ctx: u32) ->
         let (parent, frame) = &ctxs[ctx as usize];
         match frame {
             Frame::Top => {}
-            Frame::Macro(e) => parts.push(format!(
-                "in macro '{}' called at {}",
-                e.xacro_tag().unwrap_or(&e.name),
-                place(&e.src)
-            )),
+            Frame::Macro(name, src) => {
+                parts.push(format!("in macro '{}' called at {}", name, place(src)))
+            }
             Frame::Include(s) => parts.push(format!("included from {}", place(s))),
         }
         ctx = *parent;
@@ -59,7 +59,8 @@ pub(crate) struct Expander<'a> {
     pub access: Access,
     /// Display names and real paths of the files read, by index.
     pub files: Vec<(String, PathBuf)>,
-    docs: HashMap<PathBuf, Rc<Doc>>,
+    /// Parsed files by real path, with their sizes in bytes.
+    docs: HashMap<PathBuf, (Rc<Doc>, usize)>,
     /// The files being processed (xacro's filestack), innermost last.
     file_stack: Vec<u32>,
     /// Context table: parent index and frame (a macro call or an include, by its element).
@@ -73,6 +74,8 @@ pub(crate) struct Expander<'a> {
     macro_stack: Vec<String>,
     evaluating: Vec<String>,
     steps: usize,
+    /// Levels of recursion now open (elements, evaluations): at most [`MAX_NESTING`].
+    nesting: usize,
     includes: usize,
     bytes_read: usize,
     out_elems: usize,
@@ -104,6 +107,7 @@ impl<'a> Expander<'a> {
             macro_stack: Vec::new(),
             evaluating: Vec::new(),
             steps: 0,
+            nesting: 0,
             includes: 0,
             bytes_read: 0,
             out_elems: 0,
@@ -160,12 +164,33 @@ impl<'a> Expander<'a> {
         Ok(())
     }
 
+    /// Opens one level of the expansion's recursion (an element expanded, an expression node
+    /// or text evaluated): refused past [`MAX_NESTING`] open levels, whatever nests
+    /// (plain elements, `xacro:if`, macro calls and their blocks, property evaluations,
+    /// expressions), so the expansion's stack use is bounded.
+    pub(super) fn enter_level(&mut self) -> Result<(), K> {
+        if self.nesting >= MAX_NESTING {
+            return Err(K::Limit {
+                what: "the nesting of elements, macro calls, conditions and evaluations",
+                limit: MAX_NESTING,
+            });
+        }
+        self.nesting += 1;
+        Ok(())
+    }
+
+    /// Closes the level [`Expander::enter_level`] opened.
+    pub(super) fn leave_level(&mut self) {
+        self.nesting -= 1;
+    }
+
     /// Loads and parses a file (once per real path), registering it in the file table.
     pub(crate) fn load(&mut self, display: &str, path: &Path) -> Result<(u32, Rc<Doc>), K> {
-        let (real, text) = self.access.read(path).map_err(|reason| K::File {
+        let file_error = |r: Refusal| K::File {
             path: display.to_string(),
-            reason,
-        })?;
+            reason: r.reason(),
+        };
+        let real = self.access.check(path).map_err(file_error)?;
         let idx = match self.files.iter().position(|(_, p)| *p == real) {
             Some(i) => i as u32,
             None => {
@@ -173,24 +198,36 @@ impl<'a> Expander<'a> {
                 (self.files.len() - 1) as u32
             }
         };
-        if let Some(d) = self.docs.get(&real) {
-            return Ok((idx, d.clone()));
+        // A file included again is parsed once, but its bytes count again: 1,000 includes of
+        // one 16 MiB file are 16 GB of input (they used to be read 1,000 times, uncounted).
+        if let Some((d, len)) = self.docs.get(&real) {
+            let (d, len) = (d.clone(), *len);
+            self.count_read(len)?;
+            return Ok((idx, d));
         }
-        self.bytes_read += text.len();
-        if self.bytes_read > self.limits.max_total_bytes {
-            return Err(K::Limit {
-                what: "the total size of the files read",
-                limit: self.limits.max_total_bytes,
-            });
-        }
+        let text = self.access.read_real(&real, u64::MAX).map_err(file_error)?;
+        self.count_read(text.len())?;
         let doc = parse_doc(&text, idx).map_err(|(pos, msg)| {
             // Report the XML error at its own place: a nested error carries it.
             K::Xml(format!("{}:{}: {msg}", display, pos))
         })?;
         self.add_namespaces(&doc);
         let doc = Rc::new(doc);
-        self.docs.insert(real, doc.clone());
+        self.docs.insert(real, (doc.clone(), text.len()));
         Ok((idx, doc))
+    }
+
+    /// Counts `n` more bytes read (a file, again for a file included again) against
+    /// [`Limits::max_total_bytes`].
+    pub(super) fn count_read(&mut self, n: usize) -> Result<(), K> {
+        self.bytes_read = self.bytes_read.saturating_add(n);
+        if self.bytes_read > self.limits.max_total_bytes {
+            return Err(K::Limit {
+                what: "the total size of the files read (each include counted)",
+                limit: self.limits.max_total_bytes,
+            });
+        }
+        Ok(())
     }
 
     /// Keeps the prefixes `doc` uses (the output declares them) and those it declares.
@@ -294,6 +331,20 @@ impl<'a> Expander<'a> {
         parent: Option<&mut Vec<Attr>>,
     ) -> XResult<()> {
         self.charge(1).map_err(|k| self.at(e, k))?;
+        self.enter_level().map_err(|k| self.at(e, k))?;
+        let r = self.expand_elem_inner(e, scope, macros, out, parent);
+        self.leave_level();
+        r
+    }
+
+    fn expand_elem_inner(
+        &mut self,
+        e: &Rc<Elem>,
+        scope: &Rc<Scope>,
+        macros: &Rc<Macros>,
+        out: &mut Vec<Node>,
+        parent: Option<&mut Vec<Attr>>,
+    ) -> XResult<()> {
         let Some(tag) = e.xacro_tag() else {
             return self.plain(e, scope, macros, out);
         };

@@ -40,14 +40,19 @@ pub(super) fn lex_text(s: &str) -> Result<Vec<Piece<'_>>, String> {
                     out.push(Piece::Expr(&s[j + 1..j + k]));
                     i = j + k + 1;
                 }
-                None => return Err(format!("'${{' without a closing '}}' in \"{s}\"")),
+                None => {
+                    return Err(format!(
+                        "'${{' without a closing '}}' in \"{}\"",
+                        excerpt(s)
+                    ))
+                }
             },
             Some(b'(') => match s[j..].find(')') {
                 Some(k) => {
                     out.push(Piece::Ext(&s[j + 1..j + k]));
                     i = j + k + 1;
                 }
-                None => return Err(format!("'$(' without a closing ')' in \"{s}\"")),
+                None => return Err(format!("'$(' without a closing ')' in \"{}\"", excerpt(s))),
             },
             _ => {
                 // Dollars followed by ordinary text (or at the end) are text.
@@ -243,8 +248,38 @@ impl Expander<'_> {
             return Ok(Value::str(text));
         }
         self.here = src;
-        self.eval_text(text, scope)
-            .map_err(|e| self.eval_error(e, text, src, element))
+        let v = self
+            .eval_text(text, scope)
+            .map_err(|e| self.eval_error(e, text, src, element))?;
+        self.bounded_value(v)
+            .map_err(|k| self.error(src, element, k))
+    }
+
+    /// `v` when it nests at most [`MAX_VALUE_DEPTH`] levels and prints in at most
+    /// [`MAX_LEN`] bytes (what a property, parameter, attribute or text may hold: each is
+    /// printed sooner or later); the checks are charged by the items they look at.
+    pub(super) fn bounded_value(&mut self, v: Value) -> Result<Value, K> {
+        let mut visited = 0;
+        let deep = v.deeper_than(MAX_VALUE_DEPTH, &mut visited);
+        self.charge(visited)?;
+        if deep {
+            return Err(K::Limit {
+                what: "the nesting of a value (lists, tuples and dicts inside each other)",
+                limit: MAX_VALUE_DEPTH,
+            });
+        }
+        if !matches!(v, Value::Str(_)) {
+            let mut visited = 0;
+            let fits = v.printed_len(false, MAX_LEN, &mut visited).is_some();
+            self.charge(visited)?;
+            if !fits {
+                return Err(K::Limit {
+                    what: "the printed size of a value (bytes)",
+                    limit: MAX_LEN,
+                });
+            }
+        }
+        Ok(v)
     }
 
     pub(super) fn eval_error(
@@ -283,6 +318,13 @@ impl Expander<'_> {
 
     /// xacro's `eval_text`: one piece keeps its type, several are joined as strings.
     pub(super) fn eval_text(&mut self, text: &str, scope: &Rc<Scope>) -> Result<Value, EvalError> {
+        self.enter_level().map_err(|k| self.nested(k))?;
+        let r = self.eval_text_inner(text, scope);
+        self.leave_level();
+        r
+    }
+
+    fn eval_text_inner(&mut self, text: &str, scope: &Rc<Scope>) -> Result<Value, EvalError> {
         let pieces = lex_text(text).map_err(EvalError::Other)?;
         let mut results = Vec::with_capacity(pieces.len());
         for p in pieces {
@@ -310,12 +352,25 @@ impl Expander<'_> {
         if results.len() == 1 {
             return Ok(results.pop().expect("one"));
         }
-        let mut s = String::new();
+        // The pieces' printed sizes are added up before the text is built.
+        let mut total = 0usize;
+        for r in &results {
+            let mut visited = 0;
+            let n = r.printed_len(false, MAX_LEN - total.min(MAX_LEN), &mut visited);
+            self.charge(visited).map_err(|k| self.nested(k))?;
+            match n {
+                Some(n) => total += n,
+                None => {
+                    return Err(self.nested(K::Limit {
+                        what: "the size of a text (bytes)",
+                        limit: MAX_LEN,
+                    }))
+                }
+            }
+        }
+        let mut s = String::with_capacity(total);
         for r in &results {
             s.push_str(&r.to_py_str());
-        }
-        if s.len() > crate::xacro::expr::MAX_LEN {
-            return Err(EvalError::Other("text longer than the limit".into()));
         }
         Ok(Value::str(&s))
     }

@@ -172,7 +172,7 @@ impl<'h, H: Host> Eval<'h, H> {
             }
             "fsum" | "sum" => {
                 arity(1, 2)?;
-                let items = list_of(&args[0])?;
+                let items = self.items(&args[0])?;
                 let mut acc = if n == 2 {
                     args[1].clone()
                 } else {
@@ -228,20 +228,21 @@ impl<'h, H: Host> Eval<'h, H> {
             }
             "str" => {
                 arity(0, 1)?;
-                Ok(Value::str(
-                    &args.first().map(Value::to_py_str).unwrap_or_default(),
-                ))
+                match args.first() {
+                    None => Ok(Value::str("")),
+                    Some(v) => Ok(Value::str(&self.printed(v, false)?)),
+                }
             }
             "repr" => {
                 arity(1, 1)?;
-                Ok(Value::str(&args[0].to_py_repr()))
+                Ok(Value::str(&self.printed(&args[0], true)?))
             }
             "float" => {
                 arity(0, 1)?;
                 Ok(Value::Float(match args.first() {
                     None => 0.0,
                     Some(Value::Str(s)) => py_parse_float(s).ok_or_else(|| {
-                        EvalError::Other(format!("could not convert string to float: '{s}'"))
+                        EvalError::Other(format!("could not convert string to float: '{}'", cut(s)))
                     })?,
                     Some(v) => num(v, "float()")?,
                 }))
@@ -267,7 +268,8 @@ impl<'h, H: Host> Eval<'h, H> {
                         };
                         Value::Int(r.ok_or_else(|| {
                             EvalError::Other(format!(
-                                "invalid literal for int() with base {base}: '{s}'"
+                                "invalid literal for int() with base {base}: '{}'",
+                                cut(s)
                             ))
                         })?)
                     }
@@ -325,6 +327,10 @@ impl<'h, H: Host> Eval<'h, H> {
                         if d >= 0 {
                             let s = format!("{:.*}", d.min(300) as usize, a);
                             Ok(Value::Float(s.parse().unwrap_or(a)))
+                        } else if d < -308 {
+                            // Python: every finite float rounds to a signed zero at more than
+                            // 308 digits left of the point (10**309 is past the float range).
+                            Ok(Value::Float(0.0f64.copysign(a)))
                         } else {
                             let p = 10f64.powi((-d).min(308) as i32);
                             Ok(Value::Float(python_round(a / p) * p))
@@ -337,10 +343,13 @@ impl<'h, H: Host> Eval<'h, H> {
                     return err(format!("{name}() expects at least one argument"));
                 }
                 let items = if n == 1 {
-                    list_of(&args[0])?
+                    self.items(&args[0])?
                 } else {
                     Rc::new(args)
                 };
+                for v in items.iter() {
+                    self.charge_deep(v)?;
+                }
                 let mut best: Option<Value> = None;
                 for v in items.iter() {
                     best = Some(match best {
@@ -359,7 +368,7 @@ impl<'h, H: Host> Eval<'h, H> {
             }
             "all" | "any" => {
                 arity(1, 1)?;
-                let items = list_of(&args[0])?;
+                let items = self.items(&args[0])?;
                 Ok(Value::Bool(if name == "all" {
                     items.iter().all(Value::truthy)
                 } else {
@@ -370,18 +379,31 @@ impl<'h, H: Host> Eval<'h, H> {
                 arity(0, 1)?;
                 let mut items: Vec<Value> = match args.first() {
                     None => Vec::new(),
-                    Some(v) => list_of(v)?.as_ref().clone(),
+                    Some(v) => self.items(v)?.as_ref().clone(),
                 };
+                self.charge_items(items.len())?;
                 if matches!(name, "set" | "frozenset") {
+                    // Linear, by a hash of each item (it compared each with all kept before:
+                    // `set(range(200000))` took 40 s); unhashable items are refused as in
+                    // Python.
+                    let mut seen = std::collections::HashSet::with_capacity(items.len());
                     let mut uniq: Vec<Value> = Vec::new();
                     for v in items {
-                        if !uniq.iter().any(|u| u.py_eq(&v)) {
+                        self.charge_deep(&v)?;
+                        if seen.insert(hash_key(&v)?) {
                             uniq.push(v);
                         }
                     }
                     items = uniq;
                 }
                 if name == "sorted" {
+                    // About n log n comparisons, each walking its two values.
+                    let n = items.len();
+                    let log = (usize::BITS - n.leading_zeros()) as usize;
+                    for v in &items {
+                        self.charge_deep(v)?;
+                    }
+                    self.host.tick(n.saturating_mul(log))?;
                     let mut fail = None;
                     items.sort_by(|a, b| {
                         compare(a, b).unwrap_or_else(|e| {
@@ -406,25 +428,30 @@ impl<'h, H: Host> Eval<'h, H> {
                 })
             }
             "dict" | "dotify" => {
-                let mut out: Vec<(Value, Value)> = Vec::new();
+                let mut out = DictBuilder::default();
                 if let Some(v) = args.first() {
                     match v {
-                        Value::Dict(d) => out = d.as_ref().clone(),
+                        Value::Dict(d) => {
+                            for (k, x) in d.iter() {
+                                out.insert(k.clone(), x.clone())?;
+                            }
+                        }
                         other => {
-                            for pair in list_of(other)?.iter() {
-                                let p = list_of(pair)?;
+                            for pair in self.items(other)?.iter() {
+                                let p = self.items(pair)?;
                                 if p.len() != 2 {
                                     return err("dict() needs (key, value) pairs");
                                 }
-                                out.push((p[0].clone(), p[1].clone()));
+                                self.charge_deep(&p[0])?;
+                                out.insert(p[0].clone(), p[1].clone())?;
                             }
                         }
                     }
                 }
                 for (k, v) in kwargs {
-                    out.push((Value::str(&k), v));
+                    out.insert(Value::str(&k), v)?;
                 }
-                Ok(Value::Dict(Rc::new(out)))
+                Ok(Value::Dict(Rc::new(out.finish())))
             }
             "range" => {
                 arity(1, 3)?;
@@ -461,7 +488,8 @@ impl<'h, H: Host> Eval<'h, H> {
             "enumerate" => {
                 arity(1, 2)?;
                 let start = args.get(1).and_then(Value::as_i64).unwrap_or(0);
-                let items = list_of(&args[0])?;
+                let items = self.items(&args[0])?;
+                self.charge_items(items.len().saturating_mul(2))?;
                 Ok(Value::List(Rc::new(
                     items
                         .iter()
@@ -475,6 +503,7 @@ impl<'h, H: Host> Eval<'h, H> {
             "zip" => {
                 let lists: Vec<Rc<Vec<Value>>> = args.iter().map(list_of).collect::<R<_>>()?;
                 let len = lists.iter().map(|l| l.len()).min().unwrap_or(0);
+                self.charge_items(len.saturating_mul(lists.len() + 1))?;
                 Ok(Value::List(Rc::new(
                     (0..len)
                         .map(|k| {
@@ -485,7 +514,7 @@ impl<'h, H: Host> Eval<'h, H> {
             }
             "map" | "filter" => {
                 arity(2, 2)?;
-                let items = list_of(&args[1])?;
+                let items = self.items(&args[1])?;
                 let mut out = Vec::with_capacity(items.len());
                 for v in items.iter() {
                     let r = if name == "filter" && matches!(args[0], Value::None) {
@@ -529,16 +558,18 @@ impl<'h, H: Host> Eval<'h, H> {
             "isinstance" => err("isinstance() is not supported"),
             "load_yaml" => {
                 arity(1, 1)?;
-                let f = args[0].to_py_str();
+                let f = self.printed(&args[0], false)?;
                 self.host.load_yaml(&f)
             }
             "abs_filename" => {
                 arity(1, 1)?;
-                Ok(Value::str(&self.host.abs_filename(&args[0].to_py_str())))
+                let f = self.printed(&args[0], false)?;
+                Ok(Value::str(&self.host.abs_filename(&f)))
             }
             "xacro.arg" | "eval.arg" => {
                 arity(1, 1)?;
-                let v = self.host.arg(&args[0].to_py_str())?;
+                let a = self.printed(&args[0], false)?;
+                let v = self.host.arg(&a)?;
                 Ok(if name == "eval.arg" {
                     auto_convert(&v)
                 } else {
@@ -548,34 +579,38 @@ impl<'h, H: Host> Eval<'h, H> {
             "eval.dirname" => Ok(Value::str(&self.host.dirname())),
             "eval.find" => {
                 arity(1, 1)?;
-                Ok(Value::str(&self.host.find(&args[0].to_py_str())?))
+                let p = self.printed(&args[0], false)?;
+                Ok(Value::str(&self.host.find(&p)?))
             }
             "eval.env" | "eval.optenv" => {
                 arity(1, 2)?;
-                let var = args[0].to_py_str();
+                let var = self.printed(&args[0], false)?;
                 match std::env::var(&var) {
                     Ok(v) => Ok(Value::str(&v)),
                     Err(_) if name == "eval.optenv" => Ok(args
                         .get(1)
-                        .map_or_else(|| Value::str(""), |d| Value::str(&d.to_py_str()))),
+                        .map_or_else(|| Value::str(""), |d| Value::str(&short_str(d)))),
                     Err(_) => err(format!("environment variable {var} is not set")),
                 }
             }
             "message" | "warning" | "error" | "print_location" => {
-                let text: Vec<String> = args.iter().map(Value::to_py_str).collect();
+                // A message quotes its values in short (a warning is one line).
+                let text: Vec<String> = args.iter().map(short_str).collect();
                 self.host.message(name, text.join(" "));
                 Ok(Value::str(""))
             }
             "fatal" => {
-                let text: Vec<String> = args.iter().map(Value::to_py_str).collect();
+                let text: Vec<String> = args.iter().map(short_str).collect();
                 err(format!("xacro.fatal: {}", text.join(" ")))
             }
             "tokenize" => {
                 arity(1, 3)?;
-                let s = args[0].to_py_str();
-                let sep = args
-                    .get(1)
-                    .map_or_else(|| ",; ".to_string(), Value::to_py_str);
+                let s = self.printed(&args[0], false)?;
+                let sep = match args.get(1) {
+                    None => ",; ".to_string(),
+                    Some(v) => self.printed(v, false)?,
+                };
+                self.charge_items(s.len() / 2 + 1)?;
                 let skip = args.get(2).is_none_or(Value::truthy);
                 Ok(Value::List(Rc::new(
                     s.split(|c| sep.contains(c))

@@ -180,6 +180,102 @@ pub(crate) fn auto_convert(s: &str) -> Value {
     }
 }
 
+/// `repr(v)` for a message: the value when it prints in at most 200 bytes, else its type.
+pub(super) fn short_repr(v: &Value) -> String {
+    let mut visited = 0;
+    match v.printed_len(true, 200, &mut visited) {
+        Some(_) => v.to_py_repr(),
+        None => format!("(a {} too long to print)", v.type_name()),
+    }
+}
+
+/// `str(v)` for a message: at most 200 bytes (longer ones end in `...`).
+pub(super) fn short_str(v: &Value) -> String {
+    let mut visited = 0;
+    let s = match (v, v.printed_len(false, 200, &mut visited)) {
+        (Value::Str(s), _) => s.to_string(),
+        (_, Some(_)) => v.to_py_str(),
+        (_, None) => return format!("(a {} too long to print)", v.type_name()),
+    };
+    match s.char_indices().nth(200) {
+        Some((k, _)) => format!("{}...", &s[..k]),
+        None => s,
+    }
+}
+
+/// A value as a hash key, with Python's equality (`1 == 1.0 == True`); `None` for the types
+/// Python cannot hash (lists, dicts) and for functions and blocks.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub(super) enum Key {
+    None,
+    Int(i64),
+    Float(u64),
+    Str(Rc<str>),
+    Tuple(Vec<Key>),
+}
+
+pub(super) fn key_of(v: &Value) -> Option<Key> {
+    Some(match v {
+        Value::None => Key::None,
+        Value::Bool(b) => Key::Int(i64::from(*b)),
+        Value::Int(i) => Key::Int(*i),
+        Value::Float(f) => {
+            if f.fract() == 0.0 && *f >= -9.223_372_036_854_775e18 && *f < 9.223_372_036_854_775e18
+            {
+                Key::Int(*f as i64)
+            } else {
+                Key::Float(f.to_bits())
+            }
+        }
+        Value::Str(s) => Key::Str(s.clone()),
+        Value::Tuple(t) => Key::Tuple(t.iter().map(key_of).collect::<Option<_>>()?),
+        _ => return None,
+    })
+}
+
+/// The key of `v`, or Python's "unhashable type" error.
+pub(super) fn hash_key(v: &Value) -> R<Key> {
+    key_of(v).ok_or_else(|| EvalError::Other(format!("unhashable type: '{}'", v.type_name())))
+}
+
+/// Builds a dict in insertion order, a later value replacing an earlier one of an equal key,
+/// in linear time (a hash index; a dict literal of N keys used to compare each key with all
+/// before it).
+#[derive(Default)]
+pub(super) struct DictBuilder {
+    index: std::collections::HashMap<Key, usize>,
+    out: Vec<(Value, Value)>,
+}
+
+impl DictBuilder {
+    pub(super) fn insert(&mut self, k: Value, v: Value) -> R<()> {
+        match self.index.entry(hash_key(&k)?) {
+            std::collections::hash_map::Entry::Occupied(e) => self.out[*e.get()].1 = v,
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(self.out.len());
+                self.out.push((k, v));
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn finish(self) -> Vec<(Value, Value)> {
+        self.out
+    }
+}
+
+/// The work units reading `v` costs: its bytes for a string ([`BYTES_PER_STEP`] a unit), its
+/// items for a list, tuple or dict, nothing for the rest.
+pub(super) fn shallow_size(v: &Value) -> usize {
+    match v {
+        Value::Str(s) => s.len() / BYTES_PER_STEP,
+        Value::List(l) | Value::Tuple(l) => l.len(),
+        Value::Dict(d) => d.len(),
+        Value::Method(recv, _) => shallow_size(recv),
+        _ => 0,
+    }
+}
+
 pub(super) fn list_of(v: &Value) -> R<Rc<Vec<Value>>> {
     Ok(match v {
         Value::List(l) | Value::Tuple(l) => l.clone(),
@@ -331,6 +427,58 @@ impl<'h, H: Host> Eval<'h, H> {
         }
     }
 
+    /// Charges building a string of `n` bytes (refused past [`MAX_LEN`]), before it is built.
+    pub(super) fn charge_bytes(&mut self, n: usize) -> R<()> {
+        self.check_len(n)?;
+        self.host.tick(n / BYTES_PER_STEP + 1)
+    }
+
+    /// Charges building a list of `n` items (refused past [`MAX_LEN`]), before it is built.
+    pub(super) fn charge_items(&mut self, n: usize) -> R<()> {
+        self.check_len(n)?;
+        self.host.tick(n)
+    }
+
+    /// Charges reading the values: each string by its bytes, each list or dict by its items
+    /// (not their contents: see [`Eval::charge_deep`]).
+    pub(super) fn charge_read<'v>(&mut self, vs: impl IntoIterator<Item = &'v Value>) -> R<()> {
+        let n: usize = vs.into_iter().map(shallow_size).sum();
+        self.host.tick(n)
+    }
+
+    /// Charges an operation that walks the whole value (comparison, membership, printing):
+    /// every item and string byte inside it, the walk stopping at [`MAX_LEN`].
+    pub(super) fn charge_deep(&mut self, v: &Value) -> R<()> {
+        let mut visited = 0;
+        let _ = v.printed_len(true, MAX_LEN, &mut visited);
+        self.host.tick(visited)
+    }
+
+    /// `str(v)` (`quote`: `repr(v)`), its length checked and charged before it is built.
+    pub(super) fn printed(&mut self, v: &Value, quote: bool) -> R<String> {
+        if let (Value::Str(s), false) = (v, quote) {
+            self.host.tick(s.len() / BYTES_PER_STEP + 1)?;
+            return Ok(s.to_string());
+        }
+        let mut visited = 0;
+        let n = v.printed_len(quote, MAX_LEN, &mut visited);
+        self.host.tick(visited)?;
+        let Some(n) = n else {
+            return err(format!(
+                "the printed form of a {} is longer than the limit ({MAX_LEN} bytes)",
+                v.type_name()
+            ));
+        };
+        self.charge_bytes(n)?;
+        Ok(if quote { v.to_py_repr() } else { v.to_py_str() })
+    }
+
+    /// The items of an iterable ([`list_of`]), charged by its size.
+    pub(super) fn items(&mut self, v: &Value) -> R<Rc<Vec<Value>>> {
+        self.charge_read([v])?;
+        list_of(v)
+    }
+
     pub(super) fn check_len(&self, n: usize) -> R<()> {
         if n > MAX_LEN {
             return err(format!(
@@ -340,9 +488,17 @@ impl<'h, H: Host> Eval<'h, H> {
         Ok(())
     }
 
-    /// Evaluates a syntax tree.
+    /// Evaluates a syntax tree (one level of the expansion's recursion per node on the path:
+    /// [`Host::enter`]).
     pub(crate) fn eval(&mut self, e: &Expr) -> R<Value> {
         self.host.tick(1)?;
+        self.host.enter()?;
+        let r = self.eval_node(e);
+        self.host.leave();
+        r
+    }
+
+    fn eval_node(&mut self, e: &Expr) -> R<Value> {
         Ok(match e {
             Expr::Lit(v) => v.clone(),
             Expr::Name(n) => self.lookup(n)?,
@@ -368,6 +524,7 @@ impl<'h, H: Host> Eval<'h, H> {
                         }
                     }
                 }
+                self.charge_read([&o])?;
                 slice(&o, p)?
             }
             Expr::Call(f, args, kwargs) => {
@@ -380,6 +537,13 @@ impl<'h, H: Host> Eval<'h, H> {
                 for (k, x) in kwargs {
                     kw.push((k.clone(), self.eval(x)?));
                 }
+                // Every call reads its receiver and arguments (`s.count('y')`, `len(s)`,
+                // `set(l)`): charged by their size before it runs.
+                self.charge_read(
+                    std::iter::once(&fv)
+                        .chain(&a)
+                        .chain(kw.iter().map(|(_, v)| v)),
+                )?;
                 self.call(&fv, a, kw)?
             }
             Expr::Neg(x) => match self.eval(x)? {
@@ -430,6 +594,10 @@ impl<'h, H: Host> Eval<'h, H> {
                 let mut left = self.eval(first)?;
                 for (op, e) in rest {
                     let right = self.eval(e)?;
+                    // Comparing and membership walk both values (`==` on nested lists, `in`
+                    // on a long string).
+                    self.charge_deep(&left)?;
+                    self.charge_deep(&right)?;
                     let ok = match op {
                         CmpOp::Eq => left.py_eq(&right),
                         CmpOp::Ne => !left.py_eq(&right),
@@ -461,19 +629,18 @@ impl<'h, H: Host> Eval<'h, H> {
                 }
             }
             Expr::Dict(items) => {
-                let mut v: Vec<(Value, Value)> = Vec::with_capacity(items.len());
+                let mut d = DictBuilder::default();
                 for (k, x) in items {
                     let k = self.eval(k)?;
                     let x = self.eval(x)?;
-                    match v.iter_mut().find(|(k2, _)| k2.py_eq(&k)) {
-                        Some(slot) => slot.1 = x,
-                        None => v.push((k, x)),
-                    }
+                    self.charge_deep(&k)?;
+                    d.insert(k, x)?;
                 }
-                Value::Dict(Rc::new(v))
+                Value::Dict(Rc::new(d.finish()))
             }
             Expr::Comp(body, var, it, cond) => {
-                let items = list_of(&self.eval(it)?)?;
+                let it = self.eval(it)?;
+                let items = self.items(&it)?;
                 let mut out = Vec::new();
                 for x in items.iter() {
                     self.locals.push((var.clone(), x.clone()));
@@ -506,6 +673,7 @@ impl<'h, H: Host> Eval<'h, H> {
             Value::Builtin(m @ ("math" | "python" | "xacro")) => module_attr(m, name)
                 .ok_or_else(|| EvalError::Other(format!("module '{m}' has no attribute '{name}'"))),
             Value::Dict(d) => {
+                self.host.tick(d.len())?;
                 if let Some((_, v)) = d
                     .iter()
                     .find(|(k, _)| matches!(k, Value::Str(s) if &**s == name))
@@ -544,16 +712,20 @@ impl<'h, H: Host> Eval<'h, H> {
                 let k = i
                     .as_i64()
                     .ok_or_else(|| EvalError::Other("string indices must be integers".into()))?;
+                self.charge_read([o])?;
                 let chars: Vec<char> = s.chars().collect();
                 index_of(chars.len(), k)
                     .map(|k| Value::str(chars[k].encode_utf8(&mut [0; 4])))
                     .ok_or_else(|| EvalError::Other(format!("string index {k} out of range")))
             }
-            Value::Dict(d) => d
-                .iter()
-                .find(|(k, _)| k.py_eq(i))
-                .map(|(_, v)| v.clone())
-                .ok_or_else(|| EvalError::Other(format!("key {} not found", i.to_py_repr()))),
+            Value::Dict(d) => {
+                self.host.tick(d.len())?;
+                self.charge_deep(i)?;
+                d.iter()
+                    .find(|(k, _)| k.py_eq(i))
+                    .map(|(_, v)| v.clone())
+                    .ok_or_else(|| EvalError::Other(format!("key {} not found", short_repr(i))))
+            }
             Value::Scope(_) => match i {
                 Value::Str(s) => self.attr(o, &s.clone()),
                 _ => err("namespace keys are strings"),

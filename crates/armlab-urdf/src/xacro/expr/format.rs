@@ -2,6 +2,27 @@
 
 use super::*;
 
+/// Widest field a format spec may ask for (`'{:1000000}'`, `'%1000000d'`): more is refused, never
+/// cut silently (`'%99999999999999999999999d'` used to mean width 0).
+pub(crate) const MAX_FORMAT_WIDTH: usize = 1_000_000;
+/// Largest precision a format spec may ask for.
+pub(crate) const MAX_FORMAT_PRECISION: usize = 1_000;
+
+/// A width or precision written in a format spec, refused past `limit`.
+fn spec_number(digits: &str, what: &str, limit: usize) -> R<usize> {
+    match digits.parse::<usize>() {
+        Ok(n) if n <= limit => Ok(n),
+        _ => err(format!(
+            "format {what} {} is more than the limit of {limit}",
+            if digits.len() > 20 {
+                format!("{}... ({} digits)", &digits[..20], digits.len())
+            } else {
+                digits.to_string()
+            }
+        )),
+    }
+}
+
 /// Parses a format spec `[[fill]align][sign][#][0][width][.precision][type]`.
 pub(super) fn parse_spec(s: &str) -> R<Spec> {
     let c: Vec<char> = s.chars().collect();
@@ -33,7 +54,11 @@ pub(super) fn parse_spec(s: &str) -> R<Spec> {
         w.push(c[i]);
         i += 1;
     }
-    spec.width = w.parse().unwrap_or(0);
+    spec.width = if w.is_empty() {
+        0
+    } else {
+        spec_number(&w, "width", MAX_FORMAT_WIDTH)?
+    };
     if i < c.len() && c[i] == '.' {
         i += 1;
         let mut p = String::new();
@@ -41,17 +66,17 @@ pub(super) fn parse_spec(s: &str) -> R<Spec> {
             p.push(c[i]);
             i += 1;
         }
-        spec.precision = Some(
-            p.parse()
-                .map_err(|_| EvalError::Other(format!("bad format spec '{s}'")))?,
-        );
+        if p.is_empty() {
+            return err(format!("bad format spec '{}'", cut(s)));
+        }
+        spec.precision = Some(spec_number(&p, "precision", MAX_FORMAT_PRECISION)?);
     }
     if i < c.len() {
         spec.kind = Some(c[i]);
         i += 1;
     }
-    if i != c.len() || spec.width > 10_000 || spec.precision.unwrap_or(0) > 1000 {
-        return err(format!("bad format spec '{s}'"));
+    if i != c.len() {
+        return err(format!("bad format spec '{}'", cut(s)));
     }
     Ok(spec)
 }
@@ -140,7 +165,11 @@ pub(super) fn percent_format(fmt: &str, args: &Value) -> R<String> {
             w.push(d);
             chars.next();
         }
-        spec.width = w.parse::<usize>().unwrap_or(0).min(10_000);
+        spec.width = if w.is_empty() {
+            0
+        } else {
+            spec_number(&w, "width", MAX_FORMAT_WIDTH)?
+        };
         if chars.peek() == Some(&'.') {
             chars.next();
             let mut p = String::new();
@@ -148,7 +177,11 @@ pub(super) fn percent_format(fmt: &str, args: &Value) -> R<String> {
                 p.push(d);
                 chars.next();
             }
-            spec.precision = Some(p.parse::<usize>().unwrap_or(0).min(1000));
+            spec.precision = Some(if p.is_empty() {
+                0
+            } else {
+                spec_number(&p, "precision", MAX_FORMAT_PRECISION)?
+            });
         }
         if spec.align.is_some() {
             spec.zero = false;

@@ -67,18 +67,23 @@ pub(super) fn lex(src: &str) -> R<Vec<(Tok, usize)>> {
                 }
             }
             if j < b.len() && (b[j].is_ascii_alphabetic() || b[j] == b'_') {
-                return err(format!("invalid number literal at '{}'", &src[i..]));
+                return err(format!("invalid number literal at '{}'", cut(&src[i..])));
             }
             let text = &src[i..j];
             let tok = if is_float {
                 Tok::Float(
                     text.parse()
-                        .or_else(|_| err(format!("bad number '{text}'")))?,
+                        .or_else(|_| err(format!("bad number '{}'", cut(text))))?,
                 )
             } else {
                 match text.parse::<i64>() {
                     Ok(v) => Tok::Int(v),
-                    Err(_) => return err(format!("integer literal {text} is too large (64 bits)")),
+                    Err(_) => {
+                        return err(format!(
+                            "integer literal {} is too large (64 bits)",
+                            cut(text)
+                        ))
+                    }
                 }
             };
             out.push((tok, start));

@@ -26,8 +26,17 @@ impl<'h, H: Host> Eval<'h, H> {
                 let strs =
                     |v: Vec<&str>| Value::List(Rc::new(v.into_iter().map(Value::str).collect()));
                 Ok(match name {
-                    "upper" => Value::str(&s.to_uppercase()),
-                    "lower" => Value::str(&s.to_lowercase()),
+                    // Case changes build at most 3 bytes per byte read (the read is charged).
+                    "upper" | "lower" => {
+                        self.charge_bytes(s.len())?;
+                        let out = if name == "upper" {
+                            s.to_uppercase()
+                        } else {
+                            s.to_lowercase()
+                        };
+                        self.charge_bytes(out.len())?;
+                        Value::str(&out)
+                    }
                     "strip" | "lstrip" | "rstrip" => {
                         let set = match args.first() {
                             Some(Value::Str(c)) => Some(c.to_string()),
@@ -44,6 +53,14 @@ impl<'h, H: Host> Eval<'h, H> {
                         })
                     }
                     "split" | "rsplit" => {
+                        // The pieces are charged before they are built.
+                        let most = match args.first() {
+                            Some(Value::Str(sep)) if !sep.is_empty() => {
+                                s.matches(&**sep).count() + 1
+                            }
+                            _ => s.len() / 2 + 1,
+                        };
+                        self.charge_items(most)?;
                         let maxsplit = args.get(1).and_then(Value::as_i64).or_else(|| {
                             kwargs
                                 .iter()
@@ -101,10 +118,12 @@ impl<'h, H: Host> Eval<'h, H> {
                             args.first()
                                 .ok_or_else(|| EvalError::Other("join() needs a list".into()))?,
                         )?;
-                        let mut parts = Vec::with_capacity(items.len());
+                        // The joined length, counted before anything is built
+                        // (`('x' * 1000000).join(['a'] * 1000000)` asks for 1 TB).
+                        let mut total = s.len().saturating_mul(items.len().saturating_sub(1));
                         for v in items.iter() {
                             match v {
-                                Value::Str(t) => parts.push(t.to_string()),
+                                Value::Str(t) => total = total.saturating_add(t.len()),
                                 other => {
                                     return err(format!(
                                         "join() expects strings, found '{}'",
@@ -113,17 +132,40 @@ impl<'h, H: Host> Eval<'h, H> {
                                 }
                             }
                         }
-                        let out = parts.join(s);
-                        self.check_len(out.len())?;
+                        self.charge_bytes(total)?;
+                        let mut out = String::with_capacity(total);
+                        for (i, v) in items.iter().enumerate() {
+                            if i > 0 {
+                                out.push_str(s);
+                            }
+                            if let Value::Str(t) = v {
+                                out.push_str(t);
+                            }
+                        }
                         Value::str(&out)
                     }
                     "replace" => {
                         let (a, b) = (sarg(0)?, sarg(1)?);
-                        let out = match args.get(2).and_then(Value::as_i64) {
-                            Some(k) if k >= 0 => s.replacen(&a, &b, k as usize),
-                            _ => s.replace(&a, &b),
+                        let most = match args.get(2).and_then(Value::as_i64) {
+                            Some(k) if k >= 0 => k as usize,
+                            _ => usize::MAX,
                         };
-                        self.check_len(out.len())?;
+                        // The result's length, counted before it is built
+                        // (`('a' * 1000000).replace('a', 'b' * 1000000)` is 1 TB).
+                        let found = if a.is_empty() {
+                            s.chars().count() + 1
+                        } else {
+                            s.matches(a.as_str()).count()
+                        }
+                        .min(most);
+                        let total = (s.len() - found.saturating_mul(a.len()).min(s.len()))
+                            .saturating_add(found.saturating_mul(b.len()));
+                        self.charge_bytes(total)?;
+                        let out = if most == usize::MAX {
+                            s.replace(&a, &b)
+                        } else {
+                            s.replacen(&a, &b, most)
+                        };
                         Value::str(&out)
                     }
                     "startswith" | "endswith" => {
@@ -161,6 +203,7 @@ impl<'h, H: Host> Eval<'h, H> {
                         }
                     }
                     "capitalize" => {
+                        self.charge_bytes(s.len().saturating_mul(3))?;
                         let mut c = s.chars();
                         Value::str(&match c.next() {
                             Some(f) => {
@@ -170,6 +213,7 @@ impl<'h, H: Host> Eval<'h, H> {
                         })
                     }
                     "title" => {
+                        self.charge_bytes(s.len().saturating_mul(3))?;
                         let mut out = String::with_capacity(s.len());
                         let mut prev_alpha = false;
                         for c in s.chars() {
@@ -190,7 +234,7 @@ impl<'h, H: Host> Eval<'h, H> {
                     "isspace" => Value::Bool(!s.is_empty() && s.chars().all(char::is_whitespace)),
                     "zfill" => {
                         let w = args.first().and_then(Value::as_i64).unwrap_or(0).max(0) as usize;
-                        self.check_len(w)?;
+                        self.charge_bytes(w.saturating_add(s.len()))?;
                         let len = s.chars().count();
                         if len >= w {
                             Value::str(s)
@@ -204,7 +248,7 @@ impl<'h, H: Host> Eval<'h, H> {
                     }
                     "center" | "ljust" | "rjust" => {
                         let w = args.first().and_then(Value::as_i64).unwrap_or(0).max(0) as usize;
-                        self.check_len(w)?;
+                        self.charge_bytes(w.saturating_mul(4).saturating_add(s.len()))?;
                         let fill = match args.get(1) {
                             Some(Value::Str(f)) if f.chars().count() == 1 => {
                                 f.chars().next().unwrap_or(' ')
@@ -223,12 +267,34 @@ impl<'h, H: Host> Eval<'h, H> {
                         };
                         Value::str(&format_value(&Value::str(s), &spec).map_err(EvalError::Other)?)
                     }
-                    "format" => Value::str(&str_format(s, &args, &kwargs)?),
+                    "format" => {
+                        // The fields print their values: their printed size is checked first.
+                        let mut visited = 0;
+                        let fits = args
+                            .iter()
+                            .chain(kwargs.iter().map(|(_, v)| v))
+                            .try_fold(0usize, |n, v| {
+                                let left = MAX_LEN.checked_sub(n)?;
+                                Some(n + v.printed_len(true, left, &mut visited)?)
+                            })
+                            .is_some();
+                        self.host.tick(visited)?;
+                        if !fits {
+                            return err(format!(
+                                "formatted string longer than the limit ({MAX_LEN})"
+                            ));
+                        }
+                        let out = str_format(s, &args, &kwargs)?;
+                        self.charge_bytes(out.len())?;
+                        Value::str(&out)
+                    }
                     _ => return err(format!("'str' object has no attribute '{name}'")),
                 })
             }
             Value::List(l) | Value::Tuple(l) => match name {
+                "index" | "count" if args.is_empty() => err(format!("{name}() needs an argument")),
                 "index" => {
+                    self.charge_deep(recv)?;
                     let x = args
                         .first()
                         .ok_or_else(|| EvalError::Other("index() needs an argument".into()))?;
@@ -236,10 +302,11 @@ impl<'h, H: Host> Eval<'h, H> {
                         .position(|v| v.py_eq(x))
                         .map(|k| Value::Int(k as i64))
                         .ok_or_else(|| {
-                            EvalError::Other(format!("{} is not in list", x.to_py_repr()))
+                            EvalError::Other(format!("{} is not in list", short_repr(x)))
                         })
                 }
                 "count" => {
+                    self.charge_deep(recv)?;
                     let x = args
                         .first()
                         .ok_or_else(|| EvalError::Other("count() needs an argument".into()))?;
@@ -266,6 +333,7 @@ impl<'h, H: Host> Eval<'h, H> {
                     let k = args
                         .first()
                         .ok_or_else(|| EvalError::Other("get() needs a key".into()))?;
+                    self.charge_deep(k)?;
                     Ok(d.iter()
                         .find(|(k2, _)| k2.py_eq(k))
                         .map(|(_, v)| v.clone())

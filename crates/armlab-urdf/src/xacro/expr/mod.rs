@@ -9,7 +9,7 @@
 //! Names resolve to the caller's properties, then to the globals xacro exposes (Python's `math`
 //! module, a few built-ins, the `python` and `xacro` namespaces).
 
-use super::scope::Scope;
+use super::model::{BinOp, CmpOp, Expr, Scope};
 use super::value::{format_value, py_float_repr, py_parse_float, py_parse_int, Spec, Value};
 use std::rc::Rc;
 
@@ -17,6 +17,11 @@ use std::rc::Rc;
 pub(crate) const MAX_DEPTH: usize = 64;
 /// Longest string or list an expression may build.
 pub(crate) const MAX_LEN: usize = 1 << 24;
+/// Bytes of string read or built per work unit: every operation is charged by the size of what
+/// it reads (strings at this rate, one unit per list or dict item) and by the size of what it
+/// builds, before building it, so a string of 16 Mi bytes costs 4 Mi of the expansion's
+/// 20 M units ([`crate::xacro::Limits::max_steps`]).
+pub(crate) const BYTES_PER_STEP: usize = 4;
 
 /// Why an expression failed.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,6 +36,15 @@ pub(crate) enum EvalError {
 }
 
 pub(crate) type R<T> = Result<T, EvalError>;
+
+/// A text quoted in a message: at most 60 characters (longer ones end in `...`), so that an
+/// error quoting its input stays one short line.
+pub(crate) fn cut(s: &str) -> String {
+    match s.char_indices().nth(60) {
+        Some((k, _)) => format!("{}...", &s[..k]),
+        None => s.to_string(),
+    }
+}
 
 pub(crate) fn err<T>(msg: impl Into<String>) -> R<T> {
     Err(EvalError::Other(msg.into()))
@@ -57,6 +71,12 @@ pub(crate) trait Host {
     fn message(&mut self, level: &str, text: String);
     /// Charges `n` units of work against the expansion's budget.
     fn tick(&mut self, n: usize) -> R<()>;
+    /// Enters one level of the expansion's recursion (an expression node evaluated, a nested
+    /// `${..}`, a property evaluation): an error past [`crate::xacro::MAX_NESTING`] levels in
+    /// all, so no input can overflow the stack.
+    fn enter(&mut self) -> R<()>;
+    /// Leaves the level [`Host::enter`] entered.
+    fn leave(&mut self);
 }
 
 mod builtins;

@@ -7,7 +7,7 @@ impl<'h, H: Host> Eval<'h, H> {
         use BinOp::*;
         match (op, x, y) {
             (Add, Value::Str(a), Value::Str(b)) => {
-                self.check_len(a.len() + b.len())?;
+                self.charge_bytes(a.len() + b.len())?;
                 return Ok(Value::str(&format!("{a}{b}")));
             }
             (Add, Value::List(a), Value::List(b)) | (Add, Value::Tuple(a), Value::Tuple(b)) => {
@@ -22,14 +22,12 @@ impl<'h, H: Host> Eval<'h, H> {
             }
             (Mul, Value::Str(s), n) | (Mul, n, Value::Str(s)) if n.as_i64().is_some() => {
                 let k = n.as_i64().unwrap_or(0).max(0) as usize;
-                self.check_len(s.len().saturating_mul(k))?;
-                self.host.tick(s.len() * k / 64)?;
+                self.charge_bytes(s.len().saturating_mul(k))?;
                 return Ok(Value::str(&s.repeat(k)));
             }
             (Mul, Value::List(l), n) | (Mul, n, Value::List(l)) if n.as_i64().is_some() => {
                 let k = n.as_i64().unwrap_or(0).max(0) as usize;
-                self.check_len(l.len().saturating_mul(k))?;
-                self.host.tick(l.len() * k)?;
+                self.charge_items(l.len().saturating_mul(k))?;
                 let mut v = Vec::with_capacity(l.len() * k);
                 for _ in 0..k {
                     v.extend(l.iter().cloned());
@@ -37,7 +35,18 @@ impl<'h, H: Host> Eval<'h, H> {
                 return Ok(Value::List(Rc::new(v)));
             }
             (Mod, Value::Str(fmt), args) => {
-                return percent_format(fmt, args).map(|s| Value::str(&s))
+                // `%s` and `%r` print their arguments: their printed size is checked first.
+                let mut visited = 0;
+                let fits = args.printed_len(true, MAX_LEN, &mut visited).is_some();
+                self.host.tick(visited + fmt.len() / BYTES_PER_STEP)?;
+                if !fits {
+                    return err(format!(
+                        "formatted string longer than the limit ({MAX_LEN})"
+                    ));
+                }
+                let out = percent_format(fmt, args)?;
+                self.charge_bytes(out.len())?;
+                return Ok(Value::str(&out));
             }
             _ => {}
         }
@@ -77,6 +86,15 @@ impl<'h, H: Host> Eval<'h, H> {
                 FloorDiv | Mod => {
                     if b == 0 {
                         return err("integer division or modulo by zero");
+                    }
+                    if b == -1 {
+                        // Floor division by -1 is negation (it overflows for i64::MIN); the
+                        // remainder is 0.
+                        return if op == FloorDiv {
+                            int_result(a.checked_neg())
+                        } else {
+                            Ok(Value::Int(0))
+                        };
                     }
                     let q = a.checked_div_euclid(b).ok_or_else(bad)?;
                     let r = a.rem_euclid(b);

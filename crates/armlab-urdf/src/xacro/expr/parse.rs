@@ -2,61 +2,6 @@
 
 use super::*;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum BinOp {
-    Add,
-    Sub,
-    Mul,
-    Div,
-    FloorDiv,
-    Mod,
-    Pow,
-    BitAnd,
-    BitOr,
-    BitXor,
-    Shl,
-    Shr,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum CmpOp {
-    Lt,
-    Le,
-    Gt,
-    Ge,
-    Eq,
-    Ne,
-    In,
-    NotIn,
-    Is,
-    IsNot,
-}
-
-/// An expression's syntax tree.
-#[derive(Debug, Clone)]
-pub(crate) enum Expr {
-    Lit(Value),
-    Name(String),
-    Attr(Box<Expr>, String),
-    Index(Box<Expr>, Box<Expr>),
-    Slice(Box<Expr>, [Option<Box<Expr>>; 3]),
-    Call(Box<Expr>, Vec<Expr>, Vec<(String, Expr)>),
-    Neg(Box<Expr>),
-    Pos(Box<Expr>),
-    Invert(Box<Expr>),
-    Not(Box<Expr>),
-    Bin(BinOp, Box<Expr>, Box<Expr>),
-    Cmp(Box<Expr>, Vec<(CmpOp, Expr)>),
-    And(Box<Expr>, Box<Expr>),
-    Or(Box<Expr>, Box<Expr>),
-    IfElse(Box<Expr>, Box<Expr>, Box<Expr>),
-    List(Vec<Expr>),
-    Tuple(Vec<Expr>),
-    Dict(Vec<(Expr, Expr)>),
-    Comp(Box<Expr>, String, Box<Expr>, Option<Box<Expr>>),
-    Lambda(Rc<(Vec<String>, Expr)>),
-}
-
 pub(super) struct Parser {
     toks: Vec<(Tok, usize)>,
     i: usize,
@@ -199,18 +144,26 @@ impl Parser {
     }
 
     pub(super) fn or_test(&mut self) -> R<Expr> {
+        let mark = self.depth;
         let mut e = self.and_test()?;
         while self.eat_kw("or") {
+            // Each operator of a chain nests the tree one level deeper (`a or b or c` is
+            // `(a or b) or c`): a chain counts against the depth as brackets do.
+            self.enter()?;
             e = Expr::Or(Box::new(e), Box::new(self.and_test()?));
         }
+        self.depth = mark;
         Ok(e)
     }
 
     pub(super) fn and_test(&mut self) -> R<Expr> {
+        let mark = self.depth;
         let mut e = self.not_test()?;
         while self.eat_kw("and") {
+            self.enter()?;
             e = Expr::And(Box::new(e), Box::new(self.not_test()?));
         }
+        self.depth = mark;
         Ok(e)
     }
 
@@ -267,14 +220,17 @@ impl Parser {
         ops: &[(&str, BinOp)],
         next: fn(&mut Self) -> R<Expr>,
     ) -> R<Expr> {
+        let mark = self.depth;
         let mut e = next(self)?;
         'outer: loop {
             for (s, op) in ops {
                 if self.eat_op(s) {
+                    self.enter()?;
                     e = Expr::Bin(*op, Box::new(e), Box::new(next(self)?));
                     continue 'outer;
                 }
             }
+            self.depth = mark;
             return Ok(e);
         }
     }
@@ -335,9 +291,13 @@ impl Parser {
     }
 
     pub(super) fn postfix(&mut self) -> R<Expr> {
+        let mark = self.depth;
         let mut e = self.atom()?;
         loop {
+            // Each `.name`, call and subscript of a chain (`x.y.y`, `f()()`, `l[0][0]`) nests
+            // the tree one level deeper: it counts against the depth until the chain ends.
             if self.eat_op(".") {
+                self.enter()?;
                 match self.next() {
                     Tok::Name(n) => e = Expr::Attr(Box::new(e), n),
                     _ => return err("expected a name after '.'"),
@@ -364,7 +324,6 @@ impl Parser {
                     }
                 }
                 self.expect_op(")")?;
-                self.depth -= 1;
                 e = Expr::Call(Box::new(e), args, kwargs);
             } else if self.eat_op("[") {
                 self.enter()?;
@@ -390,7 +349,6 @@ impl Parser {
                     }
                 }
                 self.expect_op("]")?;
-                self.depth -= 1;
                 e = if is_slice {
                     Expr::Slice(Box::new(e), parts)
                 } else {
@@ -400,6 +358,7 @@ impl Parser {
                     }
                 };
             } else {
+                self.depth = mark;
                 return Ok(e);
             }
         }
