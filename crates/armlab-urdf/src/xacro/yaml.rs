@@ -3,10 +3,14 @@
 //! `!meters`, `!millimeters`, `!foot`, `!inches` turn the tagged scalar (a number or an
 //! expression such as `pi/2`) into a float in radians or metres.
 
+use super::expr::DictBuilder;
 use super::expr::{Eval, EvalError, Host, Names};
 use super::scope::Scope;
 use super::value::Value;
-use saphyr::{Scalar, ScalarStyle, Yaml, YamlLoader};
+use saphyr::Scalar;
+use saphyr_parser::{Event, Parser, ScalarStyle, Tag};
+use std::borrow::Cow;
+use std::collections::HashMap;
 use std::rc::Rc;
 
 /// Deepest nesting of YAML collections accepted.
@@ -22,27 +26,128 @@ const UNITS: [(&str, f64); 6] = [
     ("inches", 0.0254),
 ];
 
-/// Parses YAML text holding one document (an empty file is `None`). A file of several
-/// documents is refused (xacro's `yaml.safe_load` refuses them too), and so is an integer that
-/// does not fit 64 bits (it used to become a float silently).
+/// An open collection while the events are read.
+enum Open {
+    Seq(Vec<Value>, usize),
+    Map(DictBuilder, Option<Value>, usize),
+}
+
+/// Parses YAML text holding one document (an empty file is `None`), from the parser's events
+/// with a stack of its own (no recursion, no tree of the parser's to drop: collections nested
+/// 200,000 deep overflowed a 64 MiB stack in `saphyr`'s loader), at most [`MAX_DEPTH`] open
+/// collections. A file of several documents is refused (xacro's `yaml.safe_load` refuses
+/// them too), and so is an integer that does not fit 64 bits (it used to become a float
+/// silently). Later keys replace earlier equal ones, as in PyYAML; unhashable keys (lists,
+/// dicts) are refused, as in PyYAML.
 pub(crate) fn load(text: &str) -> Result<Value, String> {
-    let mut parser = saphyr_parser::Parser::new_from_str(text);
-    let mut loader: YamlLoader<Yaml> = YamlLoader::default();
-    // Scalars stay text (`Yaml::Representation`) so that `convert` sees integers as written.
-    loader.early_parse(false);
-    parser.load(&mut loader, true).map_err(|e| e.to_string())?;
-    if let Some(e) = loader.error() {
-        return Err(e.to_string());
+    let mut stack: Vec<Open> = Vec::new();
+    let mut anchors: HashMap<usize, Value> = HashMap::new();
+    let mut docs = 0usize;
+    let mut result: Option<Value> = None;
+    let msg = |e: EvalError| match e {
+        EvalError::Other(m) | EvalError::Undefined(m) => m,
+        EvalError::Nested(x) => x.kind.to_string(),
+    };
+    for ev in Parser::new_from_str(text) {
+        let (ev, _) = ev.map_err(|e| e.to_string())?;
+        let (value, anchor) = match ev {
+            Event::StreamStart | Event::StreamEnd | Event::Nothing | Event::DocumentEnd => continue,
+            Event::DocumentStart(_) => {
+                docs += 1;
+                if docs > 1 {
+                    return Err(
+                        "the file holds more than one YAML document (separated by ---); load_yaml reads a file of one"
+                            .into(),
+                    );
+                }
+                continue;
+            }
+            Event::Alias(id) => (
+                anchors
+                    .get(&id)
+                    .cloned()
+                    .ok_or("an alias to an anchor not defined before it")?,
+                0,
+            ),
+            Event::Scalar(v, style, aid, tag) => (scalar_value(v, style, tag.as_deref())?, aid),
+            ev @ (Event::SequenceStart(..) | Event::MappingStart(..)) => {
+                let (Event::SequenceStart(aid, tag) | Event::MappingStart(aid, tag)) = &ev else {
+                    unreachable!("matched above")
+                };
+                let aid = *aid;
+                if let Some(name) = unit_of(tag.as_deref()) {
+                    return Err(format!("!{name} needs a number"));
+                }
+                if stack.len() >= MAX_DEPTH {
+                    return Err(format!("collections nested deeper than {MAX_DEPTH}"));
+                }
+                stack.push(if matches!(ev, Event::SequenceStart(..)) {
+                    Open::Seq(Vec::new(), aid)
+                } else {
+                    Open::Map(DictBuilder::default(), None, aid)
+                });
+                continue;
+            }
+            Event::SequenceEnd | Event::MappingEnd => match stack.pop() {
+                Some(Open::Seq(items, aid)) => (Value::List(Rc::new(items)), aid),
+                Some(Open::Map(d, _, aid)) => (Value::Dict(Rc::new(d.finish())), aid),
+                None => return Err("a collection end without its start".into()),
+            },
+        };
+        if anchor > 0 {
+            anchors.insert(anchor, value.clone());
+        }
+        match stack.last_mut() {
+            None => result = Some(value),
+            Some(Open::Seq(items, _)) => items.push(value),
+            Some(Open::Map(d, key, _)) => match key.take() {
+                None => *key = Some(value),
+                Some(k) => d.insert(k, value).map_err(msg)?,
+            },
+        }
     }
-    let docs = loader.into_documents();
-    match docs.as_slice() {
-        [] => Ok(Value::None),
-        [d] => convert(d, 0),
-        more => Err(format!(
-            "the file holds {} YAML documents (separated by ---); load_yaml reads a file of one",
-            more.len()
-        )),
+    Ok(result.unwrap_or(Value::None))
+}
+
+/// The unit a tag names (`!degrees`, ..), if it is one of xacro's.
+fn unit_of(tag: Option<&Tag>) -> Option<&'static str> {
+    let tag = tag?;
+    (tag.handle == "!")
+        .then(|| UNITS.iter().find(|(n, _)| *n == tag.suffix))
+        .flatten()
+        .map(|(n, _)| *n)
+}
+
+/// A scalar as a value: YAML 1.2 core schema (quoted scalars are strings), xacro's unit tags
+/// turning a number or an expression into a float, an integer past 64 bits refused.
+fn scalar_value(v: Cow<'_, str>, style: ScalarStyle, tag: Option<&Tag>) -> Result<Value, String> {
+    if let Some(name) = unit_of(tag) {
+        let factor = UNITS.iter().find(|(n, _)| *n == name).map_or(1.0, |u| u.1);
+        let x = match scalar_value(v, style, None)? {
+            Value::Str(s) => {
+                eval_number(&s).map_err(|e| format!("!{name} {s}: invalid expression ({e})"))?
+            }
+            v => v
+                .as_f64()
+                .ok_or_else(|| format!("!{name} needs a number"))?,
+        };
+        return Ok(Value::Float(x * factor));
     }
+    if style == ScalarStyle::Plain
+        && tag.is_none()
+        && looks_integer(&v)
+        && !matches!(Scalar::parse_from_cow(v.clone()), Scalar::Integer(_))
+    {
+        let cut: String = v.chars().take(40).collect();
+        let more = if cut.len() < v.len() { "..." } else { "" };
+        return Err(format!(
+            "the integer {cut}{more} does not fit in 64 bits (expressions use 64-bit integers)"
+        ));
+    }
+    let tag = tag.map(|t| Cow::Owned(t.clone()));
+    Scalar::parse_from_cow_and_metadata(v, style, tag.as_ref())
+        .map(|s| scalar(&s))
+        .ok_or_else(|| "a value that does not match its YAML tag".into())
 }
 
 /// Whether a plain scalar reads as a YAML 1.2 core-schema integer (decimal with an optional
@@ -66,64 +171,6 @@ fn scalar(s: &Scalar) -> Value {
         Scalar::FloatingPoint(f) => Value::Float(f.0),
         Scalar::String(s) => Value::str(s),
     }
-}
-
-fn convert(y: &Yaml, depth: usize) -> Result<Value, String> {
-    if depth > MAX_DEPTH {
-        return Err(format!("collections nested deeper than {MAX_DEPTH}"));
-    }
-    Ok(match y {
-        Yaml::Value(s) => scalar(s),
-        Yaml::Representation(s, style, tag) => {
-            if *style == ScalarStyle::Plain
-                && tag.is_none()
-                && looks_integer(s)
-                && !matches!(Scalar::parse_from_cow(s.clone()), Scalar::Integer(_))
-            {
-                let cut: String = s.chars().take(40).collect();
-                let more = if cut.len() < s.len() { "..." } else { "" };
-                return Err(format!(
-                    "the integer {cut}{more} does not fit in 64 bits (expressions use 64-bit integers)"
-                ));
-            }
-            match Yaml::value_from_cow_and_metadata(s.clone(), *style, tag.as_ref()) {
-                Yaml::Representation(s, _, _) => Value::str(&s),
-                parsed => convert(&parsed, depth)?,
-            }
-        }
-        Yaml::Sequence(v) => Value::List(Rc::new(
-            v.iter()
-                .map(|x| convert(x, depth + 1))
-                .collect::<Result<_, _>>()?,
-        )),
-        Yaml::Mapping(m) => {
-            let mut out = Vec::with_capacity(m.len());
-            for (k, v) in m.iter() {
-                out.push((convert(k, depth + 1)?, convert(v, depth + 1)?));
-            }
-            Value::Dict(Rc::new(out))
-        }
-        Yaml::Tagged(tag, node) => {
-            let unit = (tag.handle == "!")
-                .then(|| UNITS.iter().find(|(n, _)| *n == tag.suffix))
-                .flatten();
-            match unit {
-                None => convert(node, depth + 1)?,
-                Some((name, factor)) => {
-                    let x = match convert(node, depth + 1)? {
-                        Value::Str(s) => eval_number(&s)
-                            .map_err(|e| format!("!{name} {s}: invalid expression ({e})"))?,
-                        v => v
-                            .as_f64()
-                            .ok_or_else(|| format!("!{name} needs a number"))?,
-                    };
-                    Value::Float(x * factor)
-                }
-            }
-        }
-        Yaml::Alias(_) => return Err("unresolved YAML alias".into()),
-        Yaml::BadValue => return Err("a value that does not match its YAML tag".into()),
-    })
 }
 
 /// A host with nothing but xacro's globals, for unit-tag expressions: work done, nesting.

@@ -334,7 +334,7 @@ fn yaml_big_integers_and_several_documents_are_refused() {
     let e = run("neg.yaml", "y.a").unwrap_err();
     assert!(e.contains("does not fit in 64 bits"), "{e}");
     let e = run("two.yaml", "y.a").unwrap_err();
-    assert!(e.contains("2 YAML documents"), "{e}");
+    assert!(e.contains("more than one YAML document"), "{e}");
     assert!(run("ok.yaml", "y.a")
         .unwrap()
         .contains("9223372036854775807"));
@@ -343,6 +343,25 @@ fn yaml_big_integers_and_several_documents_are_refused() {
         .unwrap()
         .contains("\"18446744073709551616\""));
     assert!(run("ok.yaml", "y.c").unwrap().contains("1.5e+300"));
+    // Collections nested far deeper than the reader's 64 (flow and block style): refused, not
+    // a stack overflow in the YAML parser or in dropping its tree.
+    let n = 200_000;
+    std::fs::write(
+        dir.join("deep.yaml"),
+        format!("{}1{}", "[".repeat(n), "]".repeat(n)),
+    )
+    .unwrap();
+    std::fs::write(dir.join("deepmap.yaml"), "{a: ".repeat(n) + &"}".repeat(n)).unwrap();
+    std::fs::write(dir.join("deepblock.yaml"), "- ".repeat(n) + "1\n").unwrap();
+    for f in ["deep.yaml", "deepmap.yaml", "deepblock.yaml"] {
+        let e = run(f, "y").unwrap_err();
+        assert!(!e.contains('\n'), "{f}: {e}");
+        // saphyr's own limit (255 levels) or the reader's (64).
+        assert!(
+            e.contains("nested deeper than") || e.contains("recursion limit exceeded"),
+            "{f}: {e}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -242,13 +242,13 @@ pub(super) fn hash_key(v: &Value) -> R<Key> {
 /// in linear time (a hash index; a dict literal of N keys used to compare each key with all
 /// before it).
 #[derive(Default)]
-pub(super) struct DictBuilder {
+pub(crate) struct DictBuilder {
     index: std::collections::HashMap<Key, usize>,
     out: Vec<(Value, Value)>,
 }
 
 impl DictBuilder {
-    pub(super) fn insert(&mut self, k: Value, v: Value) -> R<()> {
+    pub(crate) fn insert(&mut self, k: Value, v: Value) -> R<()> {
         match self.index.entry(hash_key(&k)?) {
             std::collections::hash_map::Entry::Occupied(e) => self.out[*e.get()].1 = v,
             std::collections::hash_map::Entry::Vacant(e) => {
@@ -259,7 +259,7 @@ impl DictBuilder {
         Ok(())
     }
 
-    pub(super) fn finish(self) -> Vec<(Value, Value)> {
+    pub(crate) fn finish(self) -> Vec<(Value, Value)> {
         self.out
     }
 }
