@@ -6,9 +6,9 @@
 //! Input: bytes 0-1 the identifier (big-endian, masked to 11 bits), the rest (at most 8
 //! bytes) the payload.
 //!
-//! The check is `armlab_urdf_fuzz::can_reply::check` (src/lib.rs).
+//! The check is `armlab_fuzz::can_reply::check` (src/lib.rs).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| armlab_urdf_fuzz::can_reply::check(data));
+fuzz_target!(|data: &[u8]| armlab_fuzz::can_reply::check(data));

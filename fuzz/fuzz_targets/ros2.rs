@@ -5,9 +5,9 @@
 //!
 //! Input: byte 0 picks the message type, the rest is the payload.
 //!
-//! The check is `armlab_urdf_fuzz::ros2::check` (src/lib.rs).
+//! The check is `armlab_fuzz::ros2::check` (src/lib.rs).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| armlab_urdf_fuzz::ros2::check(data));
+fuzz_target!(|data: &[u8]| armlab_fuzz::ros2::check(data));

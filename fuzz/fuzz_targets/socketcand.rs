@@ -4,9 +4,9 @@
 //!
 //! Input: byte 0 picks the chunk size (1..=64); the rest is the stream.
 //!
-//! The check is `armlab_urdf_fuzz::socketcand::check` (src/lib.rs).
+//! The check is `armlab_fuzz::socketcand::check` (src/lib.rs).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| armlab_urdf_fuzz::socketcand::check(data));
+fuzz_target!(|data: &[u8]| armlab_fuzz::socketcand::check(data));

@@ -3,9 +3,9 @@
 //! expands, the output must be well-formed XML whose every line maps back to a source place,
 //! and importing it must not panic.
 //!
-//! The check is `armlab_urdf_fuzz::xacro::check` (src/lib.rs).
+//! The check is `armlab_fuzz::xacro::check` (src/lib.rs).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| armlab_urdf_fuzz::xacro::check(data));
+fuzz_target!(|data: &[u8]| armlab_fuzz::xacro::check(data));

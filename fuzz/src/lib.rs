@@ -79,6 +79,104 @@ pub mod xacro {
     }
 }
 
+pub mod xacro_expr {
+    //! Fuzz target: the expression language. Byte 0 chooses where the rest (UTF-8, XML-escaped)
+    //! goes: `${TEXT}` in an attribute (0), the value of a lazy property used in an attribute
+    //! (1), or `$(eval TEXT)` (2). The expansion runs from a thread with a 256 KiB stack, so a
+    //! recursion that depends on the caller's stack is found with short inputs (a 2,000-term
+    //! `1+1+..` overflowed such a stack before the expansion ran on a stack of its own and
+    //! bounded every walk). No panic; an error is one line of at most 4,000 bytes.
+    use armlab_urdf::xacro::{expand_str, Limits, XacroOptions};
+    use armlab_urdf::SearchPath;
+
+    /// Stack of the calling thread (smaller than Python's or a default Rust thread's).
+    pub const CALLER_STACK: usize = 256 << 10;
+
+    /// The input as xacro text, or `None` when it is not UTF-8 or holds characters XML does
+    /// not allow.
+    pub fn document(data: &[u8]) -> Option<String> {
+        let (&mode, rest) = data.split_first()?;
+        let text = std::str::from_utf8(rest).ok()?;
+        let mut esc = String::with_capacity(text.len());
+        for c in text.chars() {
+            match c {
+                '&' => esc.push_str("&amp;"),
+                '<' => esc.push_str("&lt;"),
+                '"' => esc.push_str("&quot;"),
+                '\t' | '\n' | '\r' => esc.push(c),
+                c if (c as u32) < 0x20 || c == '\u{fffe}' || c == '\u{ffff}' => return None,
+                c => esc.push(c),
+            }
+        }
+        let head = r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">"#;
+        Some(match mode % 3 {
+            0 => format!("{head}<link name=\"${{{esc}}}\"/></robot>"),
+            1 => format!(
+                "{head}<xacro:property name=\"p\" value=\"${{{esc}}}\"/><link name=\"${{p}}\"/></robot>"
+            ),
+            _ => format!("{head}<link name=\"$(eval {esc})\"/></robot>"),
+        })
+    }
+
+    /// Runs the check on one input.
+    pub fn check(data: &[u8]) {
+        let Some(doc) = document(data) else {
+            return;
+        };
+        let r = std::thread::Builder::new()
+            .stack_size(CALLER_STACK)
+            .spawn(move || {
+                let mut search = SearchPath::new();
+                search.base_dir = Some("/nonexistent-armlab-fuzz".into());
+                let opts = XacroOptions {
+                    args: Default::default(),
+                    limits: Limits {
+                        max_steps: 200_000,
+                        max_elements: 20_000,
+                        max_output_bytes: 1 << 20,
+                        ..Limits::default()
+                    },
+                };
+                expand_str(&doc, "fuzz.xacro", &search, &opts)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            })
+            .expect("a thread")
+            .join()
+            .expect("no panic");
+        if let Err(msg) = r {
+            assert!(!msg.contains('\n'), "multi-line error: {msg}");
+            assert!(msg.len() <= 4_000, "a {}-byte error: {msg}", msg.len());
+        }
+    }
+}
+
+pub mod yaml {
+    //! Fuzz target: the YAML reader of `load_yaml` (`xacro::yaml_to_python_str`): no panic,
+    //! stack overflow, hang or runaway; an error is one line; a value read prints in at most
+    //! 16 MiB. Runs from a thread with a 256 KiB stack (the reader keeps its own stack of open
+    //! collections).
+    use armlab_urdf::xacro::yaml_to_python_str;
+
+    /// Runs the check on one input.
+    pub fn check(data: &[u8]) {
+        let Ok(text) = std::str::from_utf8(data) else {
+            return;
+        };
+        let text = text.to_string();
+        let r = std::thread::Builder::new()
+            .stack_size(super::xacro_expr::CALLER_STACK)
+            .spawn(move || yaml_to_python_str(&text))
+            .expect("a thread")
+            .join()
+            .expect("no panic");
+        match r {
+            Ok(v) => assert!(v.len() <= 16 << 20),
+            Err(msg) => assert!(!msg.contains('\n'), "multi-line error: {msg}"),
+        }
+    }
+}
+
 pub mod socketcand {
     //! Fuzz target: the socketcand framing (`ElementSplitter`) and the element parsers
     //! (`parse_send`, `parse_frame`) must never panic on any byte stream in any chunking, must

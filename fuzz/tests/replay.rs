@@ -9,27 +9,29 @@ use std::time::{Duration, Instant};
 type Check = fn(&[u8]);
 
 const TARGETS: &[(&str, &[&str], Check)] = &[
-    ("import", &["seeds"], armlab_urdf_fuzz::import::check),
-    ("xacro", &["seeds-xacro"], armlab_urdf_fuzz::xacro::check),
+    ("import", &["seeds"], armlab_fuzz::import::check),
+    ("xacro", &["seeds-xacro"], armlab_fuzz::xacro::check),
+    (
+        "xacro_expr",
+        &["seeds-xacro-expr"],
+        armlab_fuzz::xacro_expr::check,
+    ),
+    ("yaml", &["seeds-yaml"], armlab_fuzz::yaml::check),
     (
         "socketcand",
         &["seeds-socketcand"],
-        armlab_urdf_fuzz::socketcand::check,
+        armlab_fuzz::socketcand::check,
     ),
-    (
-        "can_reply",
-        &["seeds-can"],
-        armlab_urdf_fuzz::can_reply::check,
-    ),
+    ("can_reply", &["seeds-can"], armlab_fuzz::can_reply::check),
     #[cfg(feature = "ros")]
-    ("ros1", &["seeds-ros1"], armlab_urdf_fuzz::ros1::check),
+    ("ros1", &["seeds-ros1"], armlab_fuzz::ros1::check),
     #[cfg(feature = "ros")]
-    ("ros2", &["seeds-ros2"], armlab_urdf_fuzz::ros2::check),
+    ("ros2", &["seeds-ros2"], armlab_fuzz::ros2::check),
     #[cfg(feature = "view")]
     (
         "view_message",
         &["seeds-view"],
-        armlab_urdf_fuzz::view_message::check,
+        armlab_fuzz::view_message::check,
     ),
 ];
 

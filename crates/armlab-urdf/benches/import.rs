@@ -113,5 +113,40 @@ fn chains(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, chains);
+/// The same chains written on one line (issue 30: a 30,000-link chain on one line took 32 s,
+/// 89 % of it counting characters from the line's start for every position), as URDF and as
+/// xacro text: linear means the time per link stays the same, and about what it is with line
+/// breaks.
+fn one_line_chains(c: &mut Criterion) {
+    let mut g = c.benchmark_group("one-line chain import");
+    g.sample_size(10);
+    for n in [1_000usize, 10_000, 30_000] {
+        let text = chain(n).replace('\n', " ");
+        g.throughput(criterion::Throughput::Elements(n as u64));
+        g.bench_function(format!("urdf {n} links"), |b| {
+            b.iter(|| {
+                black_box(armlab_urdf::import_str(black_box(&text), &Default::default()).unwrap())
+            })
+        });
+        let xacro = text.replace(
+            "<robot name=\"chain\">",
+            "<robot name=\"chain\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">",
+        );
+        g.bench_function(format!("xacro {n} links"), |b| {
+            b.iter(|| {
+                black_box(
+                    armlab_urdf::import_xacro_str(
+                        black_box(&xacro),
+                        &Default::default(),
+                        &Default::default(),
+                    )
+                    .unwrap(),
+                )
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, chains, one_line_chains);
 criterion_main!(benches);

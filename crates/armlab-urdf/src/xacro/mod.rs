@@ -378,6 +378,27 @@ fn expand_str_here(
     Ok(finish(ex, root))
 }
 
+/// Reads YAML text as `load_yaml` does (one document, collections nested at most 64 deep,
+/// 64-bit integers, xacro's unit tags) and gives the value as Python's `str()` prints it, or
+/// the one-line reason it is refused (also a value whose printed form would pass 16 MiB, such
+/// as an alias bomb). For tools and the `yaml` fuzz target.
+///
+/// ```
+/// let v = armlab_urdf::xacro::yaml_to_python_str("a: [1, x, !degrees 180]").unwrap();
+/// assert_eq!(v, "{'a': [1, 'x', 3.141592653589793]}");
+/// ```
+pub fn yaml_to_python_str(text: &str) -> Result<String, String> {
+    let v = yaml::load(text)?;
+    let mut visited = 0;
+    match v.printed_len(false, expr::MAX_LEN, &mut visited) {
+        Some(_) => Ok(v.to_py_str()),
+        None => Err(format!(
+            "the value prints in more than {} bytes",
+            expr::MAX_LEN
+        )),
+    }
+}
+
 /// An XML error message of the form `FILE:LINE:COL: MESSAGE` split into its position.
 fn split_xml(k: XacroErrorKind) -> (Pos, XacroErrorKind) {
     if let XacroErrorKind::Xml(m) = &k {

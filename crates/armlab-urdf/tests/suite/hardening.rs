@@ -511,3 +511,33 @@ fn deep_urdf_and_deep_xacro_are_refused_alike() {
     assert!(e.contains("element nesting depth"), "{e}");
     let _ = XacroErrorKind::Invalid(String::new());
 }
+
+/// A 30,000-link chain on one line imports as URDF and as xacro (32 s before, counting
+/// characters from the line's start for every position; the work per position is now bounded,
+/// see `pos.rs`'s counting test, and the time is in `benches/import.rs`, `one-line`), with every
+/// joint and positions still right: the last joint's column is its byte offset plus one (ASCII).
+#[test]
+fn a_one_line_chain_of_30000_links_imports() {
+    let n = 30_000;
+    let mut s = String::from(
+        "<robot name=\"c\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\"><link name=\"l0\"/>",
+    );
+    for i in 1..=n {
+        s.push_str(&format!(
+            "<link name=\"l{i}\"/><joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>",
+            i - 1
+        ));
+    }
+    s.push_str("</robot>");
+    let urdf = import_str(&s, &ImportOptions::default()).unwrap();
+    assert_eq!(urdf.tree.compile().unwrap().config_joint_names().len(), n);
+    let xacro =
+        armlab_urdf::import_xacro_str(&s, &ImportOptions::default(), &XacroOptions::default())
+            .unwrap();
+    assert_eq!(xacro.tree.compile().unwrap().config_joint_names().len(), n);
+    // An error at the end of the line is placed by its column (at the attribute concerned).
+    let bad = s.replace("</robot>", "<joint name=\"bad\" type=\"nope\"/></robot>");
+    let e = import_str(&bad, &ImportOptions::default()).unwrap_err();
+    assert_eq!(e.line(), 1);
+    assert_eq!(e.column() as usize, bad.find("type=\"nope\"").unwrap() + 1);
+}

@@ -1,0 +1,5 @@
+- "quoted: [not a list]"
+- plain text
+- - nested
+  - - deeper
+- {a: 1, b: [2, 3]}
