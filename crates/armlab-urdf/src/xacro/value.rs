@@ -68,11 +68,7 @@ impl Value {
             Value::Str(s) => {
                 *visited += s.len() / 8 + 1;
                 if quote {
-                    if s.len().saturating_mul(4) + 2 <= cap {
-                        s.len() * 4 + 2
-                    } else {
-                        py_str_repr_len(s)
-                    }
+                    py_str_repr_len(s)
                 } else {
                     s.len()
                 }
@@ -603,6 +599,47 @@ fn general(x: f64, p: usize, alt: bool, repr_like: bool) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `printed_len` bounds what `str()`/`repr()` print: exact for strings and containers of
+    /// them, at least the length for numbers (which it bounds by 48), and `None` past the cap.
+    #[test]
+    fn printed_len_bounds_the_printed_form() {
+        let s = |t: &str| Value::str(t);
+        let l = |v: Vec<Value>| Value::List(Rc::new(v));
+        let values = [
+            s("plain"),
+            s("it's"),
+            s("a\nb\t\\\u{1}\"'"),
+            l(vec![
+                s("x"),
+                Value::Int(-12),
+                Value::Float(1.5e-300),
+                Value::None,
+            ]),
+            Value::Tuple(Rc::new(vec![s("one")])),
+            Value::Dict(Rc::new(vec![(s("k"), l(vec![Value::Bool(true)]))])),
+            l(vec![]),
+        ];
+        for v in &values {
+            for quote in [false, true] {
+                let printed = if quote { v.to_py_repr() } else { v.to_py_str() };
+                let mut visited = 0;
+                let n = v.printed_len(quote, 1 << 20, &mut visited).unwrap();
+                assert!(n >= printed.len(), "{printed}: {n}");
+                let only_strings = !format!("{v:?}").contains("Int")
+                    && !format!("{v:?}").contains("Float")
+                    && !format!("{v:?}").contains("None")
+                    && !format!("{v:?}").contains("Bool");
+                if only_strings {
+                    assert_eq!(n, printed.len(), "{printed}");
+                }
+                assert_eq!(
+                    v.printed_len(quote, n.saturating_sub(1), &mut visited),
+                    None
+                );
+            }
+        }
+    }
 
     #[test]
     fn float_repr_is_pythons() {
