@@ -118,8 +118,14 @@ pub mod xacro_expr {
         })
     }
 
-    /// Runs the check on one input.
+    /// Runs the check on one input. With `ARMLAB_FUZZ_LAST_INPUT=FILE` set, the input is
+    /// written to FILE first: a stack overflow on the calling thread kills the process before
+    /// libFuzzer's signal handler can save it (the thread has no alternate signal stack), so
+    /// FILE then holds the reproducer.
     pub fn check(data: &[u8]) {
+        if let Some(f) = std::env::var_os("ARMLAB_FUZZ_LAST_INPUT") {
+            let _ = std::fs::write(f, data);
+        }
         let Some(doc) = document(data) else {
             return;
         };
