@@ -82,7 +82,7 @@ pub mod xacro {
 pub mod xacro_expr {
     //! Fuzz target: the expression language. Byte 0 chooses where the rest (UTF-8, XML-escaped)
     //! goes: `${TEXT}` in an attribute (0), the value of a lazy property used in an attribute
-    //! (1), or `$(eval TEXT)` (2). The expansion runs from a thread with a 256 KiB stack, so a
+    //! (1), or `$(eval TEXT)` (2). The expansion runs from a thread with a 64 KiB stack, so a
     //! recursion that depends on the caller's stack is found with short inputs (a 2,000-term
     //! `1+1+..` overflowed such a stack before the expansion ran on a stack of its own and
     //! bounded every walk). No panic; an error is one line of at most 4,000 bytes.
@@ -90,7 +90,7 @@ pub mod xacro_expr {
     use armlab_urdf::SearchPath;
 
     /// Stack of the calling thread (smaller than Python's or a default Rust thread's).
-    pub const CALLER_STACK: usize = 256 << 10;
+    pub const CALLER_STACK: usize = 64 << 10;
 
     /// The input as xacro text, or `None` when it is not UTF-8 or holds characters XML does
     /// not allow.
@@ -160,7 +160,7 @@ pub mod xacro_expr {
 pub mod yaml {
     //! Fuzz target: the YAML reader of `load_yaml` (`xacro::yaml_to_python_str`): no panic,
     //! stack overflow, hang or runaway; an error is one line; a value read prints in at most
-    //! 16 MiB. Runs from a thread with a 256 KiB stack (the reader keeps its own stack of open
+    //! 16 MiB. Runs from a thread with a 64 KiB stack (the reader keeps its own stack of open
     //! collections).
     use armlab_urdf::xacro::yaml_to_python_str;
 

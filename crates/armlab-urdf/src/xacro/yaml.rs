@@ -124,9 +124,8 @@ fn scalar_value(v: Cow<'_, str>, style: ScalarStyle, tag: Option<&Tag>) -> Resul
     if let Some(name) = unit_of(tag) {
         let factor = UNITS.iter().find(|(n, _)| *n == name).map_or(1.0, |u| u.1);
         let x = match scalar_value(v, style, None)? {
-            Value::Str(s) => {
-                eval_number(&s).map_err(|e| format!("!{name} {s}: invalid expression ({e})"))?
-            }
+            Value::Str(s) => eval_number(&s)
+                .map_err(|e| format!("!{name} {}: invalid expression ({e})", one_line(&s)))?,
             v => v
                 .as_f64()
                 .ok_or_else(|| format!("!{name} needs a number"))?,
@@ -138,16 +137,26 @@ fn scalar_value(v: Cow<'_, str>, style: ScalarStyle, tag: Option<&Tag>) -> Resul
         && looks_integer(&v)
         && !matches!(Scalar::parse_from_cow(v.clone()), Scalar::Integer(_))
     {
-        let cut: String = v.chars().take(40).collect();
-        let more = if cut.len() < v.len() { "..." } else { "" };
         return Err(format!(
-            "the integer {cut}{more} does not fit in 64 bits (expressions use 64-bit integers)"
+            "the integer {} does not fit in 64 bits (expressions use 64-bit integers)",
+            one_line(&v)
         ));
     }
     let tag = tag.map(|t| Cow::Owned(t.clone()));
     Scalar::parse_from_cow_and_metadata(v, style, tag.as_ref())
         .map(|s| scalar(&s))
         .ok_or_else(|| "a value that does not match its YAML tag".into())
+}
+
+/// A scalar quoted in a message: at most 40 characters, line breaks and other control
+/// characters escaped, so that the message stays one line (found by the `yaml` fuzz target: a
+/// multi-line scalar under `!meters` came back in a message of several lines).
+fn one_line(s: &str) -> String {
+    let mut out: String = s.chars().take(40).flat_map(char::escape_debug).collect();
+    if s.chars().nth(40).is_some() {
+        out.push_str("...");
+    }
+    out
 }
 
 /// Whether a plain scalar reads as a YAML 1.2 core-schema integer (decimal with an optional
@@ -260,5 +269,11 @@ mod tests {
         assert!(matches!(get("e"), Value::Float(x) if x == std::f64::consts::FRAC_PI_2));
         assert!(matches!(get("f"), Value::None));
         assert!(load("a: [1, 2").is_err());
+        // Found by the yaml fuzz target: a multi-line scalar under a unit tag is quoted on
+        // one line.
+        // (An empty line inside a plain scalar folds to a line break.)
+        let e = load("a: !meters 0.5\n\n  x\n").unwrap_err();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.contains("!meters 0.5\\nx: invalid expression"), "{e}");
     }
 }
