@@ -124,8 +124,13 @@ fn scalar_value(v: Cow<'_, str>, style: ScalarStyle, tag: Option<&Tag>) -> Resul
     if let Some(name) = unit_of(tag) {
         let factor = UNITS.iter().find(|(n, _)| *n == name).map_or(1.0, |u| u.1);
         let x = match scalar_value(v, style, None)? {
-            Value::Str(s) => eval_number(&s)
-                .map_err(|e| format!("!{name} {}: invalid expression ({e})", one_line(&s)))?,
+            Value::Str(s) => eval_number(&s).map_err(|e| {
+                format!(
+                    "!{name} {}: invalid expression ({})",
+                    one_line(&s),
+                    one_line(&e)
+                )
+            })?,
             v => v
                 .as_f64()
                 .ok_or_else(|| format!("!{name} needs a number"))?,

@@ -37,13 +37,21 @@ pub(crate) enum EvalError {
 
 pub(crate) type R<T> = Result<T, EvalError>;
 
-/// A text quoted in a message: at most 60 characters (longer ones end in `...`), so that an
-/// error quoting its input stays one short line.
+/// A text quoted in a message: at most 60 characters (longer ones end in `...`), control
+/// characters escaped (`\n`), so that an error quoting its input stays one short line.
 pub(crate) fn cut(s: &str) -> String {
-    match s.char_indices().nth(60) {
-        Some((k, _)) => format!("{}...", &s[..k]),
-        None => s.to_string(),
+    let mut out = String::new();
+    for c in s.chars().take(60) {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
     }
+    if s.chars().nth(60).is_some() {
+        out.push_str("...");
+    }
+    out
 }
 
 pub(crate) fn err<T>(msg: impl Into<String>) -> R<T> {
