@@ -83,9 +83,10 @@ pub mod xacro_expr {
     //! Fuzz target: the expression language. Byte 0 chooses where the rest (UTF-8, XML-escaped)
     //! goes: `${TEXT}` in an attribute (0), the value of a lazy property used in an attribute
     //! (1), or `$(eval TEXT)` (2). The expansion runs from a thread with a 64 KiB stack, so a
-    //! recursion that depends on the caller's stack is found with short inputs (a 2,000-term
-    //! `1+1+..` overflowed such a stack before the expansion ran on a stack of its own and
-    //! bounded every walk). No panic; an error is one line of at most 4,000 bytes.
+    //! recursion that depends on the caller's stack is found with short inputs (84 nested
+    //! brackets, or a 100-term `1+1+..`, overflowed such a stack before the expansion ran on a
+    //! stack of its own and bounded every walk). No panic; an error is one line of at most
+    //! 4,000 bytes.
     use armlab_urdf::xacro::{expand_str, Limits, XacroOptions};
     use armlab_urdf::SearchPath;
 
