@@ -104,6 +104,17 @@ pub enum Error {
         /// The bound, in bytes.
         max_bytes: u64,
     },
+    /// The file was to be text but is not UTF-8.
+    #[error(
+        "cannot read '{}': it is not UTF-8 text (the first bad byte is at offset {valid_up_to})",
+        path.display()
+    )]
+    NotUtf8 {
+        /// The file.
+        path: PathBuf,
+        /// How many bytes from the start are valid UTF-8.
+        valid_up_to: usize,
+    },
 }
 
 /// Result with [`Error`].

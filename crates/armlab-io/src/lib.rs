@@ -12,7 +12,9 @@
 //! - [`read_bounded`]: a whole file read into memory, refusing anything that is not a regular
 //!   file (a folder, `/dev/zero`, a FIFO, a socket) and any file larger than a bound the caller
 //!   gives, reading at most `max_bytes + 1` bytes, so that a hostile or mistaken path cannot make
-//!   the program block or exhaust memory.
+//!   the program block or exhaust memory. [`read_bounded_text`] is the same for UTF-8 text.
+//!   [`open_bounded`] opens the same files for a streaming parser ([`BoundedReader`]).
+//!   Every armlab crate that reads a user's file reads it through these.
 //!
 //! Errors ([`Error`]) name the file and say why in one line.
 //!
@@ -32,7 +34,7 @@ mod read;
 mod write;
 
 pub use error::{Error, FileKind, Result};
-pub use read::read_bounded;
+pub use read::{open_bounded, read_bounded, read_bounded_text, BoundedReader};
 pub use write::{write_atomic, write_atomic_with};
 
 #[cfg(test)]

@@ -302,3 +302,72 @@ fn write_rows(m: &nalgebra::Matrix4<f64>, out: &mut [f64]) {
         }
     }
 }
+
+/// The pool kept by [`shared_pool`]: one, of the last thread count asked for.
+type KeptPool = Option<(usize, Arc<rayon::ThreadPool>)>;
+
+/// The process's kept pool.
+static KEPT_POOL: std::sync::Mutex<KeptPool> = std::sync::Mutex::new(None);
+
+/// A rayon pool of `threads` threads for a front end's `threads=` option, shared: one pool is
+/// kept between calls, of the last count asked for, so that calls with the same count share
+/// it; asking for another count replaces it, and the old pool's threads end as soon as no
+/// running call holds it (a pool is freed with its last `Arc`). However many distinct counts a
+/// program asks for, the threads alive are those of the kept pool and of the calls running at
+/// that moment: never one pool per count ever asked for (`threads=1..40` in turn once left
+/// 820 threads alive).
+pub fn shared_pool(threads: usize) -> Result<Arc<rayon::ThreadPool>, rayon::ThreadPoolBuildError> {
+    pool_in(&KEPT_POOL, threads)
+}
+
+/// [`shared_pool`] over a given cache (the tests use their own).
+fn pool_in(
+    kept: &std::sync::Mutex<KeptPool>,
+    k: usize,
+) -> Result<Arc<rayon::ThreadPool>, rayon::ThreadPoolBuildError> {
+    let mut kept = kept.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((n, p)) = kept.as_ref() {
+        if *n == k {
+            return Ok(p.clone());
+        }
+    }
+    // Drop the old pool before building the new one, so the two are never both kept.
+    *kept = None;
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .thread_name(move |i| format!("armlab-{k}-{i}"))
+            .build()?,
+    );
+    *kept = Some((k, p.clone()));
+    Ok(p)
+}
+
+#[cfg(test)]
+mod pool_tests {
+    use super::*;
+
+    /// Forty distinct counts leave one pool alive: every pool replaced is freed (its last
+    /// `Arc` gone), and the same count is served by the same pool.
+    #[test]
+    fn one_pool_is_kept_whatever_the_counts_asked_for() {
+        let kept = std::sync::Mutex::new(None);
+        let mut old = Vec::new();
+        for k in 1..=40 {
+            let p = pool_in(&kept, k).unwrap();
+            assert_eq!(p.current_num_threads(), k);
+            assert!(Arc::ptr_eq(&p, &pool_in(&kept, k).unwrap()));
+            old.push(Arc::downgrade(&p));
+        }
+        let alive = old.iter().filter(|w| w.strong_count() > 0).count();
+        assert_eq!(alive, 1, "only the kept pool is alive");
+        assert_eq!(old[39].strong_count(), 1);
+        // A pool held by a running call outlives its replacement, then goes with the call.
+        let held = pool_in(&kept, 7).unwrap();
+        let w = Arc::downgrade(&held);
+        pool_in(&kept, 8).unwrap();
+        assert_eq!(w.strong_count(), 1);
+        drop(held);
+        assert_eq!(w.strong_count(), 0);
+    }
+}

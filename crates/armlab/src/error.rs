@@ -252,7 +252,8 @@ pub enum Error {
 /// A number as error messages print it: Rust's shortest round-trip form, in scientific notation
 /// (`1e308`, `2.5e-12`) when plain notation would run past about 16 digits (`|x| >= 1e16` or
 /// `0 < |x| < 1e-9`); `inf`, `-inf` and `NaN` as they are. `Short(1e308)` prints `1e308`, not
-/// the 309 digits of `{}` on an `f64`.
+/// the 309 digits of `{}` on an `f64`; whatever the value, at most 17 significant digits and
+/// 30 characters (`-0.0000000012345678901234567`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Short(pub f64);
 
@@ -285,6 +286,56 @@ impl std::fmt::Display for ShortList<'_> {
     }
 }
 
+/// A number as a message prints it with a fixed number of decimals (`Fixed(x, 3)` is `{:.3}`)
+/// while that stays short: at most 12 digits before the point. Larger numbers print with
+/// `decimals + 1` significant digits in scientific notation (`Fixed(1e300, 3)` is `1.000e300`,
+/// not 301 digits and 3 decimals), and a value that overflowed (a speed of `1e308` rad/s in
+/// deg/s) prints as `>1.8e308` / `<-1.8e308` (NaN as `NaN`). So a message quoting a computed value (a speed, a distance, a violation) stays
+/// one short line whatever the input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fixed(pub f64, pub usize);
+
+impl std::fmt::Display for Fixed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Fixed(x, d) = *self;
+        let d = d.min(17);
+        if x == f64::INFINITY {
+            f.write_str(">1.8e308")
+        } else if x == f64::NEG_INFINITY {
+            f.write_str("<-1.8e308")
+        } else if x.is_finite() && x.abs() >= 1e12 {
+            write!(f, "{x:.d$e}")
+        } else {
+            write!(f, "{x:.d$}")
+        }
+    }
+}
+
+/// A user's text as a message quotes it: at most [`Excerpt::MAX_CHARS`] characters, then `...`
+/// and the length of the whole, so that a huge input (a 60,000-character expression, a long
+/// argument) does not make a huge message.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Excerpt<'a>(pub &'a str);
+
+impl Excerpt<'_> {
+    /// The most characters quoted.
+    pub const MAX_CHARS: usize = 40;
+}
+
+impl std::fmt::Display for Excerpt<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0.char_indices().nth(Self::MAX_CHARS) {
+            Some((i, _)) => write!(
+                f,
+                "{}... ({} characters)",
+                &self.0[..i],
+                self.0.chars().count()
+            ),
+            None => f.write_str(self.0),
+        }
+    }
+}
+
 /// Short for `Result<T, armlab::Error>`.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -295,5 +346,69 @@ pub(crate) fn join_names<'a>(names: impl Iterator<Item = &'a str>) -> String {
         format!("{}, ... ({} in all)", v[..12].join(", "), v.len())
     } else {
         v.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every f64 (a spread of bit patterns, the extremes, subnormals) prints short, and `Short`
+    /// round-trips: the class of "a number quoted in a message", not one literal case.
+    #[test]
+    fn every_number_prints_short() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1e308,
+            -1e308,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            1e-320,
+            5e-324,
+            0.1 + 0.2,
+            123456789012.345,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut bits: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..20_000 {
+            bits ^= bits << 13;
+            bits ^= bits >> 7;
+            bits ^= bits << 17;
+            xs.push(f64::from_bits(bits));
+        }
+        for x in xs {
+            let s = Short(x).to_string();
+            assert!(s.len() <= 30, "{x:e}: {s}");
+            if x.is_finite() {
+                assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+            }
+            let f = Fixed(x, 3).to_string();
+            assert!(f.len() <= 24, "{x:e}: {f}");
+            if x.is_finite() {
+                let back: f64 = f.parse().unwrap();
+                // Rounded to 3 decimals or 4 significant digits, whichever is coarser (rounding
+                // f64::MAX up to 1.798e308 reads back as inf).
+                let tol = (x.abs() * 1e-3).max(5e-4);
+                assert!(
+                    (back - x).abs() <= tol || (back.is_infinite() && x.abs() > 1.79e308),
+                    "{x:e}: {f}"
+                );
+            }
+        }
+        assert_eq!(Fixed(1e300, 3).to_string(), "1.000e300");
+        assert_eq!(Fixed(2.5, 3).to_string(), "2.500");
+        assert_eq!(Fixed(f64::INFINITY, 3).to_string(), ">1.8e308");
+    }
+
+    #[test]
+    fn an_excerpt_quotes_at_most_forty_characters() {
+        assert_eq!(Excerpt("short").to_string(), "short");
+        let long = "é".repeat(60_000);
+        let e = Excerpt(&long).to_string();
+        assert!(e.starts_with(&"é".repeat(40)), "{e}");
+        assert!(e.ends_with("... (60000 characters)"), "{e}");
+        assert!(e.chars().count() < 70);
     }
 }

@@ -40,6 +40,7 @@ pub mod error;
 pub mod ik;
 pub mod model;
 pub mod robots;
+pub mod seconds;
 pub mod spatial;
 pub mod traj;
 pub mod tree;

@@ -106,7 +106,7 @@ pub fn bsplinepolytraj(
         }
     }
     let pp = PiecewisePolynomial::new(breaks, n, 4, coefs)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 /// de Boor's algorithm: row `r` of the degree-`d` spline with knots `u` and control points

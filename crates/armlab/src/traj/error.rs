@@ -1,5 +1,6 @@
 //! The trajectory generators' typed errors, converted into [`crate::Error::Traj`].
 
+use crate::error::Short;
 use thiserror::Error;
 
 /// The most samples any generator evaluates in one call (`numSamples` or the length of
@@ -30,7 +31,7 @@ pub enum TrajError {
         need: usize,
     },
     /// A NaN or infinite entry.
-    #[error("{what}: entry {at} is {value}, not a finite number")]
+    #[error("{what}: entry {at} is {}, not a finite number", Short(*.value))]
     NonFinite {
         /// The argument.
         what: &'static str,
@@ -40,7 +41,7 @@ pub enum TrajError {
         value: f64,
     },
     /// Times that do not strictly increase.
-    #[error("{what}: time {index} ({value}) is not after time {prev_index} ({prev})")]
+    #[error("{what}: time {index} ({}) is not after time {prev_index} ({})", Short(*.value), Short(*.prev))]
     NonIncreasingTimes {
         /// The argument (`timePoints`, `tInterval`, ...).
         what: &'static str,
@@ -64,7 +65,7 @@ pub enum TrajError {
         got: String,
     },
     /// A limit, duration or parameter that must be positive.
-    #[error("{what}: entry {at} is {value}, but it must be positive")]
+    #[error("{what}: entry {at} is {}, but it must be positive", Short(*.value))]
     NonPositive {
         /// The argument (`PeakVelocity`, `max_acceleration`, ...).
         what: &'static str,
@@ -96,6 +97,17 @@ pub enum TrajError {
     /// More than two of PeakVelocity / Acceleration / EndTime / AccelTime given.
     #[error("trapveltraj: {0} of PeakVelocity, Acceleration, EndTime, AccelTime given; at most two define a segment")]
     TooManyTrapezoidParameters(usize),
+    /// The request was valid but its result overflowed: a sample that is not finite
+    /// (waypoints or times so far apart, or times so close together, that positions,
+    /// velocities or accelerations pass `f64::MAX`). Refused rather than returned as
+    /// `inf` / `NaN`.
+    #[error("the trajectory overflows: {what} at sample {sample} is not finite (times too far apart or too close together for these waypoints)")]
+    NonFiniteResult {
+        /// `t`, `q`, `qd` or `qdd`.
+        what: &'static str,
+        /// 1-based sample.
+        sample: usize,
+    },
     /// The jerk-limited profile generator refused the request.
     #[error("jerk-limited profile: {0}")]
     Jerk(String),
@@ -177,4 +189,27 @@ pub(crate) fn check_positive(what: &'static str, v: &[f64]) -> Result<(), TrajEr
         }),
         None => Ok(()),
     }
+}
+
+/// The trajectory if every sample of `t`, `q`, `qd` and `qdd` is finite, else
+/// [`TrajError::NonFiniteResult`] naming the first one: every generator's last step, so that
+/// no caller (CLI, Python, viewer) sees `inf` or `NaN`.
+pub(crate) fn finite(tr: super::Trajectory) -> Result<super::Trajectory, crate::Error> {
+    if let Some(k) = tr.t.iter().position(|x| !x.is_finite()) {
+        return Err(TrajError::NonFiniteResult {
+            what: "t",
+            sample: k + 1,
+        }
+        .into());
+    }
+    for (what, m) in [("q", &tr.q), ("qd", &tr.qd), ("qdd", &tr.qdd)] {
+        if let Some(i) = m.iter().position(|x| !x.is_finite()) {
+            return Err(TrajError::NonFiniteResult {
+                what,
+                sample: i / m.nrows().max(1) + 1,
+            }
+            .into());
+        }
+    }
+    Ok(tr)
 }

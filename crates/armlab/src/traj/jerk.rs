@@ -237,7 +237,7 @@ pub fn jerk_limited_traj(
         tr.qd[(i, m)] = target.velocity[i];
         tr.qdd[(i, m)] = target.acceleration[i];
     }
-    Ok(tr)
+    super::error::finite(tr)
 }
 
 /// One control cycle's output of [`JerkStreamer::step`].

@@ -173,7 +173,7 @@ pub fn cubicpolytraj(
         wpts,
     )?;
     let pp = cubic_pp(wpts, tpts, &vel)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 /// armlab's C2 cubic spline (no toolbox counterpart; SciPy's
@@ -251,7 +251,7 @@ pub fn cubic_spline_traj(
         }
     }
     let pp = cubic_pp(wpts, tpts, &vel)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 /// `quinticpolytraj(wayPoints, timePoints, tSamples, VelocityBoundaryCondition=,
@@ -311,7 +311,7 @@ pub fn quinticpolytraj(
         }
     }
     let pp = PiecewisePolynomial::new(tpts.to_vec(), n, 6, coefs)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 #[cfg(test)]

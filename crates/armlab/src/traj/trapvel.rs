@@ -182,7 +182,7 @@ fn assemble(rows: &[Vec<Phase>], wpts: &DMatrix<f64>, num_samples: usize) -> Res
     for i in 0..n {
         tr.q[(i, m)] = wpts[(i, wpts.ncols() - 1)];
     }
-    Ok(tr)
+    super::error::finite(tr)
 }
 
 fn check_wpts(wpts: &DMatrix<f64>, num_samples: usize) -> Result<(), TrajError> {
