@@ -42,7 +42,7 @@ pub enum RobotError {
         timeout: Duration,
     },
     /// A command would leave a joint's limits; nothing was sent.
-    #[error("refused: joint {joint} to {value_deg:.3} deg is outside its limits [{lower_deg}, {upper_deg}] deg")]
+    #[error("refused: joint {joint} to {} deg is outside its limits [{}, {}] deg", armlab::error::Fixed(*.value_deg, 3), armlab::error::Short(*.lower_deg), armlab::error::Short(*.upper_deg))]
     OutOfLimits {
         /// Joint number 1..6.
         joint: usize,
@@ -54,7 +54,7 @@ pub enum RobotError {
         upper_deg: f64,
     },
     /// A command would move a joint faster than its maximum velocity; nothing was sent.
-    #[error("refused: joint {joint} at {speed_deg_s:.3} deg/s {context} exceeds its maximum {max_deg_s} deg/s")]
+    #[error("refused: joint {joint} at {} deg/s {context} exceeds its maximum {} deg/s", armlab::error::Fixed(*.speed_deg_s, 3), armlab::error::Short(*.max_deg_s))]
     TooFast {
         /// Joint number 1..6.
         joint: usize,

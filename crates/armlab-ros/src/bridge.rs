@@ -290,7 +290,10 @@ impl<B: ArmBackend> Bridge<B> {
                 if let Some(v) = m.velocities.iter().find(|v| v.abs() > 1.0) {
                     return Err(InputError::OutOfRange {
                         msg: MSG,
-                        what: format!("velocity {v} is outside -1..1 (a fraction of the maximum)"),
+                        what: format!(
+                            "velocity {} is outside -1..1 (a fraction of the maximum)",
+                            armlab::error::Short(*v)
+                        ),
                     });
                 }
                 let st = self
@@ -301,8 +304,11 @@ impl<B: ArmBackend> Bridge<B> {
                 for (k, &i) in idx.iter().enumerate() {
                     v[i] = m.velocities[k] * self.limits.max_velocity[i] * st.override_factor;
                 }
+                // A positive duration is held at most 10 s; zero, negative or NaN takes the
+                // default hold (the checked conversion cannot panic whatever the message says).
                 let hold = if m.duration > 0.0 {
-                    Duration::from_secs_f64(m.duration.min(10.0))
+                    armlab::seconds::duration_from_secs("duration", m.duration.min(10.0), 0.0..=10.0)
+                        .unwrap_or(self.default_jog_hold)
                 } else {
                     self.default_jog_hold
                 };

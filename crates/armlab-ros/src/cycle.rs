@@ -62,7 +62,9 @@ impl Problem {
 impl NodeCycle {
     /// A cycle at `rate_hz` publishing the TF tree of `robot` (the node's robot, e.g.
     /// [`NodeOptions::robot`](crate::NodeOptions::robot); if its TF tree cannot be built, the
-    /// reason is logged and no TF is published).
+    /// reason is logged and no TF is published). `rate_hz` is taken within `0.1..=1000` Hz (the
+    /// range the CLI checks; a value outside is clamped into it, NaN is 20 Hz), so no rate
+    /// makes the period's conversion panic.
     pub fn new(
         rate_hz: f64,
         robot: &armlab::tree::RigidBodyTree,
@@ -75,7 +77,13 @@ impl NodeCycle {
                 None
             }
         };
-        let period = Duration::from_secs_f64(1.0 / rate_hz);
+        let rate_hz = if rate_hz.is_nan() {
+            20.0
+        } else {
+            rate_hz.clamp(0.1, 1000.0)
+        };
+        let period = armlab::seconds::duration_from_secs("period", 1.0 / rate_hz, 1e-3..=10.0)
+            .unwrap_or(Duration::from_millis(50));
         let now = Instant::now();
         NodeCycle {
             period,

@@ -14,7 +14,6 @@
 use crate::builtin_meshes::{builtin_index, BUILTIN_MESHES};
 pub use crate::resolve::MAX_MESH_BYTES;
 use armlab::Shape;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -84,35 +83,25 @@ pub enum MeshError {
     },
 }
 
-/// Reads a whole file of at most `max` bytes: only a regular file is opened (checked before
-/// opening, so a FIFO or device is never opened, and again on the open file), and a file larger
-/// than `max` (or one that grows past it while being read) is an error.
+/// Reads a whole file of at most `max` bytes through the one bounded reader,
+/// [`armlab_io::read_bounded`]: only a regular file is opened (checked before opening, so a
+/// FIFO or device is never opened, and again on the open file, opened non-blocking), and a
+/// file larger than `max` (or one that grows past it while being read) is an error. The
+/// errors keep this function's `std::io::Error` form: `InvalidInput` "not a regular file",
+/// `InvalidData` "N bytes, more than MAX", or the I/O error itself.
 pub fn read_bounded(path: &Path, max: u64) -> std::io::Result<Vec<u8>> {
     use std::io::{Error, ErrorKind};
-    let not_regular = || Error::new(ErrorKind::InvalidInput, "not a regular file");
-    let too_large = |n: u64| {
-        Error::new(
+    armlab_io::read_bounded(path, max).map_err(|e| match e {
+        armlab_io::Error::NotRegularFile { .. } => {
+            Error::new(ErrorKind::InvalidInput, "not a regular file")
+        }
+        armlab_io::Error::TooLarge { size, .. } => Error::new(
             ErrorKind::InvalidData,
-            format!("{n} bytes, more than {max}"),
-        )
-    };
-    let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        return Err(not_regular());
-    }
-    if meta.len() > max {
-        return Err(too_large(meta.len()));
-    }
-    let file = std::fs::File::open(path)?;
-    if !file.metadata()?.is_file() {
-        return Err(not_regular());
-    }
-    let mut buf = Vec::with_capacity(meta.len() as usize);
-    file.take(max.saturating_add(1)).read_to_end(&mut buf)?;
-    if buf.len() as u64 > max {
-        return Err(too_large(buf.len() as u64));
-    }
-    Ok(buf)
+            format!("{size} bytes, more than {max}"),
+        ),
+        armlab_io::Error::Read { error, .. } => error,
+        other => Error::other(other.to_string()),
+    })
 }
 
 /// The reader `mesh-loader` gets for files a mesh names (an OBJ's material library): none is

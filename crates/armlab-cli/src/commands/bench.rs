@@ -89,20 +89,10 @@ impl InitialGuess {
     }
 }
 
-/// The most poses `--poses` reads.
-pub const MAX_POSES: usize = 1_000_000;
-/// The largest `--poses` file, bytes.
-pub const MAX_POSES_BYTES: u64 = 256 << 20;
+pub use super::bench_poses::{MAX_POSES, MAX_POSES_BYTES};
 
-/// The peer-bench kit's pose file.
-#[derive(serde::Deserialize)]
-struct PosesFile {
-    q: Vec<Vec<f64>>,
-    #[serde(rename = "T")]
-    t: Vec<Vec<Vec<f64>>>,
-}
-
-/// Reads a `--poses` file: its configurations and its targets (checked rigid), the first
+/// Reads a `--poses` file (streamed, shapes and counts checked as it is parsed:
+/// [`super::bench_poses`]): its configurations and its targets (checked rigid), the first
 /// `limit` of them.
 fn read_poses(
     path: &std::path::Path,
@@ -110,49 +100,42 @@ fn read_poses(
     limit: Option<usize>,
 ) -> Result<(Vec<Vec<f64>>, Vec<Pose>)> {
     let shown = path.display();
-    let bytes = armlab_io::read_bounded(path, MAX_POSES_BYTES)?;
-    let file: PosesFile = serde_json::from_slice(&bytes).map_err(|e| {
-        anyhow::anyhow!(
-            "{shown}: not a poses file ({e}); expected {{\"q\": [[..]], \"T\": [[[4x4]]]}}"
-        )
-    })?;
-    if file.q.len() != file.t.len() {
+    let nq = model.nq();
+    let keep = limit.unwrap_or(MAX_POSES);
+    let mut reader = std::io::BufReader::new(armlab_io::open_bounded(path, MAX_POSES_BYTES)?);
+    let file = match super::bench_poses::parse(&mut reader, nq, keep) {
+        Ok(f) => f,
+        Err(e) => {
+            if reader.get_ref().exceeded() {
+                return Err(reader.get_ref().error(e.into()).into());
+            }
+            bail!(
+                "{shown}: not a poses file ({e}); expected {{\"q\": [[..]], \"T\": [[[4x4]]]}}"
+            )
+        }
+    };
+    if file.count_q != file.count_t {
         bail!(
             "{shown}: {} configurations but {} targets",
-            file.q.len(),
-            file.t.len()
+            file.count_q,
+            file.count_t
         );
     }
-    if file.q.is_empty() {
+    if file.count_q == 0 {
         bail!("{shown}: no poses");
     }
-    if file.q.len() > MAX_POSES {
-        bail!("{shown}: {} poses, at most {MAX_POSES}", file.q.len());
-    }
-    let n = limit.unwrap_or(file.q.len()).min(file.q.len());
-    let nq = model.nq();
+    let n = keep.min(file.count_q);
     let mut targets = Vec::with_capacity(n);
-    for (k, (q, t)) in file.q.iter().zip(&file.t).take(n).enumerate() {
-        if q.len() != nq {
-            bail!(
-                "{shown}: q[{k}] has {} values, the robot has {nq} joints",
-                q.len()
-            );
-        }
-        if let Some(v) = q.iter().find(|v| !v.is_finite()) {
-            bail!("{shown}: q[{k}] has the value {v}");
-        }
-        if t.len() != 4 || t.iter().any(|row| row.len() != 4) {
-            bail!("{shown}: T[{k}] is not 4 rows of 4 numbers");
-        }
-        let m = nalgebra::Matrix4::from_fn(|r, c| t[r][c]);
+    for (k, t) in file.t.chunks_exact(16).take(n).enumerate() {
+        let m = nalgebra::Matrix4::from_row_slice(t);
         targets.push(armlab::spatial::tform_to_pose(
             &m,
             &format!("{shown}: T[{k}]"),
         )?);
     }
-    let mut configs = file.q;
-    configs.truncate(n);
+    let configs = (0..n)
+        .map(|k| file.q[k * nq..(k + 1) * nq].to_vec())
+        .collect();
     Ok((configs, targets))
 }
 

@@ -264,16 +264,10 @@ pub fn parse_constraints(model: &Model, text: &str, file: &str) -> Result<Vec<Co
     Ok(out)
 }
 
-/// Reads the constraint file, bounded by [`MAX_FILE_BYTES`].
+/// Reads the constraint file: a regular file (never a FIFO, device or folder) of at most
+/// [`MAX_FILE_BYTES`] bytes of UTF-8 text, through the one bounded reader.
 fn read_file(path: &str) -> Result<String> {
-    let meta = std::fs::metadata(path).with_context(|| format!("cannot read {path}"))?;
-    if meta.len() > MAX_FILE_BYTES {
-        bail!(
-            "{path}: {} bytes, larger than the {MAX_FILE_BYTES} bytes a constraint file may have",
-            meta.len()
-        );
-    }
-    std::fs::read_to_string(path).with_context(|| format!("cannot read {path}"))
+    Ok(armlab_io::read_bounded_text(path, MAX_FILE_BYTES)?)
 }
 
 /// Runs the command.
@@ -302,10 +296,30 @@ pub fn run(a: Args) -> Result<()> {
         } = w
         {
             eprintln!(
-                "warning: initial guess of joint '{}' ({given}) is outside its bounds; clamped to {clamped}",
-                names[*index]
+                "warning: initial guess of joint '{}' ({}) is outside its bounds; clamped to {}",
+                names[*index],
+                armlab::error::Short(*given),
+                armlab::error::Short(*clamped)
             );
         }
+    }
+    // A violation that overflowed (a target 1e308 m away) is refused, not printed as inf or
+    // written as JSON null where the schema says number.
+    for (i, v) in violations.as_slice().iter().enumerate() {
+        if !v.violation.is_finite() {
+            bail!(
+                "{}: constraints[{i}] ({}): its violation overflows (is not finite): targets and bounds must be within reach of a finite distance",
+                a.constraints,
+                v.kind.as_str()
+            );
+        }
+    }
+    if let Some(x) = sol.config.iter().find(|x| !x.is_finite()) {
+        bail!(
+            "{}: the solver returned a non-finite joint value ({})",
+            a.constraints,
+            armlab::error::Short(*x)
+        );
     }
     let r = &sol.report;
     if a.json {

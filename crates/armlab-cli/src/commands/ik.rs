@@ -139,8 +139,10 @@ pub fn run(a: Args) -> Result<()> {
         } = w
         {
             eprintln!(
-                "warning: initial guess of joint '{}' ({given}) is outside its limits; clamped to {clamped}",
-                names[*index]
+                "warning: initial guess of joint '{}' ({}) is outside its limits; clamped to {}",
+                names[*index],
+                armlab::error::Short(*given),
+                armlab::error::Short(*clamped)
             );
         }
     }

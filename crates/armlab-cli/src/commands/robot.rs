@@ -422,9 +422,7 @@ pub fn run(a: Args) -> Result<()> {
         Action::Follow { file } => {
             // Bounded: a regular file of at most MAX_TRAJECTORY_BYTES (a 100,000-point list is
             // about 10 MB).
-            let bytes = armlab_io::read_bounded(file, MAX_TRAJECTORY_BYTES)?;
-            let text = String::from_utf8(bytes)
-                .map_err(|e| anyhow::anyhow!("{}: not UTF-8 text ({e})", file.display()))?;
+            let text = armlab_io::read_bounded_text(file, MAX_TRAJECTORY_BYTES)?;
             Plan::Follow(read_trajectory(file, &text)?)
         }
         Action::Move {
@@ -487,7 +485,12 @@ pub fn run(a: Args) -> Result<()> {
         Plan::Jog(v, secs) => {
             prepare(&mut d)?;
             let start = d.positions()?;
-            let r = d.jog(&v, Duration::from_secs_f64(secs), &mut progress_printer())?;
+            let t = armlab::seconds::duration_from_secs(
+                "--duration",
+                secs,
+                0.0..=armlab_robot::driver::Plan::MAX_DURATION_S,
+            )?;
+            let r = d.jog(&v, t, &mut progress_printer())?;
             // The jog's own end point: start + v * (duration - ramp).
             let ramp = d.config().ramp.as_secs_f64().min(secs / 2.0);
             let end: Joints = std::array::from_fn(|i| start[i] + v[i] * (secs - ramp));

@@ -201,12 +201,10 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
             .context("installing the Ctrl-C handler")?;
     }
     if let Some(d) = a.duration {
-        if !(d.is_finite() && d >= 0.0) {
-            bail!("--duration {d} must be a non-negative number of seconds");
-        }
+        let d = armlab::seconds::duration_from_secs("--duration", d, 0.0..=MAX_DURATION_S)?;
         let s = stop.clone();
         std::thread::spawn(move || {
-            std::thread::sleep(std::time::Duration::from_secs_f64(d));
+            std::thread::sleep(d);
             s.store(true, Ordering::Relaxed);
         });
     }

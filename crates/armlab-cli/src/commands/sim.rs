@@ -1,10 +1,17 @@
 //! `armlab sim [--listen ADDR]`: a simulated Mover6 behind a socketcand server.
 //!
 //! Several clients are served at once, each on its own thread, all on the one arm (like
-//! several masters on one CAN bus; each client gets the replies to its own frames). A client
-//! has [`HANDSHAKE_TIMEOUT`] to finish the socketcand handshake and is dropped otherwise, and
-//! at most [`MAX_CLIENTS`] are connected at a time (more are refused with `< error .. >`), so
-//! a silent client never locks the others out.
+//! several masters on one CAN bus; each client gets the replies to its own frames). Bounds, so
+//! that silent or hostile clients never lock the others out:
+//!
+//! - a client has [`HANDSHAKE_TIMEOUT`] to finish the socketcand handshake and is dropped
+//!   otherwise; at most [`MAX_PENDING`] are in the handshake at a time, counted apart from the
+//!   served ones, so clients that connect and never finish hold no served place;
+//! - at most [`MAX_CLIENTS`] are served at a time (more are refused with `< error .. >`), and a
+//!   served client that sends no frame for `--idle-timeout-ms` (default 10 s; a driver sends
+//!   one every cycle) is dropped, giving its place up;
+//! - a client that stops reading fails its writes after
+//!   [`WRITE_TIMEOUT`](armlab_robot::transport::socketcand::WRITE_TIMEOUT) and is dropped.
 
 use anyhow::{Context, Result};
 use armlab::robots::MOVER6_NUM_JOINTS;
@@ -19,8 +26,14 @@ use std::time::Duration;
 /// Time a client has to finish the socketcand handshake.
 pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(2);
 
-/// Most clients connected at once.
+/// Most clients served at once (after the handshake).
 pub const MAX_CLIENTS: usize = 8;
+
+/// Most clients in the handshake at once.
+pub const MAX_PENDING: usize = 32;
+
+/// Valid `--idle-timeout-ms` values.
+pub const IDLE_TIMEOUT_MS_RANGE: std::ops::RangeInclusive<u64> = 100..=3_600_000;
 
 /// Valid `--watchdog-ms` values.
 pub const WATCHDOG_MS_RANGE: std::ops::RangeInclusive<u64> = 1..=60_000;
@@ -48,6 +61,10 @@ pub struct Args {
     /// Watchdog, milliseconds, 1..=60000.
     #[arg(long, default_value_t = 50)]
     pub watchdog_ms: u64,
+    /// A served client that sends no frame for this long is dropped, milliseconds,
+    /// 100..=3600000.
+    #[arg(long, default_value_t = 10_000)]
+    pub idle_timeout_ms: u64,
     /// Exit after the first client (that finished the handshake) disconnects.
     #[arg(long)]
     pub once: bool,
@@ -68,6 +85,14 @@ pub fn run(a: Args) -> Result<()> {
         WATCHDOG_MS_RANGE.start(),
         WATCHDOG_MS_RANGE.end()
     );
+    anyhow::ensure!(
+        IDLE_TIMEOUT_MS_RANGE.contains(&a.idle_timeout_ms),
+        "--idle-timeout-ms: {} is outside {}..={} ms",
+        a.idle_timeout_ms,
+        IDLE_TIMEOUT_MS_RANGE.start(),
+        IDLE_TIMEOUT_MS_RANGE.end()
+    );
+    let idle = Duration::from_millis(a.idle_timeout_ms);
     let base = SimConfig::mover6();
     let mut q = [0.0; MOVER6_NUM_JOINTS];
     if let Some(s) = &a.start {
@@ -127,6 +152,7 @@ pub fn run(a: Args) -> Result<()> {
     let arm = Arc::new(Mutex::new(arm));
     let clock = Arc::new(RealClock::new());
     let active = Arc::new(AtomicUsize::new(0));
+    let pending_n = Arc::new(AtomicUsize::new(0));
     let (done_tx, done_rx) = mpsc::channel::<Result<()>>();
     let json = a.json;
     std::thread::spawn(move || loop {
@@ -140,18 +166,30 @@ pub fn run(a: Args) -> Result<()> {
         };
         if active.load(Ordering::SeqCst) >= MAX_CLIENTS {
             eprintln!(
-                "warning: client {} refused: {MAX_CLIENTS} clients are connected",
+                "warning: client {} refused: {MAX_CLIENTS} clients are served",
                 pending.peer()
             );
             pending.refuse("too many clients");
             continue;
         }
-        active.fetch_add(1, Ordering::SeqCst);
-        let (arm, clock, active, done) =
-            (arm.clone(), clock.clone(), active.clone(), done_tx.clone());
+        if pending_n.load(Ordering::SeqCst) >= MAX_PENDING {
+            eprintln!(
+                "warning: client {} refused: {MAX_PENDING} clients are in the handshake",
+                pending.peer()
+            );
+            pending.refuse("too many clients in the handshake");
+            continue;
+        }
+        pending_n.fetch_add(1, Ordering::SeqCst);
+        let (arm, clock, active, pending_n, done) = (
+            arm.clone(),
+            clock.clone(),
+            active.clone(),
+            pending_n.clone(),
+            done_tx.clone(),
+        );
         std::thread::spawn(move || {
-            let r = serve_client(pending, &arm, &clock, json);
-            active.fetch_sub(1, Ordering::SeqCst);
+            let r = serve_client(pending, &arm, &clock, json, idle, &pending_n, &active);
             if let Some(r) = r {
                 let _ = done.send(r);
             }
@@ -166,25 +204,44 @@ pub fn run(a: Args) -> Result<()> {
     }
 }
 
-/// Handshake, serve, then print the sim state. `None` if the handshake failed (a warning is
+/// Handshake (counted in `pending`), serve (counted in `active`), then print the sim state.
+/// `None` if the handshake failed or every served place was taken meanwhile (a warning is
 /// printed and the client does not count as served).
 fn serve_client(
     pending: armlab_robot::transport::socketcand::PendingClient,
     arm: &Mutex<SimArm>,
     clock: &RealClock,
     json: bool,
+    idle: Duration,
+    pending_n: &AtomicUsize,
+    active: &AtomicUsize,
 ) -> Option<Result<()>> {
     let peer = pending.peer().to_string();
-    let mut conn = match pending.handshake(HANDSHAKE_TIMEOUT) {
+    let shaken = pending.handshake(HANDSHAKE_TIMEOUT);
+    pending_n.fetch_sub(1, Ordering::SeqCst);
+    let mut conn = match shaken {
         Ok(c) => c,
         Err(e) => {
             eprintln!("warning: {e}");
             return None;
         }
     };
+    if active.fetch_add(1, Ordering::SeqCst) >= MAX_CLIENTS {
+        active.fetch_sub(1, Ordering::SeqCst);
+        eprintln!("warning: client {peer} dropped: {MAX_CLIENTS} clients are served");
+        return None;
+    }
+    /// Gives the served place back however the session ends.
+    struct Place<'a>(&'a AtomicUsize);
+    impl Drop for Place<'_> {
+        fn drop(&mut self) {
+            self.0.fetch_sub(1, Ordering::SeqCst);
+        }
+    }
+    let _place = Place(active);
     eprintln!("client {peer} connected");
     let stop = AtomicBool::new(false);
-    let outcome = sim::serve(arm, &mut conn, clock, &stop);
+    let outcome = sim::serve_idle(arm, &mut conn, clock, &stop, idle);
     let state = {
         let mut g = arm.lock().unwrap_or_else(|e| e.into_inner());
         g.advance(armlab_robot::clock::Clock::now(clock));
@@ -197,6 +254,9 @@ fn serve_client(
     match outcome {
         Ok(ServeOutcome::Closed(_)) | Ok(ServeOutcome::Stopped) => {
             eprintln!("client {peer} disconnected")
+        }
+        Ok(ServeOutcome::Idle(d)) => {
+            eprintln!("client {peer} dropped: no frame for {} ms", d.as_millis())
         }
         Err(e) => eprintln!("warning: client {peer}: {e}"),
     }

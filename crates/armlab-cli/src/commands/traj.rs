@@ -9,6 +9,7 @@ use armlab::traj::{
     bsplinepolytraj, cubicpolytraj, quinticpolytraj, trapveltraj, trapveltraj_limits, CubicOptions,
     QuinticOptions, Trajectory, TrapLimits, TrapParam, TrapvelOptions,
 };
+use armlab::error::{Fixed, Short};
 use armlab::Model;
 use nalgebra::DMatrix;
 use std::fmt::Write;
@@ -108,11 +109,12 @@ fn check_limits(model: &Model, wpts: &DMatrix<f64>) -> Result<()> {
             let v = wpts[(i, k)];
             if v < lo[i] || v > hi[i] {
                 bail!(
-                    "--waypoints, waypoint {}: joint '{}' = {v} rad is outside its limits [{}, {}] rad",
+                    "--waypoints, waypoint {}: joint '{}' = {} rad is outside its limits [{}, {}] rad",
                     k + 1,
                     names[i],
-                    lo[i],
-                    hi[i]
+                    Short(v),
+                    Short(lo[i]),
+                    Short(hi[i])
                 );
             }
         }
@@ -142,14 +144,18 @@ fn check_increasing(t: &[f64]) -> Result<()> {
             bail!(
                 "--times: time {} ({}) is not after time {} ({})",
                 i + 1,
-                t[i],
+                Short(t[i]),
                 i,
-                t[i - 1]
+                Short(t[i - 1])
             );
         }
     }
     Ok(())
 }
+
+/// The largest `--times` magnitude, seconds (about 32 years): any larger span is no joint
+/// trajectory, and sums of such times stay far from overflow.
+pub const MAX_TIME_S: f64 = 1e9;
 
 fn linspace(a: f64, b: f64, m: usize) -> Vec<f64> {
     (0..m)
@@ -175,6 +181,16 @@ fn compute(a: &Args, model: &Model, wpts: &DMatrix<f64>) -> Result<Trajectory> {
         .as_deref()
         .map(|t| common::parse_numbers(t, "--times"))
         .transpose()?;
+    if let Some(t) = &times {
+        if let Some(x) = t.iter().find(|x| x.abs() > MAX_TIME_S) {
+            bail!(
+                "--times: {} is outside {}..={} s",
+                Short(*x),
+                Short(-MAX_TIME_S),
+                Short(MAX_TIME_S)
+            );
+        }
+    }
     let default_times = || (0..p).map(|k| k as f64).collect::<Vec<f64>>();
     Ok(match a.kind {
         Kind::Trapvel => match (&a.max_acceleration, &times) {
@@ -212,7 +228,7 @@ fn compute(a: &Args, model: &Model, wpts: &DMatrix<f64>) -> Result<Trajectory> {
                     },
                 )?;
                 if let Some(t) = t {
-                    // Shift to the first waypoint's time.
+                    // Shift to the first waypoint's time (both within MAX_TIME_S: finite).
                     tr.t.iter_mut().for_each(|x| *x += t[0]);
                 }
                 tr
@@ -306,8 +322,10 @@ pub fn run(a: Args) -> Result<()> {
         if let Some(v) = v {
             if peak[i].0 > v * (1.0 + 1e-9) {
                 eprintln!(
-                    "warning: joint '{}' reaches {:.6} rad/s, above its speed limit {:.6} rad/s",
-                    names[i], peak[i].0, v
+                    "warning: joint '{}' reaches {} rad/s, above its speed limit {} rad/s",
+                    names[i],
+                    Fixed(peak[i].0, 6),
+                    Fixed(*v, 6)
                 );
             }
         }
@@ -354,15 +372,21 @@ pub fn run(a: Args) -> Result<()> {
     }
     let (t0, t1) = (tr.t[0], tr.t[tr.t.len() - 1]);
     println!(
-        "{} trajectory: {} waypoints, {} samples from {t0} s to {t1} s ({} s)",
+        "{} trajectory: {} waypoints, {} samples from {} s to {} s ({} s)",
         kind_name(a.kind),
         wpts.ncols(),
         tr.t.len(),
-        t1 - t0
+        Short(t0),
+        Short(t1),
+        Short(t1 - t0)
     );
     println!("{:<12} {:>14} {:>14}", "joint", "peak |qd|", "peak |qdd|");
     for (i, name) in names.iter().enumerate() {
-        println!("{name:<12} {:>14.6} {:>14.6}", peak[i].0, peak[i].1);
+        println!(
+            "{name:<12} {:>14} {:>14}",
+            Fixed(peak[i].0, 6).to_string(),
+            Fixed(peak[i].1, 6).to_string()
+        );
     }
     for (what, p) in [("csv", &a.csv), ("plot", &a.plot)] {
         if let Some(p) = p {

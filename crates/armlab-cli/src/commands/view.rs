@@ -62,6 +62,7 @@ pub fn run(a: Args) -> Result<()> {
         marker_body: a.marker_body,
         backend,
         allow_motion: a.allow_motion,
+        limits: armlab_view::ServerLimits::default(),
     };
     armlab_view::server::serve_until_ctrl_c(model, opts, |v: &Viewer| {
         println!("{}", v.url());

@@ -3,6 +3,7 @@
 
 mod cli_core;
 mod common;
+mod hardening;
 mod hostile_args;
 mod ik_cli;
 mod limits;

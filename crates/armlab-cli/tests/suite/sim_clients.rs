@@ -26,16 +26,26 @@ impl Drop for Sim {
 }
 
 fn start() -> Sim {
+    start_with(&[])
+}
+
+fn start_with(extra: &[&str]) -> Sim {
     let mut child = Process::new(BIN)
         .args(["sim", "--listen", "127.0.0.1:0", "--json"])
+        .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    out.read_line(&mut line).unwrap();
+    // Keep reading: the sim prints its state after each client, and a closed stdout would
+    // end it.
+    std::thread::spawn(move || {
+        let mut sink = Vec::new();
+        let _ = out.read_to_end(&mut sink);
+    });
     let v: serde_json::Value = serde_json::from_str(&line).unwrap();
     let addr = v["listening"].as_str().unwrap().to_string();
     Sim { child, addr }
@@ -89,6 +99,86 @@ fn several_clients_are_served_at_once() {
     ping(&sim.addr);
 }
 
+/// The bounded load test of issue 30: eight clients that finish the handshake and go silent
+/// fill every served place, and clients that connect and never shake hands keep coming; a
+/// real client is still served once the silent ones pass the idle timeout, and the silent
+/// ones see their streams end. Loopback only; every loop bounded in count and time.
+#[test]
+fn silent_clients_give_their_places_up() {
+    let sim = start_with(&["--idle-timeout-ms", "1500"]);
+    let t0 = Instant::now();
+    let silent: Vec<SocketcandClient> = (0..8)
+        .map(|_| SocketcandClient::connect(&sim.addr, "can0", Duration::from_secs(3)).unwrap())
+        .collect();
+    // Full: a ninth is refused at once with an error element (the sim counts a client as
+    // served just after its handshake: give it a moment).
+    std::thread::sleep(Duration::from_millis(100));
+    let mut ninth = TcpStream::connect(&sim.addr).unwrap();
+    ninth
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    let mut buf = Vec::new();
+    let _ = ninth.read_to_end(&mut buf);
+    assert!(
+        String::from_utf8_lossy(&buf).contains("too many clients"),
+        "{}",
+        String::from_utf8_lossy(&buf)
+    );
+    // Twelve clients that never shake hands, reconnecting, for two seconds (bounded).
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let addr = sim.addr.clone();
+    let s2 = stop.clone();
+    let churn = std::thread::spawn(move || {
+        let mut opened = 0usize;
+        let until = Instant::now() + Duration::from_secs(2);
+        while Instant::now() < until && !s2.load(std::sync::atomic::Ordering::SeqCst) {
+            let conns: Vec<TcpStream> = (0..12)
+                .filter_map(|_| TcpStream::connect(&addr).ok())
+                .collect();
+            opened += conns.len();
+            std::thread::sleep(Duration::from_millis(300));
+            drop(conns);
+        }
+        opened
+    });
+    // The silent ones pass the 1.5 s idle timeout and are dropped: a real client gets in
+    // within a few seconds despite the churn.
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let served = loop {
+        if let Ok(mut c) = SocketcandClient::connect(&sim.addr, "can0", Duration::from_secs(2)) {
+            let f = CanFrame::new(ids::command(1), &Command::Ping.encode()).unwrap();
+            c.send(&f).unwrap();
+            let until = Instant::now() + Duration::from_secs(3);
+            let mut acked = false;
+            while Instant::now() < until && !acked {
+                if let Ok(Some(r)) = c.recv(Duration::from_millis(200)) {
+                    acked = r.id() == ids::ack(1);
+                }
+            }
+            if acked {
+                break true;
+            }
+        }
+        if Instant::now() > deadline {
+            break false;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    let opened = churn.join().unwrap();
+    assert!(served, "no client served within 15 s (churn opened {opened})");
+    assert!(t0.elapsed() < Duration::from_secs(30));
+    // Each silent client's stream was closed by the sim.
+    for mut c in silent {
+        let mut closed = false;
+        let until = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < until && !closed {
+            closed = matches!(c.recv(Duration::from_millis(200)), Err(_));
+        }
+        assert!(closed, "a silent client is still connected");
+    }
+}
+
 #[test]
 fn unusable_options_are_refused() {
     let e = fails(&["sim", "--watchdog-ms", "0"]);
@@ -101,6 +191,11 @@ fn unusable_options_are_refused() {
     let e = fails(&["sim", "--start", "0,3,0,0,0,0"]);
     assert!(
         e.contains("joint 2") && e.contains("outside its limits"),
+        "{e}"
+    );
+    let e = fails(&["sim", "--idle-timeout-ms", "10"]);
+    assert!(
+        e.contains("--idle-timeout-ms") && e.contains("100..=3600000"),
         "{e}"
     );
     let e = fails(&["sim", "--degrees", "--start", "0,0,0,0,0,400"]);

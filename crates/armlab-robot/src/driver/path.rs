@@ -197,12 +197,17 @@ fn peak_speed(a: &Knot, b: &Knot, i: usize) -> f64 {
 
 /// `armlab traj --json`'s form: sample times, and per sample the joints and (optionally) the
 /// velocities; accelerations (`qdd`) and anything else are ignored.
+/// `armlab traj --json`'s document; any field other than these four is refused.
 #[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Sampled {
     t: Vec<f64>,
     q: Vec<Vec<f64>>,
     #[serde(default)]
     qd: Option<Vec<Vec<f64>>>,
+    /// Written by `armlab traj --json`, not used.
+    #[serde(default, rename = "qdd")]
+    _qdd: Option<serde::de::IgnoredAny>,
 }
 
 fn joints_of(v: &[f64], what: &str, k: usize) -> Result<Joints> {
@@ -220,6 +225,9 @@ fn joints_of(v: &[f64], what: &str, k: usize) -> Result<Joints> {
 ///   [`TrajectoryPoint`]);
 /// - an object `{"t": [..], "q": [[6 numbers], ..], "qd": [[..], ..]?, "qdd": ..}`, the output
 ///   of `armlab traj --json`: point `k` is `t[k]`, `q[k]`, `qd[k]` (`qdd` is not used).
+///
+/// A field neither form has (`"qdd"` aside, which the object form may carry) is refused, so a
+/// misspelt `"qd"` is an error rather than a silently linear motion.
 ///
 /// Errors are [`RobotError::InvalidRequest`] with the JSON parser's line and column, or the
 /// field and sample that has the wrong length. Times and limits are checked later, by

@@ -7,8 +7,10 @@ use crate::protocol::NUM_JOINTS;
 /// A point of a timed joint trajectory.
 ///
 /// JSON (the `armlab robot follow --file` list form): `{"time_s": t, "q": [6 numbers]}`,
-/// optionally with `"qd": [6 numbers]`.
+/// optionally with `"qd": [6 numbers]`; any other field is refused (a misspelt `"qd"` would
+/// otherwise silently make the motion linear).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrajectoryPoint {
     /// Time from the start of the motion, seconds.
     pub time_s: f64,

@@ -86,23 +86,48 @@ pub enum ServeOutcome {
     Closed(String),
     /// The stop flag was set.
     Stopped,
+    /// No frame arrived for the idle timeout given to [`serve_idle`]: the peer was dropped.
+    Idle(Duration),
 }
 
 /// Runs `arm` in real time behind `transport` until the peer goes away or `stop` is set:
 /// every frame received is handled at `clock`'s time and its replies are sent back.
 /// Malformed frames or elements are recorded in the arm's dump and skipped; only a closed or
-/// failed transport ends the loop.
+/// failed transport ends the loop. No idle timeout: see [`serve_idle`] for a server.
 pub fn serve<T: Transport, C: Clock>(
     arm: &Mutex<SimArm>,
     transport: &mut T,
     clock: &C,
     stop: &AtomicBool,
 ) -> Result<ServeOutcome> {
+    serve_idle(arm, transport, clock, stop, Duration::MAX)
+}
+
+/// [`serve`], and the peer is dropped ([`ServeOutcome::Idle`]) once no frame (a malformed one
+/// counts, a socketcand `< echo >` does not) has arrived for `idle` on `clock`: a connected
+/// client that stays silent gives its place up instead of holding it for good. A driver
+/// sends a frame every control cycle (at most 50 ms apart), so any idle timeout above a few
+/// hundred milliseconds never drops a working one.
+pub fn serve_idle<T: Transport, C: Clock>(
+    arm: &Mutex<SimArm>,
+    transport: &mut T,
+    clock: &C,
+    stop: &AtomicBool,
+    idle: Duration,
+) -> Result<ServeOutcome> {
+    let mut last_heard = clock.now();
     loop {
         if stop.load(Ordering::Relaxed) {
             return Ok(ServeOutcome::Stopped);
         }
-        match transport.recv(Duration::from_millis(5)) {
+        let got = transport.recv(Duration::from_millis(5));
+        let now = clock.now();
+        if !matches!(got, Ok(None)) {
+            last_heard = now;
+        } else if now.saturating_sub(last_heard) >= idle {
+            return Ok(ServeOutcome::Idle(idle));
+        }
+        match got {
             Ok(Some(frame)) => {
                 let replies = {
                     let mut a = arm.lock().unwrap_or_else(|e| e.into_inner());

@@ -41,4 +41,4 @@ mod arm;
 mod link;
 
 pub use arm::{JointModule, SimArm, SimConfig, SimState};
-pub use link::{serve, ServeOutcome, SimLink};
+pub use link::{serve, serve_idle, ServeOutcome, SimLink};

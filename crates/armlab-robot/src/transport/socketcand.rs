@@ -28,6 +28,11 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 /// Longest element accepted; longer input without `>` is discarded as garbage.
 pub const MAX_ELEMENT: usize = 512;
 
+/// Longest a write may wait for the peer to take the bytes: a peer that stops reading (its
+/// receive buffer full) fails the write with [`RobotError::Closed`] after this, instead of
+/// blocking the writer (a sim client thread, a driver cycle) for good.
+pub const WRITE_TIMEOUT: Duration = Duration::from_secs(2);
+
 /// Formats a frame the way a client sends it: `< send 010 2 01 CC >`.
 pub fn format_send(frame: &CanFrame) -> String {
     let mut s = format!("< send {:03X} {:X} ", frame.id(), frame.data().len());
@@ -240,6 +245,9 @@ impl Elements {
         stream
             .set_nodelay(true)
             .map_err(|e| io(&peer, "set_nodelay", e))?;
+        stream
+            .set_write_timeout(Some(WRITE_TIMEOUT))
+            .map_err(|e| io(&peer, "set_write_timeout", e))?;
         Ok(Elements {
             stream,
             split: ElementSplitter::new(),
@@ -295,6 +303,12 @@ impl Elements {
             Err(e) if matches!(e.kind(), ErrorKind::ConnectionReset | ErrorKind::BrokenPipe) => {
                 Err(RobotError::Closed(format!(
                     "socketcand peer {}: {e}",
+                    self.peer
+                )))
+            }
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
+                Err(RobotError::Closed(format!(
+                    "socketcand peer {} took nothing for {WRITE_TIMEOUT:?} (it stopped reading)",
                     self.peer
                 )))
             }

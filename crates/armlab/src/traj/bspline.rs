@@ -1,7 +1,7 @@
 //! `bsplinepolytraj`: a clamped uniform cubic B-spline from control points.
 
 use super::error::{check_finite_matrix, check_increasing, check_samples, TrajError};
-use super::{PiecewisePolynomial, Trajectory};
+use super::Trajectory;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
@@ -105,7 +105,7 @@ pub fn bsplinepolytraj(
             }
         }
     }
-    let pp = PiecewisePolynomial::new(breaks, n, 4, coefs)?;
+    let pp = super::error::computed_pp(breaks, n, 4, coefs)?;
     super::error::finite(Trajectory::sample(pp, t_samples))
 }
 

@@ -213,3 +213,23 @@ pub(crate) fn finite(tr: super::Trajectory) -> Result<super::Trajectory, crate::
     }
     Ok(tr)
 }
+
+/// A generator's piecewise polynomial from its computed coefficients: a coefficient that
+/// overflowed (segments so short or so long that a velocity or acceleration passes `f64::MAX`)
+/// is [`TrajError::NonFiniteResult`], not the "bad coefficient" a caller's own polynomial
+/// would get.
+pub(crate) fn computed_pp(
+    breaks: Vec<f64>,
+    dims: usize,
+    order: usize,
+    coefs: Vec<f64>,
+) -> Result<super::PiecewisePolynomial, crate::Error> {
+    if coefs.iter().any(|c| !c.is_finite()) {
+        return Err(TrajError::NonFiniteResult {
+            what: "q",
+            sample: 1,
+        }
+        .into());
+    }
+    Ok(super::PiecewisePolynomial::new(breaks, dims, order, coefs)?)
+}

@@ -7,7 +7,7 @@
 //! may be given a new target at any cycle (the new motion starts from the current state).
 
 use super::error::{check_finite_slice, check_positive, TrajError, MAX_SAMPLES};
-use super::{PiecewisePolynomial, Trajectory};
+use super::Trajectory;
 use crate::error::Result;
 use rsruckig::prelude::{
     DataArrayOrVec, InputParameter, OutputParameter, Ruckig, RuckigResult, ThrowErrorHandler,
@@ -226,7 +226,7 @@ pub fn jerk_limited_traj(
             coefs[at..at + 4].copy_from_slice(&[j[i] / 6.0, 0.5 * a[i], v[i], p[i]]);
         }
     }
-    let pp = PiecewisePolynomial::new(merged, n, 4, coefs)?;
+    let pp = super::error::computed_pp(merged, n, 4, coefs)?;
     let mut t: Vec<f64> = (0..count).map(|k| k as f64 * dt).collect();
     t.push(duration);
     let mut tr = Trajectory::sample(pp, &t);

@@ -128,7 +128,7 @@ fn cubic_pp(wpts: &DMatrix<f64>, tpts: &[f64], vel: &DMatrix<f64>) -> Result<Pie
             ));
         }
     }
-    Ok(PiecewisePolynomial::new(tpts.to_vec(), n, 4, coefs)?)
+    super::error::computed_pp(tpts.to_vec(), n, 4, coefs)
 }
 
 /// `cubicpolytraj(wayPoints, timePoints, tSamples, VelocityBoundaryCondition=)`: a piecewise
@@ -310,7 +310,7 @@ pub fn quinticpolytraj(
             ));
         }
     }
-    let pp = PiecewisePolynomial::new(tpts.to_vec(), n, 6, coefs)?;
+    let pp = super::error::computed_pp(tpts.to_vec(), n, 6, coefs)?;
     super::error::finite(Trajectory::sample(pp, t_samples))
 }
 

@@ -2,7 +2,7 @@
 //! parameter-first form and armlab's limits-first form.
 
 use super::error::{check_finite_matrix, check_positive, TrajError, MAX_SAMPLES};
-use super::{PiecewisePolynomial, Trajectory};
+use super::Trajectory;
 use crate::error::Result;
 use crate::Model;
 use nalgebra::DMatrix;
@@ -172,7 +172,7 @@ fn assemble(rows: &[Vec<Phase>], wpts: &DMatrix<f64>, num_samples: usize) -> Res
             }
         }
     }
-    let pp = PiecewisePolynomial::new(merged, n, 3, coefs)?;
+    let pp = super::error::computed_pp(merged, n, 3, coefs)?;
     let t: Vec<f64> = (0..num_samples)
         .map(|k| end * k as f64 / (num_samples - 1) as f64)
         .collect();
