@@ -32,7 +32,7 @@ pub mod server;
 pub mod session;
 pub mod state;
 
-pub use server::{ViewOptions, Viewer};
+pub use server::{ServerLimits, ViewOptions, Viewer, MAX_HEADER_BYTES};
 
 /// The frame with index `i` (0 = base), if the model has one.
 pub(crate) fn frame_at(model: &armlab::Model, i: usize) -> Option<armlab::FrameId> {

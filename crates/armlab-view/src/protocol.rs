@@ -208,7 +208,7 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<(), ViewError> {
     match values.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(ViewError::OutOfRange {
             what: format!("{what}[{i}]"),
-            why: format!("{} is not a finite number", values[i]),
+            why: format!("{} is not a finite number", armlab::error::Short(values[i])),
         }),
         None => Ok(()),
     }

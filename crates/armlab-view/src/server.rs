@@ -6,7 +6,18 @@
 //! to, or `localhost:PORT` when bound to loopback; any host when bound to an unspecified
 //! address such as `0.0.0.0`), which keeps DNS-rebinding pages out; a WebSocket `Origin`, when
 //! present (browsers always send one), must be `http://` followed by that same `Host`.
-//! Clients that are not browsers send no `Origin` and are accepted.
+//! Clients that are not browsers send no `Origin` and are accepted. A request with more than
+//! one `Host` header is refused (RFC 9112 says so; a foreign second one must not slip past the
+//! first), and so is an absolute-form target (`GET http://other/ HTTP/1.1`) whose authority is
+//! not this server's `Host`.
+//!
+//! Bounds on every connection ([`ServerLimits`], docs/view.md): at most `max_connections` open
+//! at once (more are answered `503` and closed at once, so a flood cannot exhaust descriptors);
+//! `header_timeout` to send a request's headers, which is also how long a kept-alive connection
+//! may sit idle between requests; 64 KiB of headers. The page's WebSocket is pinged and closed
+//! when nothing arrives for `ws_idle_timeout`, or when a message waits `ws_send_timeout` to be
+//! taken ([`crate::session`]), so a client that connects and goes silent gives the one-page
+//! slot up.
 
 use crate::backend::Backend;
 use crate::error::{Result, ViewError};
@@ -16,7 +27,7 @@ use armlab::Model;
 use armlab_robot::spec::TransportSpec;
 use axum::extract::ws::WebSocketUpgrade;
 use axum::extract::State;
-use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
@@ -24,6 +35,7 @@ use std::future::Future;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 const INDEX_HTML: &str = include_str!("page/index.html");
 const APP_JS: &str = include_str!("page/app.js");
@@ -49,6 +61,8 @@ pub struct ViewOptions {
     pub backend: Option<TransportSpec>,
     /// Whether the page may move the arm.
     pub allow_motion: bool,
+    /// The bounds every connection is held to.
+    pub limits: ServerLimits,
 }
 
 impl Default for ViewOptions {
@@ -60,9 +74,39 @@ impl Default for ViewOptions {
             marker_body: None,
             backend: None,
             allow_motion: false,
+            limits: ServerLimits::default(),
         }
     }
 }
+
+/// The bounds every connection to the viewer is held to (defaults in brackets).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServerLimits {
+    /// Time a client has to send a request's headers, also the longest a kept-alive
+    /// connection may wait for its next request [10 s].
+    pub header_timeout: Duration,
+    /// Most connections open at once [64]; more are answered `503` and closed.
+    pub max_connections: usize,
+    /// The page's WebSocket is closed when nothing (no message, no pong) arrives for this
+    /// long; the server pings it every third of it [30 s]. Browsers answer pings on their own.
+    pub ws_idle_timeout: Duration,
+    /// Longest a message to the page may wait to be taken before the WebSocket is closed [10 s].
+    pub ws_send_timeout: Duration,
+}
+
+impl Default for ServerLimits {
+    fn default() -> Self {
+        ServerLimits {
+            header_timeout: Duration::from_secs(10),
+            max_connections: 64,
+            ws_idle_timeout: Duration::from_secs(30),
+            ws_send_timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+/// The most header bytes a request may have (hyper's read buffer).
+pub const MAX_HEADER_BYTES: usize = 64 * 1024;
 
 /// What the routes share.
 #[derive(Debug)]
@@ -71,6 +115,7 @@ pub struct App {
     pub(crate) scene: Vec<u8>,
     pub(crate) backend: Option<Backend>,
     pub(crate) page_open: AtomicBool,
+    pub(crate) limits: ServerLimits,
     addr: SocketAddr,
 }
 
@@ -120,6 +165,7 @@ impl Viewer {
                 scene,
                 backend,
                 page_open: AtomicBool::new(false),
+                limits: opts.limits,
                 addr,
             }),
         })
@@ -135,24 +181,76 @@ impl Viewer {
         format!("http://{}/", self.app.addr)
     }
 
-    /// Serves until `shutdown` completes.
+    /// Serves until `shutdown` completes: one task per connection (HTTP/1.1, upgraded to a
+    /// WebSocket on `/ws`), held to [`ServerLimits`].
     pub async fn serve(self, shutdown: impl Future<Output = ()> + Send + 'static) -> Result<()> {
-        let app = Router::new()
+        use hyper_util::rt::{TokioIo, TokioTimer};
+        let limits = self.app.limits;
+        if limits.max_connections == 0
+            || limits.header_timeout.is_zero()
+            || limits.ws_idle_timeout < Duration::from_millis(3)
+            || limits.ws_send_timeout.is_zero()
+        {
+            return Err(ViewError::Unavailable(format!(
+                "server limits must be positive (the WebSocket idle timeout at least 3 ms): {limits:?}"
+            )));
+        }
+        let router = Router::new()
             .route("/", get(index))
             .route("/app.js", get(app_js))
             .route("/app.css", get(app_css))
             .route("/ws", get(ws))
             .fallback(not_found)
             .with_state(self.app);
-        axum::serve(self.listener, app)
-            .with_graceful_shutdown(shutdown)
-            .await
-            .map_err(|source| ViewError::Io {
-                what: "serving".into(),
-                source,
-            })
+        let slots = Arc::new(tokio::sync::Semaphore::new(limits.max_connections));
+        let (closing_tx, closing_rx) = tokio::sync::watch::channel(false);
+        let mut shutdown = std::pin::pin!(shutdown);
+        loop {
+            let stream = tokio::select! {
+                r = self.listener.accept() => match r {
+                    Ok((s, _)) => s,
+                    // Out of descriptors or a connection reset before it was taken: wait a
+                    // little rather than spin, and go on.
+                    Err(_) => {
+                        tokio::time::sleep(Duration::from_millis(20)).await;
+                        continue;
+                    }
+                },
+                () = &mut shutdown => break,
+            };
+            let Ok(permit) = slots.clone().try_acquire_owned() else {
+                // A fresh socket's send buffer is empty: this write does not wait.
+                let _ = stream.try_write(BUSY_RESPONSE.as_bytes());
+                continue;
+            };
+            let _ = stream.set_nodelay(true);
+            let service = hyper_util::service::TowerToHyperService::new(router.clone());
+            let mut closing = closing_rx.clone();
+            tokio::spawn(async move {
+                let _permit = permit;
+                let conn = hyper::server::conn::http1::Builder::new()
+                    .timer(TokioTimer::new())
+                    .header_read_timeout(limits.header_timeout)
+                    .max_buf_size(MAX_HEADER_BYTES)
+                    .serve_connection(TokioIo::new(stream), service)
+                    .with_upgrades();
+                let mut conn = std::pin::pin!(conn);
+                tokio::select! {
+                    _ = conn.as_mut() => {}
+                    _ = closing.changed() => {
+                        conn.as_mut().graceful_shutdown();
+                        let _ = tokio::time::timeout(limits.header_timeout, conn).await;
+                    }
+                }
+            });
+        }
+        let _ = closing_tx.send(true);
+        Ok(())
     }
 }
+
+/// What a connection past `max_connections` gets before it is closed.
+const BUSY_RESPONSE: &str = "HTTP/1.1 503 Service Unavailable\r\ncontent-type: text/plain; charset=utf-8\r\ncontent-length: 36\r\nconnection: close\r\n\r\ntoo many connections to this viewer\n";
 
 /// Binds, calls `ready` with the bound viewer (to print its URL), and serves until Ctrl-C, on
 /// a Tokio runtime of its own: what `armlab view` runs.
@@ -196,19 +294,39 @@ fn allowed_hosts(addr: SocketAddr) -> Option<Vec<String>> {
     Some(v)
 }
 
-/// Checks `Host`, and `Origin` when `websocket`; the refusal says why.
+/// Checks `Host` (exactly one, naming this server), an absolute-form target's authority, and
+/// `Origin` when `websocket`; the refusal says why.
 fn check_request(
     app: &App,
     headers: &HeaderMap,
+    uri: &Uri,
     websocket: bool,
 ) -> std::result::Result<(), String> {
-    let host = headers
-        .get(header::HOST)
+    let mut hosts = headers.get_all(header::HOST).iter();
+    let host = hosts
+        .next()
         .and_then(|h| h.to_str().ok())
         .ok_or("no Host header")?;
+    if hosts.next().is_some() {
+        return Err("more than one Host header".into());
+    }
+    let short = |t: &str| armlab::error::Excerpt(t).to_string();
     if let Some(ok) = allowed_hosts(app.addr) {
         if !ok.iter().any(|h| h.eq_ignore_ascii_case(host)) {
-            return Err(format!("Host '{host}' is not this viewer ({})", app.addr));
+            return Err(format!(
+                "Host '{}' is not this viewer ({})",
+                short(host),
+                app.addr
+            ));
+        }
+    }
+    if let Some(authority) = uri.authority() {
+        if !authority.as_str().eq_ignore_ascii_case(host) {
+            return Err(format!(
+                "the request names '{}' but its Host is '{}'",
+                short(authority.as_str()),
+                short(host)
+            ));
         }
     }
     if websocket {
@@ -216,7 +334,9 @@ fn check_request(
             let origin = origin.to_str().map_err(|_| "unreadable Origin")?;
             if !origin.eq_ignore_ascii_case(&format!("http://{host}")) {
                 return Err(format!(
-                    "Origin '{origin}' is not this viewer's page (http://{host}): cross-site WebSocket refused"
+                    "Origin '{}' is not this viewer's page (http://{}): cross-site WebSocket refused",
+                    short(origin),
+                    short(host)
                 ));
             }
         }
@@ -236,10 +356,11 @@ fn forbidden(why: String) -> Response {
 fn asset(
     app: &App,
     headers: &HeaderMap,
+    uri: &Uri,
     content_type: &'static str,
     body: &'static str,
 ) -> Response {
-    if let Err(why) = check_request(app, headers, false) {
+    if let Err(why) = check_request(app, headers, uri, false) {
         return forbidden(why);
     }
     let mut r = (StatusCode::OK, body).into_response();
@@ -261,24 +382,29 @@ fn asset(
     r
 }
 
-async fn index(State(app): State<Arc<App>>, headers: HeaderMap) -> Response {
-    asset(&app, &headers, "text/html; charset=utf-8", INDEX_HTML)
+async fn index(State(app): State<Arc<App>>, headers: HeaderMap, uri: Uri) -> Response {
+    asset(&app, &headers, &uri, "text/html; charset=utf-8", INDEX_HTML)
 }
 
-async fn app_js(State(app): State<Arc<App>>, headers: HeaderMap) -> Response {
-    asset(&app, &headers, "text/javascript; charset=utf-8", APP_JS)
+async fn app_js(State(app): State<Arc<App>>, headers: HeaderMap, uri: Uri) -> Response {
+    asset(&app, &headers, &uri, "text/javascript; charset=utf-8", APP_JS)
 }
 
-async fn app_css(State(app): State<Arc<App>>, headers: HeaderMap) -> Response {
-    asset(&app, &headers, "text/css; charset=utf-8", APP_CSS)
+async fn app_css(State(app): State<Arc<App>>, headers: HeaderMap, uri: Uri) -> Response {
+    asset(&app, &headers, &uri, "text/css; charset=utf-8", APP_CSS)
 }
 
 async fn not_found() -> Response {
     (StatusCode::NOT_FOUND, "not found\n").into_response()
 }
 
-async fn ws(State(app): State<Arc<App>>, headers: HeaderMap, up: WebSocketUpgrade) -> Response {
-    if let Err(why) = check_request(&app, &headers, true) {
+async fn ws(
+    State(app): State<Arc<App>>,
+    headers: HeaderMap,
+    uri: Uri,
+    up: WebSocketUpgrade,
+) -> Response {
+    if let Err(why) = check_request(&app, &headers, &uri, true) {
         return forbidden(why);
     }
     up.max_message_size(p::MAX_TRANSPORT_BYTES)

@@ -12,7 +12,8 @@ use armlab::{Model, Workspace};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use serde_json::{json, Value};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use armlab::error::{Fixed, Short};
+use std::time::Instant;
 
 /// How far (rad or m) a requested joint value may lie outside its limits and still be taken
 /// (clamped): rounding of values converted from degrees.
@@ -217,7 +218,10 @@ impl ViewState {
                 what: what.into(),
                 why: format!(
                     "{} = {} is outside its limits [{}, {}]",
-                    v.joint, v.value, v.lower, v.upper
+                    v.joint,
+                    Short(v.value),
+                    Short(v.lower),
+                    Short(v.upper)
                 ),
             });
         }
@@ -267,7 +271,7 @@ impl ViewState {
                 if let Some(w) = weights.iter().find(|w| !(0.0..=p::MAX_WEIGHT).contains(*w)) {
                     return Err(ViewError::OutOfRange {
                         what: "weights".into(),
-                        why: format!("{w} is outside 0..={}", p::MAX_WEIGHT),
+                        why: format!("{} is outside 0..={}", Short(*w), Short(p::MAX_WEIGHT)),
                     });
                 }
                 let w: [f64; 6] = std::array::from_fn(|i| weights[i]);
@@ -286,9 +290,9 @@ impl ViewState {
                 self.set_q(o.q)?;
                 let message = (!o.reached).then(|| {
                     format!(
-                        "marker out of reach: showing the best available pose ({:.1} mm, {:.2} deg off)",
-                        o.position_error * 1e3,
-                        o.orientation_error.to_degrees()
+                        "marker out of reach: showing the best available pose ({} mm, {} deg off)",
+                        Fixed(o.position_error * 1e3, 1),
+                        Fixed(o.orientation_error.to_degrees(), 2)
                     )
                 });
                 let ik = json!({
@@ -357,7 +361,11 @@ impl ViewState {
                 if !(dt.is_finite() && dt > 0.0 && dt <= p::MAX_STEP_SECONDS) {
                     return Err(ViewError::OutOfRange {
                         what: "seconds_per_step".into(),
-                        why: format!("{dt} is outside (0, {}]", p::MAX_STEP_SECONDS),
+                        why: format!(
+                            "{} is outside (0, {}]",
+                            Short(dt),
+                            Short(p::MAX_STEP_SECONDS)
+                        ),
                     });
                 }
                 if self.stored.is_empty() {
@@ -371,10 +379,16 @@ impl ViewState {
                     .enumerate()
                     .map(|(k, q)| json!({"time_s": dt * (k + 1) as f64, "q": q}))
                     .collect();
+                // Playable: what `armlab robot follow` accepts, six joints and at most the
+                // hour a plan may last (1000 configurations at 3600 s a step are not).
+                let duration_s = dt * self.stored.len() as f64;
+                let playable = self.model.nq() == armlab::robots::MOVER6_NUM_JOINTS
+                    && duration_s <= armlab_robot::driver::Plan::MAX_DURATION_S;
                 Ok(vec![json!({
                     "type": "export",
                     "trajectory": traj,
-                    "playable": self.model.nq() == armlab::robots::MOVER6_NUM_JOINTS,
+                    "duration_s": duration_s,
+                    "playable": playable,
                 })])
             }
             Request::BackendMove { q } => {
@@ -396,11 +410,24 @@ impl ViewState {
                 {
                     return Err(ViewError::OutOfRange {
                         what: "duration_s".into(),
-                        why: format!("{duration_s} is outside (0, {}]", p::MAX_JOG_SECONDS),
+                        why: format!(
+                            "{} is outside (0, {}]",
+                            Short(duration_s),
+                            Short(p::MAX_JOG_SECONDS)
+                        ),
                     });
                 }
                 let v = six(&velocity)?;
-                b.command(Command::Jog(v, Duration::from_secs_f64(duration_s)))
+                let d = armlab::seconds::duration_from_secs(
+                    "duration_s",
+                    duration_s,
+                    0.0..=p::MAX_JOG_SECONDS,
+                )
+                .map_err(|e| ViewError::OutOfRange {
+                    what: "duration_s".into(),
+                    why: e.to_string(),
+                })?;
+                b.command(Command::Jog(v, d))
                     .map_err(ViewError::MotionRefused)?;
                 Ok(vec![json!({"type": "accepted", "what": "backend_jog"})])
             }
@@ -462,13 +489,25 @@ pub fn drag_target(position: &[f64], quaternion: &[f64]) -> Result<Pose> {
     p::check_finite("position", position)?;
     p::check_finite("quaternion", quaternion)?;
     let t = Vector3::new(position[0], position[1], position[2]);
+    // A coordinate past the bound is refused by itself first: the norm of [1e200, 1e200, 0]
+    // overflows to inf.
+    if let Some(x) = position.iter().find(|x| x.abs() > p::MAX_TARGET_DISTANCE) {
+        return Err(ViewError::OutOfRange {
+            what: "position".into(),
+            why: format!(
+                "a coordinate of {} m is more than {} m from the base",
+                Short(*x),
+                Short(p::MAX_TARGET_DISTANCE)
+            ),
+        });
+    }
     if t.norm() > p::MAX_TARGET_DISTANCE {
         return Err(ViewError::OutOfRange {
             what: "position".into(),
             why: format!(
-                "{:.3} m from the base, more than {} m",
-                t.norm(),
-                p::MAX_TARGET_DISTANCE
+                "{} m from the base, more than {} m",
+                Fixed(t.norm(), 3),
+                Short(p::MAX_TARGET_DISTANCE)
             ),
         });
     }
@@ -477,7 +516,7 @@ pub fn drag_target(position: &[f64], quaternion: &[f64]) -> Result<Pose> {
     if !(1e-3..=1e3).contains(&n) {
         return Err(ViewError::OutOfRange {
             what: "quaternion".into(),
-            why: format!("norm {n:.3e} is outside 1e-3..=1e3"),
+            why: format!("norm {} is outside 1e-3..=1e3", Short(n)),
         });
     }
     let r = UnitQuaternion::from_quaternion(raw).to_rotation_matrix();

@@ -4,3 +4,4 @@
 mod browser;
 mod common;
 mod protocol;
+mod server_limits;
