@@ -259,10 +259,7 @@ mod tests {
         r.max_bytes = 4; // as if the file had grown past its bound since it was measured
         let mut v = Vec::new();
         let e = r.read_to_end(&mut v).unwrap_err();
-        assert!(matches!(
-            r.error(e),
-            Error::TooLarge { max_bytes: 4, .. }
-        ));
+        assert!(matches!(r.error(e), Error::TooLarge { max_bytes: 4, .. }));
         assert!(v.len() <= 10);
         assert!(matches!(
             open_bounded(&p, 9).unwrap_err(),
@@ -283,10 +280,7 @@ mod tests {
         assert_eq!(read_bounded_text(&p, 100).unwrap(), "[1, \"é\"]");
         std::fs::write(&p, b"ab\xffcd").unwrap();
         let e = read_bounded_text(&p, 100).unwrap_err();
-        assert!(
-            matches!(e, Error::NotUtf8 { valid_up_to: 2, .. }),
-            "{e:?}"
-        );
+        assert!(matches!(e, Error::NotUtf8 { valid_up_to: 2, .. }), "{e:?}");
         assert!(e.to_string().contains("offset 2"), "{e}");
         // The checks of read_bounded hold for text too.
         assert!(matches!(

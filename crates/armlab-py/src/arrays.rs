@@ -134,6 +134,20 @@ pub fn vec_n(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>>
     with_f64(obj, what, &[&[Dim::Is(n)]], |d, _, _| Ok(d.to_vec()))
 }
 
+/// A vector of exactly `n` finite floats: a NaN or infinite entry raises `InputError` naming
+/// it (the transform helpers `trvec2tform`, `axang2tform`, `eul2tform` take theirs this way,
+/// so none returns a matrix of NaN).
+pub fn finite_vec_n(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
+    let v = vec_n(obj, what, n)?;
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(crate::errors::input(format!(
+            "{what}: entry {i} is {}, not a finite number",
+            armlab::error::Short(v[i])
+        )));
+    }
+    Ok(v)
+}
+
 /// A 4x4 matrix (row-major input) as a nalgebra matrix.
 pub fn mat4(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Matrix4<f64>> {
     with_f64(obj, what, &[&[Dim::Is(4), Dim::Is(4)]], |d, _, _| {

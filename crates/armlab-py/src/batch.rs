@@ -3,18 +3,18 @@
 //! re-exported here), run with the GIL released.
 
 pub use armlab::batch::{fk_rows, ik_rows, IkBatchError, IkJob, RowError, RowReport};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 
 /// The most threads `threads=` may ask for.
 pub const MAX_THREADS: usize = 256;
 
-/// The pools made so far, by thread count.
-type Pools = Vec<(usize, Arc<rayon::ThreadPool>)>;
-
-/// A rayon pool of `threads` threads, made once per count and kept for the process; `None`
-/// (the global pool, `RAYON_NUM_THREADS` or one per core) when `threads` is None.
+/// A rayon pool of `threads` threads; `None` (the global pool, `RAYON_NUM_THREADS` or one per
+/// core) when `threads` is None.
+///
+/// The pool is [`armlab::batch::shared_pool`]'s: one is kept between calls, of the last count
+/// asked for, and another count replaces it (its threads end when no running call holds it),
+/// so `threads=1..40` in turn leaves one pool alive, not forty.
 pub fn pool(threads: Option<usize>) -> pyo3::PyResult<Option<Arc<rayon::ThreadPool>>> {
-    static POOLS: OnceLock<Mutex<Pools>> = OnceLock::new();
     let Some(k) = threads else {
         return Ok(None);
     };
@@ -23,21 +23,9 @@ pub fn pool(threads: Option<usize>) -> pyo3::PyResult<Option<Arc<rayon::ThreadPo
             "threads: expected 1 to {MAX_THREADS}, got {k}"
         )));
     }
-    let mut pools = POOLS
-        .get_or_init(|| Mutex::new(Vec::new()))
-        .lock()
-        .unwrap_or_else(|p| p.into_inner());
-    if let Some((_, p)) = pools.iter().find(|(n, _)| *n == k) {
-        return Ok(Some(p.clone()));
-    }
-    let p = rayon::ThreadPoolBuilder::new()
-        .num_threads(k)
-        .thread_name(move |i| format!("armlab-{k}-{i}"))
-        .build()
-        .map_err(|e| crate::errors::input(format!("threads: {e}")))?;
-    let p = Arc::new(p);
-    pools.push((k, p.clone()));
-    Ok(Some(p))
+    armlab::batch::shared_pool(k)
+        .map(Some)
+        .map_err(|e| crate::errors::input(format!("threads: {e}")))
 }
 
 /// Runs `f` inside `pool` (or the global pool when None).

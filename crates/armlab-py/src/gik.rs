@@ -94,8 +94,10 @@ fn fields_of(kind: &str) -> Option<&'static [&'static str]> {
 ///
 /// Read a field as an attribute (`c.target_point`; None when it takes the default), set it the
 /// same way (`c.angular_tolerance = 0.01`; None restores the default), `c.type` is the type's
-/// name and `c.to_dict()` the dict `generalized_inverse_kinematics` also accepts. Values are
-/// checked when the constraint is solved, with the constraint's index in the message.
+/// name and `c.to_dict()` the dict `generalized_inverse_kinematics` also accepts. A value's
+/// type and shape are checked when it is set (`c.target_point = "abc"` raises at once); what
+/// depends on the robot (body names, the joint count of `joint_bounds`) is checked when the
+/// constraint is solved, with the constraint's index in the message.
 #[pyclass(module = "armlab", name = "Constraint", subclass, frozen)]
 pub struct PyConstraint {
     kind: &'static str,
@@ -132,6 +134,9 @@ impl PyConstraint {
                 self.kind,
                 allowed.join(", ")
             )));
+        }
+        if !value.is_none() {
+            check_field(py, self.kind, name, &value)?;
         }
         let d = self.fields.bind(py);
         if value.is_none() {
@@ -289,6 +294,31 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCartesianBounds>()?;
     m.add_class::<PyDistanceBounds>()?;
     Ok(())
+}
+
+/// Checks one field's value as the solve will read it (type and shape, a rigid transform),
+/// without the robot: `joint_bounds`' row count is checked at the solve.
+fn check_field(py: Python<'_>, kind: &str, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    let d = PyDict::new(py);
+    d.set_item(name, value)?;
+    let f = Fields {
+        at: kind.to_string(),
+        d,
+    };
+    match (kind, name) {
+        (_, "end_effector" | "reference_body") => f.string(name).map(drop),
+        (_, "target_transform") => f.transform(name).map(drop),
+        (_, "target_position" | "target_point") => f.fixed(name, [0.0; 3]).map(drop),
+        (_, "target_orientation") => f.fixed(name, [0.0; 4]).map(drop),
+        ("pose_target", "weights") | ("distance_bounds", "bounds") => {
+            f.fixed(name, [0.0; 2]).map(drop)
+        }
+        ("cartesian_bounds", "weights") => f.fixed(name, [0.0; 3]).map(drop),
+        ("cartesian_bounds", "bounds") => f.array(name, &[Dim::Is(3), Dim::Is(2)]).map(drop),
+        ("joint_bounds", "weights") => f.array(name, &[Dim::Any("n")]).map(drop),
+        ("joint_bounds", "bounds") => f.array(name, &[Dim::Any("n"), Dim::Is(2)]).map(drop),
+        _ => f.number(name, 0.0).map(drop),
+    }
 }
 
 /// One constraint's fields, read one at a time with the constraint named in every error.

@@ -140,7 +140,7 @@ fn export_urdf(
 /// `trvec2tform([x, y, z])`: the (4, 4) transform of a translation (metres).
 #[pyfunction]
 fn trvec2tform<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let v = arrays::vec_n(t, "t", 3)?;
+    let v = arrays::finite_vec_n(t, "t", 3)?;
     Ok(arrays::out_mat4(
         py,
         &spatial::trvec2tform([v[0], v[1], v[2]]),
@@ -153,7 +153,7 @@ fn axang2tform<'py>(
     py: Python<'py>,
     axang: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let v = arrays::vec_n(axang, "axang", 4)?;
+    let v = arrays::finite_vec_n(axang, "axang", 4)?;
     if v[..3].iter().all(|x| *x == 0.0) || v.iter().any(|x| !x.is_finite()) {
         return Err(errors::input(
             "axang: the axis must be a non-zero finite vector and theta finite",
@@ -174,7 +174,7 @@ fn eul2tform<'py>(
     angles: &Bound<'py, PyAny>,
     sequence: &str,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let v = arrays::vec_n(angles, "angles", 3)?;
+    let v = arrays::finite_vec_n(angles, "angles", 3)?;
     let seq: EulerSequence = sequence.parse().map_err(errors::core)?;
     Ok(arrays::out_mat4(
         py,

@@ -69,6 +69,12 @@ pub struct ParamArgs {
     seed: Option<u64>,
 }
 
+/// The most iterations `max_iterations` may ask for (ten thousand times the toolbox's 1500).
+pub const MAX_ITERATIONS: usize = 15_000_000;
+
+/// The range of `max_time`, seconds (positive, at most a day).
+pub const MAX_TIME_RANGE_S: std::ops::RangeInclusive<f64> = 0.0..=86_400.0;
+
 /// The names `**options` accepts.
 const OPTION_NAMES: &str =
     "max_iterations, max_time, solution_tolerance, enforce_joint_limits, allow_random_restart, seed";
@@ -93,7 +99,9 @@ impl ParamArgs {
                 "max_iterations" => {
                     a.max_iterations = Some(v.extract().map_err(|_| bad("an int >= 1"))?)
                 }
-                "max_time" => a.max_time = Some(v.extract().map_err(|_| bad("seconds > 0"))?),
+                "max_time" => {
+                    a.max_time = Some(v.extract().map_err(|_| bad("seconds in (0, 86400]"))?)
+                }
                 "solution_tolerance" => {
                     a.solution_tolerance = Some(v.extract().map_err(|_| bad("a number > 0"))?)
                 }
@@ -118,15 +126,26 @@ impl ParamArgs {
     pub fn params(&self, alg: Algorithm) -> PyResult<IkParams> {
         let mut p = IkParams::for_algorithm(alg);
         if let Some(v) = self.max_iterations {
+            if !(1..=MAX_ITERATIONS).contains(&v) {
+                return Err(errors::input(format!(
+                    "max_iterations: expected an int in 1..={MAX_ITERATIONS}, got {v}"
+                )));
+            }
             p.max_iterations = v;
         }
         if let Some(v) = self.max_time {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(errors::input(format!(
-                    "max_time must be a positive number of seconds, got {v}"
-                )));
-            }
-            p.max_time = std::time::Duration::from_secs_f64(v);
+            // Positive: a zero budget would end every solve before its first step.
+            let d = armlab::seconds::duration_from_secs("max_time", v, MAX_TIME_RANGE_S)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .ok_or_else(|| {
+                    errors::input(format!(
+                        "max_time: expected seconds in (0, {}], got {}",
+                        armlab::error::Short(*MAX_TIME_RANGE_S.end()),
+                        armlab::error::Short(v)
+                    ))
+                })?;
+            p.max_time = d;
         }
         if let Some(v) = self.solution_tolerance {
             p.solution_tolerance = v;
@@ -389,7 +408,7 @@ impl PyRobot {
     ///   "analytic" (closed form for 6R arms with a spherical wrist: the solution within the
     ///   limits nearest the guess).
     /// - `**options` (keyword only): the toolbox's solver parameters, default the algorithm's:
-    ///   `max_iterations` (int >= 1), `max_time` (seconds > 0), `solution_tolerance` (> 0),
+    ///   `max_iterations` (int in 1..=15,000,000), `max_time` (seconds in (0, 86400]), `solution_tolerance` (> 0),
     ///   `enforce_joint_limits` (bool), `allow_random_restart` (bool), `seed` (int >= 0, the
     ///   random restarts' stream). Any other name raises `InputError`.
     ///

@@ -142,3 +142,75 @@ def test_help_is_useful():
             assert getattr(armlab.Robot, name).__doc__, name
     assert "**options" in armlab.Robot.inverse_kinematics.__text_signature__
     assert "max_iterations" in armlab.Robot.inverse_kinematics.__doc__
+
+
+def test_float_seconds_and_counts_are_checked_not_panicked(mover6):
+    """Issue 30: every float-seconds keyword goes through one checked conversion (no
+    PanicException), and `max_iterations` honours the range its message states."""
+    T = mover6.get_transform(mover6.home_configuration(), "link6")
+    for bad in [1.9e19, 1e308, float("inf"), float("nan"), -1.0, 0.0, 86400.5]:
+        with pytest.raises(armlab.InputError, match=r"max_time: expected seconds in \(0, 86400\]"):
+            mover6.inverse_kinematics("link6", T, max_time=bad)
+        with pytest.raises(armlab.InputError, match="max_time"):
+            mover6.ik_many("link6", T[None], max_time=bad)
+        with pytest.raises(armlab.InputError, match="max_time"):
+            mover6.generalized_inverse_kinematics(
+                [{"type": "pose_target", "end_effector": "link6"}], max_time=bad
+            )
+    for bad in [0, 15_000_001]:
+        with pytest.raises(armlab.InputError, match=r"max_iterations: expected an int in 1\.\.="):
+            mover6.inverse_kinematics("link6", T, max_iterations=bad)
+    assert mover6.inverse_kinematics("link6", T, max_time=86400.0, max_iterations=1)[1]
+
+
+def test_threads_keep_one_pool_not_one_per_count(mover6):
+    """`threads=1..40` in turn once left 820 threads alive: the pool of the last count is kept
+    and every other one is freed."""
+    import os
+    import time
+
+    def alive():
+        return len(os.listdir("/proc/self/task"))
+
+    qs = np.zeros((4, 6))
+    before = alive()
+    for k in range(1, 41):
+        mover6.fk_many(qs, "link6", threads=k)
+    # Freed pools' threads end shortly after; allow for the kept pool's 40 and some slack.
+    deadline = time.time() + 10
+    while alive() > before + 40 + 8 and time.time() < deadline:
+        time.sleep(0.1)
+    assert alive() <= before + 40 + 8, (before, alive())
+
+
+def test_transform_helpers_refuse_non_finite_input():
+    for f, n in [(armlab.eul2tform, 3), (armlab.trvec2tform, 3), (armlab.axang2tform, 4)]:
+        for bad in [float("nan"), float("inf")]:
+            v = [0.0] * n
+            v[0] = bad
+            if f is armlab.axang2tform:
+                v[2] = 1.0
+            with pytest.raises(armlab.InputError, match="not a finite number|finite"):
+                f(v)
+
+
+def test_constraint_attributes_are_checked_when_set():
+    c = armlab.ConstraintAiming("link6")
+    for name, bad in [
+        ("target_point", "abc"),
+        ("target_point", [1, 2]),
+        ("angular_tolerance", "x"),
+        ("end_effector", 3),
+        ("weights", [1, 2]),
+    ]:
+        with pytest.raises(armlab.InputError, match=f"aiming, {name}"):
+            setattr(c, name, bad)
+    c.target_point = [1.0, 2.0, 3.0]
+    assert list(c.target_point) == [1.0, 2.0, 3.0]
+    with pytest.raises(armlab.InputError, match="pose_target, target_transform"):
+        armlab.ConstraintPoseTarget("link6", target_transform=np.zeros((4, 4)))
+    with pytest.raises(armlab.InputError, match="cartesian_bounds, bounds"):
+        armlab.ConstraintCartesianBounds("link6", bounds=[[0, 1], [0, 1]])
+    b = armlab.ConstraintJointBounds(np.zeros((6, 2)))
+    with pytest.raises(armlab.InputError, match="joint_bounds, bounds"):
+        b.bounds = np.zeros((6, 3))

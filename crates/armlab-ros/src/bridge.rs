@@ -307,8 +307,12 @@ impl<B: ArmBackend> Bridge<B> {
                 // A positive duration is held at most 10 s; zero, negative or NaN takes the
                 // default hold (the checked conversion cannot panic whatever the message says).
                 let hold = if m.duration > 0.0 {
-                    armlab::seconds::duration_from_secs("duration", m.duration.min(10.0), 0.0..=10.0)
-                        .unwrap_or(self.default_jog_hold)
+                    armlab::seconds::duration_from_secs(
+                        "duration",
+                        m.duration.min(10.0),
+                        0.0..=10.0,
+                    )
+                    .unwrap_or(self.default_jog_hold)
                 } else {
                     self.default_jog_hold
                 };

@@ -387,7 +387,13 @@ async fn index(State(app): State<Arc<App>>, headers: HeaderMap, uri: Uri) -> Res
 }
 
 async fn app_js(State(app): State<Arc<App>>, headers: HeaderMap, uri: Uri) -> Response {
-    asset(&app, &headers, &uri, "text/javascript; charset=utf-8", APP_JS)
+    asset(
+        &app,
+        &headers,
+        &uri,
+        "text/javascript; charset=utf-8",
+        APP_JS,
+    )
 }
 
 async fn app_css(State(app): State<Arc<App>>, headers: HeaderMap, uri: Uri) -> Response {

@@ -6,13 +6,13 @@ use crate::backend::{Backend, Command};
 use crate::drag::{BranchConfig, DragSolver};
 use crate::error::{Result, ViewError};
 use crate::protocol::{self as p, Request};
+use armlab::error::{Fixed, Short};
 use armlab::ik::{check_target, Weights};
 use armlab::spatial::Pose;
 use armlab::{Model, Workspace};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use serde_json::{json, Value};
 use std::sync::Arc;
-use armlab::error::{Fixed, Short};
 use std::time::Instant;
 
 /// How far (rad or m) a requested joint value may lie outside its limits and still be taken

@@ -109,9 +109,7 @@ fn read_poses(
             if reader.get_ref().exceeded() {
                 return Err(reader.get_ref().error(e.into()).into());
             }
-            bail!(
-                "{shown}: not a poses file ({e}); expected {{\"q\": [[..]], \"T\": [[[4x4]]]}}"
-            )
+            bail!("{shown}: not a poses file ({e}); expected {{\"q\": [[..]], \"T\": [[[4x4]]]}}")
         }
     };
     if file.count_q != file.count_t {

@@ -5,11 +5,11 @@
 
 use crate::common;
 use anyhow::{bail, Context, Result};
+use armlab::error::{Fixed, Short};
 use armlab::traj::{
     bsplinepolytraj, cubicpolytraj, quinticpolytraj, trapveltraj, trapveltraj_limits, CubicOptions,
     QuinticOptions, Trajectory, TrapLimits, TrapParam, TrapvelOptions,
 };
-use armlab::error::{Fixed, Short};
 use armlab::Model;
 use nalgebra::DMatrix;
 use std::fmt::Write;

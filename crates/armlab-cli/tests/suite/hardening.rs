@@ -110,9 +110,18 @@ fn trajectories_never_print_inf_or_nan() {
         }
     }
     let e = fails(&[
-        "traj", "trapvel", "mover6", "--waypoints", wp, "--times", "0,1e308",
+        "traj",
+        "trapvel",
+        "mover6",
+        "--waypoints",
+        wp,
+        "--times",
+        "0,1e308",
     ]);
-    assert!(e.contains("1e308 is outside -1000000000..=1000000000 s"), "{e}");
+    assert!(
+        e.contains("1e308 is outside -1000000000..=1000000000 s"),
+        "{e}"
+    );
 }
 
 /// Every number a message quotes is short: the issue's cases, each a few dozen characters.
@@ -151,6 +160,28 @@ fn messages_quote_numbers_short() {
     }
 }
 
+/// `follow` with a velocity of 1e308 rad/s: its degrees overflow, and the message says so
+/// in a few characters rather than "inf deg/s".
+#[test]
+fn follow_quotes_an_overflowing_speed_short() {
+    let f = tmp("fast.json");
+    std::fs::write(
+        &f,
+        r#"[{"time_s": 0.5, "q": [0, 0, 0, 0, 0, 0], "qd": [1e308, 0, 0, 0, 0, 0]},
+            {"time_s": 1.0, "q": [0, 0, 0, 0, 0, 0], "qd": [0, 0, 0, 0, 0, 0]}]"#,
+    )
+    .unwrap();
+    let e = fails(&[
+        "robot",
+        "--virtual-time",
+        "follow",
+        "--file",
+        f.to_str().unwrap(),
+    ]);
+    let words: Vec<&str> = e.split(|c: char| !c.is_alphanumeric()).collect();
+    assert!(!words.contains(&"inf") && e.len() < 300, "{e}");
+}
+
 /// A gik target 1e308 m away: its violation overflows, which is refused in one line rather
 /// than printed as inf or written as JSON null.
 #[test]
@@ -170,7 +201,9 @@ fn gik_refuses_a_violation_that_overflows() {
         let stdout = String::from_utf8_lossy(&out.stdout);
         let words: Vec<&str> = stdout.split(|c: char| !c.is_alphanumeric()).collect();
         assert!(
-            !words.iter().any(|w| *w == "inf" || *w == "null" || *w == "NaN"),
+            !words
+                .iter()
+                .any(|w| *w == "inf" || *w == "null" || *w == "NaN"),
             "{stdout}"
         );
         if !out.status.success() {

@@ -166,14 +166,17 @@ fn silent_clients_give_their_places_up() {
     };
     stop.store(true, std::sync::atomic::Ordering::SeqCst);
     let opened = churn.join().unwrap();
-    assert!(served, "no client served within 15 s (churn opened {opened})");
+    assert!(
+        served,
+        "no client served within 15 s (churn opened {opened})"
+    );
     assert!(t0.elapsed() < Duration::from_secs(30));
     // Each silent client's stream was closed by the sim.
     for mut c in silent {
         let mut closed = false;
         let until = Instant::now() + Duration::from_secs(5);
         while Instant::now() < until && !closed {
-            closed = matches!(c.recv(Duration::from_millis(200)), Err(_));
+            closed = c.recv(Duration::from_millis(200)).is_err();
         }
         assert!(closed, "a silent client is still connected");
     }

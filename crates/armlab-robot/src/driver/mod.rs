@@ -535,9 +535,14 @@ impl<T: Transport, C: Clock> Driver<T, C> {
         }
     }
 
+    /// One cycle's position commands: all six are sent first, then the six replies are
+    /// collected (each joint answers on its own identifier), so a cycle waits for one round trip
+    /// rather than six. Sent one joint at a time, each reply awaited before the next command, a
+    /// cycle on a loaded machine (or over TCP) had six chances to be held up; a hold-up of
+    /// 30 ms on top of the 20 ms cycle passed the modules' 50 ms watchdog (issue 30: the cycle
+    /// missed its deadline, measured by `examples/watchdog_load.rs`; no stale frame was read).
     fn send_setpoints(&mut self, ticks: &[i32; NUM_JOINTS]) -> Result<ArmStatus> {
         self.counter = self.counter.wrapping_add(1);
-        let mut joints = Vec::with_capacity(NUM_JOINTS);
         for j in 1..=NUM_JOINTS {
             // No joint gets two position commands less than a cycle apart, even when the
             // previous cycle's later joints were delayed: the modules pace themselves on it.
@@ -550,11 +555,54 @@ impl<T: Transport, C: Clock> Driver<T, C> {
                 counter: self.counter,
                 dout: self.dout,
             };
-            let r = self.exchange(j, cmd)?;
-            joints.push(self.joint_status(j, &r));
+            self.transport.send(&cmd.to_frame(j))?;
         }
+        let replies = self.collect_replies()?;
+        let joints = (1..=NUM_JOINTS)
+            .map(|j| self.joint_status(j, &replies[j - 1]))
+            .collect();
         self.last_setpoint = Some(*ticks);
         Ok(ArmStatus { joints })
+    }
+
+    /// Waits for one reply from every joint (on `(joint << 4) + 1`), at most
+    /// [`DriverConfig::reply_timeout`] from now, skipping (and counting) acknowledgements,
+    /// status frames, other nodes' frames and malformed frames, as [`exchange`] does.
+    ///
+    /// [`exchange`]: Self::exchange
+    fn collect_replies(&mut self) -> Result<Vec<JointReply>> {
+        let mut got: [Option<JointReply>; NUM_JOINTS] = [None; NUM_JOINTS];
+        let deadline = self.clock.now() + self.config.reply_timeout;
+        while let Some(missing) = got.iter().position(Option::is_none) {
+            let now = self.clock.now();
+            if now >= deadline {
+                return Err(RobotError::Timeout {
+                    joint: missing + 1,
+                    timeout: self.config.reply_timeout,
+                });
+            }
+            let slice = (deadline - now).min(Duration::from_millis(10));
+            let frame = match self.transport.recv(slice) {
+                Ok(Some(f)) => f,
+                Ok(None) => continue,
+                Err(e @ RobotError::Closed(_)) => return Err(e),
+                Err(e @ RobotError::Io { .. }) => return Err(e),
+                Err(e) => {
+                    self.note_skip(e.to_string());
+                    continue;
+                }
+            };
+            let Some(j) = (1..=NUM_JOINTS).find(|&j| frame.id() == ids::reply(j)) else {
+                continue; // acks, status frames, other nodes
+            };
+            match Reply::from_frame(&frame) {
+                Ok((_, Reply::Joint(r))) if got[j - 1].is_none() => got[j - 1] = Some(r),
+                Ok(_) => continue,
+                Err(e) => self.note_skip(e.to_string()),
+            }
+        }
+        // Every slot is filled here (the loop ends when none is missing).
+        Ok(got.into_iter().flatten().collect())
     }
 
     /// Plans [`move_to`](Self::move_to) from the current position, with the same checks;

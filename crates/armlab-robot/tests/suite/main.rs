@@ -6,3 +6,4 @@ mod garbage_server;
 mod linear_sim;
 mod plan_bounds;
 mod python_can;
+mod watchdog_recovery;

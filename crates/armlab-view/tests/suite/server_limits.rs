@@ -178,9 +178,7 @@ async fn the_host_header_is_taken_once_and_checked_against_the_target() {
     assert!(!two.starts_with("HTTP/1.1 200"), "{two:.80}");
     let foreign = raw(
         addr,
-        &format!(
-            "GET http://evil.example/ HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
-        ),
+        &format!("GET http://evil.example/ HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"),
     )
     .await;
     assert!(foreign.starts_with("HTTP/1.1 403"), "{foreign:.120}");
@@ -237,9 +235,8 @@ async fn numbers_in_errors_are_short_and_long_exports_are_not_playable() {
     assert_eq!(ex["playable"], true);
 }
 
-type Ws = tokio_tungstenite::WebSocketStream<
-    tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>,
->;
+type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
 
 /// Sends a request and returns its reply (backend status messages skipped).
 async fn ask(ws: &mut Ws, v: Value) -> Value {
