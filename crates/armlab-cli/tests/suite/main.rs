@@ -5,6 +5,7 @@ mod cli_core;
 mod common;
 mod dynamics_cli;
 mod dynamics_pinocchio;
+mod hardening;
 mod hostile_args;
 mod ik_cli;
 mod limits;

@@ -128,7 +128,7 @@ fn cubic_pp(wpts: &DMatrix<f64>, tpts: &[f64], vel: &DMatrix<f64>) -> Result<Pie
             ));
         }
     }
-    Ok(PiecewisePolynomial::new(tpts.to_vec(), n, 4, coefs)?)
+    super::error::computed_pp(tpts.to_vec(), n, 4, coefs)
 }
 
 /// `cubicpolytraj(wayPoints, timePoints, tSamples, VelocityBoundaryCondition=)`: a piecewise
@@ -173,7 +173,7 @@ pub fn cubicpolytraj(
         wpts,
     )?;
     let pp = cubic_pp(wpts, tpts, &vel)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 /// armlab's C2 cubic spline (no toolbox counterpart; SciPy's
@@ -251,7 +251,7 @@ pub fn cubic_spline_traj(
         }
     }
     let pp = cubic_pp(wpts, tpts, &vel)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 /// `quinticpolytraj(wayPoints, timePoints, tSamples, VelocityBoundaryCondition=,
@@ -310,8 +310,8 @@ pub fn quinticpolytraj(
             ));
         }
     }
-    let pp = PiecewisePolynomial::new(tpts.to_vec(), n, 6, coefs)?;
-    Ok(Trajectory::sample(pp, t_samples))
+    let pp = super::error::computed_pp(tpts.to_vec(), n, 6, coefs)?;
+    super::error::finite(Trajectory::sample(pp, t_samples))
 }
 
 #[cfg(test)]
