@@ -2,7 +2,7 @@
 //!
 //! | URDF | armlab |
 //! |---|---|
-//! | root link | the tree's base (its visuals become `base_visuals`; its inertial is dropped with a warning, as the base has no mass) |
+//! | root link | the tree's base (its visuals become `base_visuals`, its collision elements `base_collisions`; its inertial is dropped with a warning, as the base has no mass) |
 //! | other link | a [`RigidBody`] named after the link |
 //! | joint `origin` | `JointToParent = pose_from_xyz_rpy(xyz, rpy)`, `ChildToJoint = I` |
 //! | `revolute` / `prismatic` | the same type; an absent `lower`/`upper` is `-inf`/`+inf` (never 0), with a warning |
@@ -149,17 +149,7 @@ pub fn to_tree(
             RigidBody::new(root.name.clone()).map_err(|e| core(file, root.pos, "link", e))?;
         add_geometry(file, root, &mut scratch, &materials, search, warnings)?;
         tree.base_visuals = scratch.visuals;
-        if !scratch.collisions.is_empty() {
-            warnings.push(Warning {
-                file: None,
-                pos: root.pos,
-                element: "link".into(),
-                message: format!(
-                    "the collision geometry of root link '{}' is not kept: the base holds visuals only",
-                    root.name
-                ),
-            });
-        }
+        tree.base_collisions = scratch.collisions;
     }
     let by_name: HashMap<&str, usize> = robot
         .joints

@@ -60,6 +60,8 @@ pub mod export;
 pub mod mesh;
 pub mod parse;
 pub mod resolve;
+pub mod scene;
+pub mod srdf;
 pub mod validate;
 pub mod xacro;
 

@@ -28,6 +28,9 @@ pub struct RigidBodyTree {
     base_name: String,
     /// Visual geometry attached to the base.
     pub base_visuals: Vec<Geometry>,
+    /// Collision geometry attached to the base (the toolbox's `Base` carries collision
+    /// geometry too; an imported URDF's root link puts its `<collision>` elements here).
+    pub base_collisions: Vec<Geometry>,
     bodies: Vec<RigidBody>,
     /// Parent of each body: `None` is the base.
     parents: Vec<Option<usize>>,
@@ -116,6 +119,7 @@ impl RigidBodyTree {
         Ok(RigidBodyTree {
             base_name,
             base_visuals: Vec::new(),
+            base_collisions: Vec::new(),
             bodies: Vec::new(),
             parents: Vec::new(),
             gravity: Vector3::zeros(),
@@ -306,6 +310,7 @@ impl RigidBodyTree {
         let mut t = RigidBodyTree {
             base_name: base.to_string(),
             base_visuals: Vec::new(),
+            base_collisions: Vec::new(),
             bodies: Vec::new(),
             parents: Vec::new(),
             gravity: self.gravity,

@@ -1,0 +1,5 @@
+//! armlab-collision's integration tests (one binary; each file a module).
+
+mod analytic;
+mod panda;
+mod semantics;
