@@ -64,5 +64,5 @@ pub use model::{BodyGeometry, GeometryModel, MeshSource, NoMeshes, SkippedSelfCo
 pub use motion::{MotionOptions, MotionResult, MAX_MOTION_SAMPLES};
 pub use query::{CollisionOptions, CollisionStatus};
 pub use shape::{CollisionShape, MAX_MESH_POINTS, MAX_SHAPE_SIZE};
-pub use urdf::{load, LoadedRobot, UrdfMeshes};
+pub use urdf::{load, load_scene, world_from_scene, LoadedRobot, UrdfMeshes};
 pub use world::{World, WorldObject};

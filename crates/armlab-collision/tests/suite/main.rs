@@ -2,4 +2,5 @@
 
 mod analytic;
 mod panda;
+mod scene;
 mod semantics;
