@@ -26,6 +26,9 @@ enum Command {
     Export(commands::export::Args),
     /// Validate a URDF file and print its details, warnings or errors (the toolbox's `importrobot`).
     Import(commands::import::Args),
+    /// Collision check at one configuration (MATLAB's `checkCollision`): self and world
+    /// (`--scene`, a MoveIt PlanningScene YAML), with an SRDF's disabled pairs.
+    Collide(commands::collide::Args),
     /// Forward kinematics: the pose of a body, optionally relative to another frame.
     Fk(commands::fk::Args),
     /// Inverse kinematics: a configuration that puts a body at a target pose.
@@ -86,6 +89,7 @@ fn main() -> ExitCode {
         Command::Details(a) => commands::details::run(a),
         Command::Export(a) => commands::export::run(a),
         Command::Import(a) => commands::import::run(a),
+        Command::Collide(a) => commands::collide::run(a),
         Command::Fk(a) => commands::fk::run(a),
         Command::Ik(a) => commands::ik::run(a),
         Command::Gik(a) => commands::gik::run(a),

@@ -2,6 +2,7 @@
 //! instead of one per file).
 
 mod cli_core;
+mod collide;
 mod common;
 mod hostile_args;
 mod ik_cli;
