@@ -63,6 +63,8 @@ pub mod parse;
 mod pos;
 pub mod resolve;
 mod trimesh;
+pub mod scene;
+pub mod srdf;
 pub mod validate;
 pub mod xacro;
 

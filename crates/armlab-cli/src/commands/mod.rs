@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod bench_poses;
+pub mod collide;
 pub mod details;
 pub mod dynamics;
 pub mod export;

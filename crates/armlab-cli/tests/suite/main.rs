@@ -2,6 +2,7 @@
 //! instead of one per file).
 
 mod cli_core;
+mod collide;
 mod common;
 mod dynamics_cli;
 mod dynamics_pinocchio;
