@@ -45,16 +45,13 @@ pub mod xacro {
     use armlab_urdf::xacro::{expand_str, Limits, XacroOptions};
     use armlab_urdf::{import_str, ImportOptions, SearchPath};
 
-    /// Runs the check on one input.
-    pub fn check(data: &[u8]) {
-        let Ok(text) = std::str::from_utf8(data) else {
-            return;
-        };
+    /// The search path (no readable file: the base directory does not exist) and the options
+    /// (limits smaller than the defaults, so that each run stays fast) of the xacro targets.
+    pub fn setup() -> (SearchPath, XacroOptions) {
         let mut search = SearchPath::new();
         search.base_dir = Some("/nonexistent-armlab-fuzz".into());
         let opts = XacroOptions {
             args: Default::default(),
-            // Smaller than the defaults so that each run stays fast.
             limits: Limits {
                 max_steps: 200_000,
                 max_elements: 20_000,
@@ -62,6 +59,15 @@ pub mod xacro {
                 ..Limits::default()
             },
         };
+        (search, opts)
+    }
+
+    /// Runs the check on one input.
+    pub fn check(data: &[u8]) {
+        let Ok(text) = std::str::from_utf8(data) else {
+            return;
+        };
+        let (search, opts) = setup();
         let exp = match expand_str(text, "fuzz.xacro", &search, &opts) {
             Ok(e) => e,
             Err(e) => {
@@ -87,8 +93,7 @@ pub mod xacro_expr {
     //! brackets, or a 100-term `1+1+..`, overflowed such a stack before the expansion ran on a
     //! stack of its own and bounded every walk). No panic; an error is one line of at most
     //! 4,000 bytes.
-    use armlab_urdf::xacro::{expand_str, Limits, XacroOptions};
-    use armlab_urdf::SearchPath;
+    use armlab_urdf::xacro::expand_str;
 
     /// Stack of the calling thread (smaller than Python's or a default Rust thread's).
     pub const CALLER_STACK: usize = 64 << 10;
@@ -133,17 +138,7 @@ pub mod xacro_expr {
         let r = std::thread::Builder::new()
             .stack_size(CALLER_STACK)
             .spawn(move || {
-                let mut search = SearchPath::new();
-                search.base_dir = Some("/nonexistent-armlab-fuzz".into());
-                let opts = XacroOptions {
-                    args: Default::default(),
-                    limits: Limits {
-                        max_steps: 200_000,
-                        max_elements: 20_000,
-                        max_output_bytes: 1 << 20,
-                        ..Limits::default()
-                    },
-                };
+                let (search, opts) = super::xacro::setup();
                 expand_str(&doc, "fuzz.xacro", &search, &opts)
                     .map(|_| ())
                     .map_err(|e| e.to_string())

@@ -154,14 +154,12 @@ impl<'a> Expander<'a> {
     }
 
     pub(super) fn charge(&mut self, n: usize) -> Result<(), K> {
-        self.steps = self.steps.saturating_add(n);
-        if self.steps > self.limits.max_steps {
-            return Err(K::Limit {
-                what: "the expansion's work (steps)",
-                limit: self.limits.max_steps,
-            });
-        }
-        Ok(())
+        add_bounded(
+            &mut self.steps,
+            n,
+            self.limits.max_steps,
+            "the expansion's work (steps)",
+        )
     }
 
     /// Opens one level of the expansion's recursion (an element expanded, an expression node
@@ -220,14 +218,12 @@ impl<'a> Expander<'a> {
     /// Counts `n` more bytes read (a file, again for a file included again) against
     /// [`Limits::max_total_bytes`].
     pub(super) fn count_read(&mut self, n: usize) -> Result<(), K> {
-        self.bytes_read = self.bytes_read.saturating_add(n);
-        if self.bytes_read > self.limits.max_total_bytes {
-            return Err(K::Limit {
-                what: "the total size of the files read (each include counted)",
-                limit: self.limits.max_total_bytes,
-            });
-        }
-        Ok(())
+        add_bounded(
+            &mut self.bytes_read,
+            n,
+            self.limits.max_total_bytes,
+            "the total size of the files read (each include counted)",
+        )
     }
 
     /// Keeps the prefixes `doc` uses (the output declares them) and those it declares.
@@ -594,6 +590,16 @@ impl Expander<'_> {
             )),
         }
     }
+}
+
+/// Adds `n` to a counter of the expansion, refused with a limit error naming `what` past
+/// `limit`.
+fn add_bounded(counter: &mut usize, n: usize, limit: usize, what: &'static str) -> Result<(), K> {
+    *counter = counter.saturating_add(n);
+    if *counter > limit {
+        return Err(K::Limit { what, limit });
+    }
+    Ok(())
 }
 
 /// Whether a namespace URI is xacro's (re-exported for the serializer).
