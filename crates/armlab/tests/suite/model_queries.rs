@@ -4,7 +4,7 @@ use armlab::{robots, Joint, JointType, RigidBody, RigidBodyTree};
 
 fn body(tree: &mut RigidBodyTree, name: &str, jt: JointType, parent: &str) {
     let mut b = RigidBody::new(name).unwrap();
-    b.set_joint(Joint::new(&format!("j_{name}"), jt).unwrap());
+    b.set_joint(Joint::new(format!("j_{name}"), jt).unwrap());
     tree.add_body(b, parent).unwrap();
 }
 
