@@ -41,4 +41,5 @@ pub use numeric::NumericSolver;
 pub use params::{Algorithm, IkParams, Method, SolverChoice, SolverKind};
 pub use report::{ExitFlag, IkReport, IkSolution, IkStatus, IkWarning};
 pub use solver::{new_solver, IkSolver};
+pub(crate) use target::check_solve_input;
 pub use target::{check_target, pose_error, pose_error_norm, pose_miss, PoseMiss, Weights};

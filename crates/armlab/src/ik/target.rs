@@ -1,7 +1,7 @@
 //! Targets and their errors: the weights, the toolbox's pose error and its norm, the target
 //! check, and the independent check of an answer by forward kinematics.
 
-use crate::error::{Error, Result};
+use crate::error::{join_names, Error, Result};
 use crate::model::{FrameId, Model, Workspace};
 use crate::spatial::{rotm2axang, Pose};
 
@@ -64,6 +64,34 @@ pub fn pose_error_norm(target: &Pose, current: &Pose, w: &Weights) -> f64 {
         .map(|(e, w)| (w * e) * (w * e))
         .sum::<f64>()
         .sqrt()
+}
+
+/// The checks every solver makes of one solve's input before it starts: `body` is a frame of
+/// `model` and not its base, `target` is finite and rigid ([`check_target`]), the weights are
+/// valid ([`Weights::new`], returned) and `q0` is a configuration of `model`.
+pub(crate) fn check_solve_input(
+    model: &Model,
+    body: FrameId,
+    target: &Pose,
+    weights: &Weights,
+    q0: &[f64],
+) -> Result<Weights> {
+    if body.index() >= model.num_frames() {
+        return Err(Error::UnknownBody {
+            name: format!("frame #{}", body.index()),
+            known: join_names(model.frame_names().iter().map(|s| s.as_str())),
+        });
+    }
+    if body.index() == 0 {
+        return Err(Error::BaseNotABody(
+            model.base_name().to_string(),
+            "it cannot be the end effector of inverse kinematics",
+        ));
+    }
+    check_target(target)?;
+    let weights = Weights::new(weights.0)?;
+    model.check_config(q0)?;
+    Ok(weights)
 }
 
 /// Checks that an IK target is finite and its rotation orthonormal (to 1e-6, det +1).

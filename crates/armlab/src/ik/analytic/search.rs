@@ -2,7 +2,7 @@
 //! a two-dimensional search over two joints, the other four solved in closed form, every
 //! candidate polished by Newton's method on the chain and checked by forward kinematics. It
 //! returns every solution it finds and says that it may miss some
-//! ([`Solutions::may_miss_solutions`]).
+//! ([`Solutions::may_miss_solutions`](super::Solutions::may_miss_solutions)).
 //!
 //! # Method
 //!

@@ -8,9 +8,11 @@
 use super::problem::Problem;
 use super::residuals::{resolve, Term};
 use super::{Constraint, ConstraintKind, ConstraintViolation, ConstraintViolations};
-use crate::error::{join_names, Error, Result};
+use crate::error::{Error, Result};
 use crate::ik::optim::{self, Buffers, Method, Restarts};
-use crate::ik::{check_target, IkParams, IkSolution, IkSolver, IkWarning, SolverChoice, Weights};
+use crate::ik::{
+    check_solve_input, IkParams, IkSolution, IkSolver, IkWarning, SolverChoice, Weights,
+};
 use crate::model::{FrameId, Model};
 use crate::spatial::Pose;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix6xX};
@@ -297,21 +299,7 @@ impl IkSolver for GikSolver {
         out: &mut IkSolution,
     ) -> Result<()> {
         let model = self.pb.model.clone();
-        if body.index() >= model.num_frames() {
-            return Err(Error::UnknownBody {
-                name: format!("frame #{}", body.index()),
-                known: join_names(model.frame_names().iter().map(|s| s.as_str())),
-            });
-        }
-        if body.index() == 0 {
-            return Err(Error::BaseNotABody(
-                model.base_name().to_string(),
-                "it cannot be the end effector of inverse kinematics",
-            ));
-        }
-        check_target(target)?;
-        let weights = Weights::new(weights.0)?;
-        model.check_config(q0)?;
+        let weights = check_solve_input(&model, body, target, weights, q0)?;
         let pb = &mut self.pb;
         pb.terms.clear();
         pb.terms.push(Term::Pose {

@@ -91,9 +91,9 @@ use self::core::Core;
 use self::cost::Evaluator;
 use super::optim::{self, Evaluation, Method, Restarts};
 use super::{
-    check_target, IkParams, IkReport, IkSolution, IkSolver, IkWarning, SolverChoice, Weights,
+    check_solve_input, IkParams, IkReport, IkSolution, IkSolver, IkWarning, SolverChoice, Weights,
 };
-use crate::error::{join_names, Error, Result};
+use crate::error::{Error, Result};
 use crate::model::{FrameId, Model, QSource};
 use crate::spatial::Pose;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, Dyn, U6, U7, U8};
@@ -317,21 +317,7 @@ impl IkSolver for NumericSolver {
         let model = &*self.model;
         let n = model.nq();
         // --- input checks -------------------------------------------------------------
-        if body.0 >= model.num_frames() {
-            return Err(Error::UnknownBody {
-                name: format!("frame #{}", body.0),
-                known: join_names(model.frame_names().iter().map(|s| s.as_str())),
-            });
-        }
-        if body.0 == 0 {
-            return Err(Error::BaseNotABody(
-                model.base_name().to_string(),
-                "it cannot be the end effector of inverse kinematics",
-            ));
-        }
-        check_target(target)?;
-        let weights = Weights::new(weights.0)?;
-        model.check_config(q0)?;
+        let weights = check_solve_input(model, body, target, weights, q0)?;
         if self.path_body != body.0 {
             self.mark_path(body.0)?;
         }
