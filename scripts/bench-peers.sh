@@ -17,6 +17,9 @@
 #   ARMS="ur5 panda"                           more arms (PyPI example-robot-data): armlab's numeric
 #                                              IK beside TRAC-IK on the same protocol
 #                                              (scripts/bench_arms.py); ARMS="" skips them
+#   DYN_ARMS="ur5 panda xarm7"                 dynamics rows: armlab's inverse dynamics, mass matrix
+#                                              and forward dynamics beside Pinocchio C++'s rnea,
+#                                              crba and aba (scripts/peer-dyn); DYN_ARMS="" skips
 # Prints the table (markdown) on stdout and keeps every raw output in target/peer-bench/results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,6 +31,7 @@ ROUNDS=${ROUNDS:-3}
 REPS=${REPS:-3}
 PEERS=${PEERS:-"pin_cpp tracik ikgeo k"}
 ARMS=${ARMS-"ur5 panda"}
+DYN_ARMS=${DYN_ARMS-"ur5 panda xarm7"}
 [ -f "$KIT/gen_poses.py" ] || { echo "bench-peers: no peer-bench kit at $KIT (set PEER_BENCH)" >&2; exit 1; }
 has() { case " $PEERS " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
 log() { echo "== $*" >&2; }
@@ -47,7 +51,7 @@ PY=$VENV/bin/python
 if ! "$PY" -c "import numpy, pinocchio, pytracik, ik_geo" >/dev/null 2>&1; then
   "$PY" -m pip --disable-pip-version-check -q install -r requirements.txt >&2
 fi
-if [ -n "$ARMS" ] && ! ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data >/dev/null 2>&1; then
+if [ -n "$ARMS$DYN_ARMS" ] && ! ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data >/dev/null 2>&1; then
   "$PY" -m pip --disable-pip-version-check -q install example-robot-data >&2
 fi
 [ -f poses.json ] || { log "poses.json (gen_poses.py)"; "$PY" gen_poses.py >&2; }
@@ -61,6 +65,20 @@ if has k && [ ! -x k-peer/target/release/k-peer ]; then
   # The copy lies inside this repository's folder: keep it out of armlab's cargo workspace.
   grep -q '^\[workspace\]' k-peer/Cargo.toml || printf '\n[workspace]\n' >>k-peer/Cargo.toml
   (cd k-peer && cargo build --release -q >&2)
+fi
+# The dynamics arms: their example-robot-data URDFs, Pinocchio's models and states, the C++ bench.
+declare -A DYN_URDF=([ur5]=ur_description/urdf/ur5_robot.urdf [panda]=panda_description/urdf/panda.urdf
+  [xarm7]=xarm_description/urdf/xarm7.urdf [ur10]=ur_description/urdf/ur10_robot.urdf
+  [z1]=z1_description/urdf/z1.urdf)
+if [ -n "$DYN_ARMS" ]; then
+  ERD=$(ls -d "$VENV"/lib/python*/site-packages/cmeel.prefix/share/example-robot-data/robots)
+  specs=()
+  for arm in $DYN_ARMS; do
+    [ -n "${DYN_URDF[$arm]:-}" ] || { echo "bench-peers: no dynamics arm '$arm' (${!DYN_URDF[*]})" >&2; exit 1; }
+    specs+=("$arm=$ERD/${DYN_URDF[$arm]}")
+  done
+  log "Pinocchio C++ dynamics bench and models (scripts/peer-dyn/build.sh)"
+  PY=$PY OUT=$WORK/pin-dyn "$ROOT/scripts/peer-dyn/build.sh" "${specs[@]}" >&2
 fi
 log "armlab (release)"
 (cd "$ROOT" && cargo build --release -q -p armlab-cli >&2)
@@ -79,6 +97,10 @@ for r in $(seq 1 "$ROUNDS"); do
   run "$d/armlab.json" "$ARMLAB" bench mover6.urdf --body link6 --poses poses.json --initial-guess zero --json
   has pin_cpp && run "$d/pin_cpp_native.txt" ./pin-cpp/pin_bench_native pin-cpp/mover6_model.txt poses.txt "$REPS"
   has k && run "$d/k_peer.txt" ./k-peer/target/release/k-peer mover6.urdf poses.json "$REPS"
+  for arm in $DYN_ARMS; do
+    run "$d/dyn_pin_$arm.txt" "$WORK/pin-dyn/pin_dyn_bench" "$WORK/pin-dyn/${arm}_model.txt" "$WORK/pin-dyn/${arm}_states.txt" "$REPS"
+    run "$d/dyn_armlab_$arm.json" "$ARMLAB" dynamics "$ERD/${DYN_URDF[$arm]}" --gravity 0,0,-9.81 --time 200000 --json
+  done
   for p in tracik:tracik_bench:10000 ikgeo:ikgeo_bench:10000 rtb:rtb_bench:10000 ikpy:ikpy_bench:1000; do
     IFS=: read -r name script n <<<"$p"
     has "$name" || continue
@@ -87,6 +109,7 @@ for r in $(seq 1 "$ROUNDS"); do
   done
 done
 "$PY" "$ROOT/scripts/bench_peers_table.py" "$RES"
+[ -z "$DYN_ARMS" ] || "$PY" "$ROOT/scripts/bench_dynamics_table.py" "$RES" $DYN_ARMS
 for arm in $ARMS; do
   log "$arm: TRAC-IK and armlab, $ROUNDS interleaved rounds (scripts/bench_arms.py)"
   # KDL's complaint about a root link with an inertia goes to stdout; the script works around it.

@@ -8,6 +8,8 @@
 //!
 //! - `robot.rs`: `armlab.Robot` (a compiled `armlab::Model`, its workspace and IK solvers).
 //! - `tree.rs`: `Joint`, `RigidBody`, `RigidBodyTree`.
+//! - `dynamics.rs`: the dynamics methods of `Robot` (inverse and forward dynamics, mass matrix,
+//!   centre of mass, `external_force`, the batches).
 //! - `batch.rs`: the batches on rayon (`fk_many`, `ik_many`), free of Python.
 //! - `gik.rs`: the generalized IK's constraint objects and dicts.
 //! - `traj.rs`: the trajectory generators (`trapveltraj`, ..., `transformtraj`).
@@ -20,6 +22,7 @@
 
 mod arrays;
 mod batch;
+mod dynamics;
 mod errors;
 mod gik;
 mod robot;

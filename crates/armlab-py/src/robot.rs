@@ -760,6 +760,144 @@ impl PyRobot {
         )
     }
 
+    // --- Dynamics (`crate::dynamics`; conventions there and in docs/python.md). ---
+
+    /// Gravity in the base frame (m/s^2), shape (3,), read-only: set it on the tree
+    /// (`tree.gravity = [0, 0, -9.81]; robot = tree.compile()`). Default [0, 0, 0].
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::out_vec(py, self.model.gravity().as_slice())
+    }
+
+    /// The joints' effort limits (URDF `<limit effort>`, N m or N), shape (n,), `inf` where the
+    /// description gives none: `np.abs(tau) > robot.effort_limits[:, None]` flags a trajectory's
+    /// torques (n, m).
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let e: Vec<f64> = self
+            .model
+            .max_efforts()
+            .into_iter()
+            .map(|e| e.unwrap_or(f64::INFINITY))
+            .collect();
+        arrays::out_vec(py, &e)
+    }
+
+    /// `inverseDynamics`: the torques (n,) giving `qdd` at `(q, qd)` under gravity while
+    /// balancing `fext` (num_bodies, 6), `tau = M qdd + c + g - sum J^T fext`. `q` defaults to
+    /// home, the rest to zero. Rows of `fext` are `[Tx Ty Tz Fx Fy Fz]` in the base frame about
+    /// the base origin (`external_force` makes them). URDF damping and friction are not included.
+    #[pyo3(signature = (q=None, qd=None, qdd=None, fext=None))]
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+        qd: Option<&Bound<'py, PyAny>>,
+        qdd: Option<&Bound<'py, PyAny>>,
+        fext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::dynamics::inverse_dynamics(py, &self.model, &mut lock(&self.ws), q, qd, qdd, fext)
+    }
+
+    /// `forwardDynamics`: the accelerations (n,) under torques `tau`, gravity and `fext`
+    /// (`qd`, `tau`, `fext` zero when None). Raises `InputError` (a ValueError) naming the
+    /// bodies without mass when the mass matrix is singular; never returns NaN.
+    #[pyo3(signature = (q, qd, tau, fext=None))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+        qd: Option<&Bound<'py, PyAny>>,
+        tau: Option<&Bound<'py, PyAny>>,
+        fext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::dynamics::forward_dynamics(py, &self.model, &mut lock(&self.ws), q, qd, tau, fext)
+    }
+
+    /// `massMatrix`: the joint-space mass matrix (n, n), symmetric, both triangles filled.
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::dynamics::mass_matrix(py, &self.model, &mut lock(&self.ws), q)
+    }
+
+    /// `gravityTorque`: the torques (n,) holding `q` against gravity.
+    fn gravity_torque<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::dynamics::gravity_torque(py, &self.model, &mut lock(&self.ws), q)
+    }
+
+    /// `velocityProduct`: the Coriolis and centrifugal torques (n,), independent of gravity.
+    fn velocity_product<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+        qd: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::dynamics::velocity_product(py, &self.model, &mut lock(&self.ws), q, qd)
+    }
+
+    /// `centerOfMass`: `(com (3,), jacobian (3, n))` in the base frame; bodies welded to the
+    /// base count. Raises `InputError` when the bodies have no mass.
+    fn center_of_mass<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<crate::dynamics::ComAndJacobian<'py>> {
+        crate::dynamics::center_of_mass(py, &self.model, &mut lock(&self.ws), q)
+    }
+
+    /// `externalForce`: the `fext` (num_bodies, 6) applying `wrench` `[Tx Ty Tz Fx Fy Fz]` to
+    /// `body` (rows in `body_names` order). Without `q` the wrench is in the base frame about
+    /// the base origin; with `q` in the body's frame about its origin.
+    #[pyo3(signature = (body, wrench, q=None))]
+    fn external_force<'py>(
+        &self,
+        py: Python<'py>,
+        body: &str,
+        wrench: &Bound<'py, PyAny>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::dynamics::external_force(py, &self.model, &mut lock(&self.ws), body, wrench, q)
+    }
+
+    /// `inverse_dynamics` of every row of `Q`, `QD`, `QDD` (each (N, n)) -> (N, n), on every
+    /// core with the GIL released (`threads` as `fk_many`).
+    #[pyo3(signature = (Q, QD, QDD, threads=None))]
+    #[allow(non_snake_case)]
+    fn inverse_dynamics_many<'py>(
+        &self,
+        py: Python<'py>,
+        Q: &Bound<'py, PyAny>,
+        QD: &Bound<'py, PyAny>,
+        QDD: &Bound<'py, PyAny>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let names = ["Q", "QD", "QDD"];
+        crate::dynamics::many(py, &self.model, false, names, Q, QD, QDD, threads)
+    }
+
+    /// `forward_dynamics` of every row of `Q`, `QD`, `TAU` (each (N, n)) -> (N, n), on every
+    /// core with the GIL released.
+    #[pyo3(signature = (Q, QD, TAU, threads=None))]
+    #[allow(non_snake_case)]
+    fn forward_dynamics_many<'py>(
+        &self,
+        py: Python<'py>,
+        Q: &Bound<'py, PyAny>,
+        QD: &Bound<'py, PyAny>,
+        TAU: &Bound<'py, PyAny>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let names = ["Q", "QD", "TAU"];
+        crate::dynamics::many(py, &self.model, true, names, Q, QD, TAU, threads)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot('{}', {} bodies, {} joints)",

@@ -168,7 +168,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     out.insert(
         "qd".into(),
-        json!(qd.clone().unwrap_or(vec![0.0; model.nq()])),
+        json!(qd.clone().unwrap_or_else(|| vec![0.0; model.nq()])),
     );
     if let Some(tau) = &tau {
         let qdd = model.forward_dynamics(&mut ws, &q, qd.as_deref(), tau, fext.as_deref())?;
@@ -186,7 +186,10 @@ pub fn run(a: Args) -> Result<()> {
     }
     let t = model.inverse_dynamics(&mut ws, &q, qd.as_deref(), qdd.as_deref(), fext.as_deref())?;
     if a.json {
-        out.insert("qdd".into(), json!(qdd.unwrap_or(vec![0.0; model.nq()])));
+        out.insert(
+            "qdd".into(),
+            json!(qdd.unwrap_or_else(|| vec![0.0; model.nq()])),
+        );
         out.insert("tau".into(), json!(t));
         return common::print_json(&out.into());
     }
