@@ -4,7 +4,6 @@ use crate::arrays::{self, Dim};
 use crate::batch;
 use crate::errors;
 use crate::tree::PyTree;
-use armlab::ik::gik::GikSolver;
 use armlab::ik::{
     new_solver, Algorithm, AnalyticSolver, IkParams, IkSolution, IkSolver, IkStatus, Weights,
 };
@@ -247,8 +246,21 @@ impl PyRobot {
         if let Some((_, s)) = cache.iter().find(|(f, _)| *f == body.index()) {
             return Ok(s.clone());
         }
-        let s =
-            Arc::new(AnalyticSolver::for_frame(self.model.clone(), body).map_err(errors::core)?);
+        // Built by the one constructor of every solver, kept as the closed form itself (its
+        // every-branch solve is shared between threads).
+        let built = armlab::ik::new_solver(
+            self.model.clone(),
+            armlab::ik::SolverChoice::analytic(),
+            armlab::ik::IkParams::for_algorithm(Algorithm::Analytic),
+            body,
+        )
+        .map_err(errors::core)?;
+        let s = Arc::new(
+            built
+                .as_analytic()
+                .cloned()
+                .ok_or_else(|| errors::input("no closed-form solver for this body"))?,
+        );
         cache.push((body.index(), s.clone()));
         Ok(s)
     }
@@ -667,8 +679,15 @@ impl PyRobot {
         let model = self.model.clone();
         let (sol, violations) = py
             .detach(|| {
-                let mut gik = GikSolver::new(model, alg, params)?;
-                gik.solve_constraints(&cs, &q0)
+                // The one constructor of every solver (the end effector only matters to
+                // the closed form).
+                let ee = model.tool_body().unwrap_or(FrameId::BASE);
+                let choice = armlab::ik::SolverChoice::generalized(alg.try_into()?);
+                let mut solver = armlab::ik::new_solver(model, choice, params, ee)?;
+                match solver.as_generalized_mut() {
+                    Some(gik) => gik.solve_constraints(&cs, &q0),
+                    None => unreachable!("new_solver builds the kind it is asked for"),
+                }
             })
             .map_err(errors::core)?;
         let info = info_dict(py, &sol)?;

@@ -62,9 +62,9 @@ pub mod mesh;
 pub mod parse;
 mod pos;
 pub mod resolve;
-mod trimesh;
 pub mod scene;
 pub mod srdf;
+mod trimesh;
 pub mod validate;
 pub mod xacro;
 

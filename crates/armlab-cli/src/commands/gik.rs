@@ -11,7 +11,7 @@ use crate::commands::ik::parse_initial_guess;
 use crate::common;
 use anyhow::{bail, Context, Result};
 use armlab::ik::gik::{
-    Aiming, CartesianBounds, Constraint, DistanceBounds, GikSolver, JointBounds, OrientationTarget,
+    Aiming, CartesianBounds, Constraint, DistanceBounds, JointBounds, OrientationTarget,
     PoseTarget, PositionTarget,
 };
 use armlab::ik::{Algorithm, IkParams, IkWarning};
@@ -283,7 +283,17 @@ pub fn run(a: Args) -> Result<()> {
     let mut params = IkParams::for_algorithm(algorithm);
     params.seed = a.seed;
     let model = std::sync::Arc::new(model);
-    let mut gik = GikSolver::new(model.clone(), algorithm, params)?;
+    // The one constructor of every solver; the end effector only matters to the closed form.
+    let ee = model.tool_body().unwrap_or(armlab::FrameId::BASE);
+    let mut solver = armlab::ik::new_solver(
+        model.clone(),
+        armlab::ik::SolverChoice::generalized(algorithm.try_into()?),
+        params,
+        ee,
+    )?;
+    let gik = solver
+        .as_generalized_mut()
+        .context("new_solver built no generalized solver")?;
     let (sol, violations) = gik
         .solve_constraints(&constraints, &q0)
         .with_context(|| a.constraints.clone())?;
