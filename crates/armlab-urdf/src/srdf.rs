@@ -197,14 +197,8 @@ pub fn read_srdf(path: &Path) -> Result<Srdf, SrdfError> {
         pos: Pos::default(),
         message,
     };
-    let bytes = crate::read_bounded(path, MAX_SRDF_BYTES)
-        .map_err(|e| whole(format!("cannot read the file: {e}")))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        whole(format!(
-            "not UTF-8 text: invalid byte sequence at byte offset {}",
-            e.utf8_error().valid_up_to()
-        ))
-    })?;
+    // The one bounded reader (regular files only, size first, UTF-8 checked).
+    let text = armlab_io::read_bounded_text(path, MAX_SRDF_BYTES).map_err(|e| whole(e.to_string()))?;
     parse_srdf(&text, &file)
 }
 
