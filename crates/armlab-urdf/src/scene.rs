@@ -390,7 +390,8 @@ pub fn read_scene(path: &Path) -> Result<Scene, SceneError> {
         message,
     };
     // The one bounded reader (regular files only, size first, UTF-8 checked).
-    let text = armlab_io::read_bounded_text(path, MAX_SCENE_BYTES).map_err(|e| whole(e.to_string()))?;
+    let text =
+        armlab_io::read_bounded_text(path, MAX_SCENE_BYTES).map_err(|e| whole(e.to_string()))?;
     parse_scene(&text, &file)
 }
 

@@ -198,7 +198,8 @@ pub fn read_srdf(path: &Path) -> Result<Srdf, SrdfError> {
         message,
     };
     // The one bounded reader (regular files only, size first, UTF-8 checked).
-    let text = armlab_io::read_bounded_text(path, MAX_SRDF_BYTES).map_err(|e| whole(e.to_string()))?;
+    let text =
+        armlab_io::read_bounded_text(path, MAX_SRDF_BYTES).map_err(|e| whole(e.to_string()))?;
     parse_srdf(&text, &file)
 }
 

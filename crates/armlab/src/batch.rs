@@ -97,13 +97,13 @@ pub const IK_PIECES_PER_THREAD: usize = 32;
 
 /// How many rows go in one piece: `rows` over `per_thread` pieces per thread of the current
 /// pool.
-fn piece_len(rows: usize, per_thread: usize) -> usize {
+pub(crate) fn piece_len(rows: usize, per_thread: usize) -> usize {
     let pieces = rayon::current_num_threads().max(1) * per_thread;
     rows.div_ceil(pieces).max(1)
 }
 
 /// Checks that a flat buffer holds `rows` rows of `width` values.
-fn check_len(what: &str, len: usize, rows: usize, width: usize) -> Result<(), RowError> {
+pub(crate) fn check_len(what: &str, len: usize, rows: usize, width: usize) -> Result<(), RowError> {
     if rows.checked_mul(width) == Some(len) {
         Ok(())
     } else {

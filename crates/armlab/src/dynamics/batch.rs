@@ -3,25 +3,9 @@
 //! thread, each piece makes one workspace and writes its rows in place. Row-major flat buffers,
 //! `rows x nq` each. A row's error carries its index; the first error in row order wins.
 
-use crate::batch::{RowError, FK_PIECES_PER_THREAD};
+use crate::batch::{check_len, piece_len, RowError, FK_PIECES_PER_THREAD};
 use crate::Model;
 use rayon::prelude::*;
-
-fn shape(what: &str, len: usize, rows: usize, n: usize) -> Result<(), RowError> {
-    if rows.checked_mul(n) == Some(len) {
-        Ok(())
-    } else {
-        Err(RowError {
-            row: 0,
-            error: crate::Error::BatchShape {
-                what: what.to_string(),
-                len,
-                rows,
-                width: n,
-            },
-        })
-    }
-}
 
 /// Runs `f(ws, q, a, b, out)` over the rows of four `rows x nq` inputs and one output.
 fn rows(
@@ -35,15 +19,14 @@ fn rows(
         return Ok(());
     }
     let rows = out.len() / n;
-    shape("out", out.len(), rows, n)?;
+    check_len("out", out.len(), rows, n)?;
     for (what, v) in inputs {
-        shape(what, v.len(), rows, n)?;
+        check_len(what, v.len(), rows, n)?;
     }
     if rows == 0 {
         return Ok(());
     }
-    let pieces = rayon::current_num_threads().max(1) * FK_PIECES_PER_THREAD;
-    let c = rows.div_ceil(pieces).max(1) * n;
+    let c = piece_len(rows, FK_PIECES_PER_THREAD) * n;
     let [(_, q), (_, a), (_, b)] = inputs;
     out.par_chunks_mut(c)
         .zip(q.par_chunks(c))
