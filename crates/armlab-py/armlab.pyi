@@ -86,6 +86,58 @@ class GikInfo(TypedDict):
 
 ConstraintDict = Dict[str, Any]
 
+class PairDistance(TypedDict):
+    a: str
+    b: str
+    distance: float
+    point_a: F64
+    point_b: F64
+
+class CollisionBox:
+    """collisionBox(x, y, z): side lengths (m), centred on its frame."""
+    pose: F64
+    def __init__(self, x: float, y: float, z: float) -> None: ...
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def z(self) -> float: ...
+
+class CollisionSphere:
+    """collisionSphere(r), centred on its frame."""
+    pose: F64
+    def __init__(self, r: float) -> None: ...
+    @property
+    def radius(self) -> float: ...
+
+class CollisionCylinder:
+    """collisionCylinder(r, length): along its frame's z, centred."""
+    pose: F64
+    def __init__(self, r: float, length: float) -> None: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def length(self) -> float: ...
+
+class CollisionCapsule:
+    """collisionCapsule(r, length): the segment of length along z, centred, swept by a ball of r."""
+    pose: F64
+    def __init__(self, r: float, length: float) -> None: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def length(self) -> float: ...
+
+class CollisionMesh:
+    """collisionMesh(vertices): the convex hull of (N, 3) points, N >= 4, not all in one plane."""
+    pose: F64
+    def __init__(self, vertices: ArrayLike) -> None: ...
+    @property
+    def vertices(self) -> F64: ...
+
+WorldObject = Union[CollisionBox, CollisionSphere, CollisionCylinder, CollisionCapsule, CollisionMesh]
+
 class Robot:
     """A compiled robot: FK, Jacobians, IK (BFGS, LM, closed form) and batches on every core."""
 
@@ -187,6 +239,14 @@ class Robot:
     def forward_dynamics_many(
         self, Q: ArrayLike, QD: ArrayLike, TAU: ArrayLike, threads: Optional[int] = None
     ) -> F64: ...
+    def check_collision(
+        self, q: ArrayLike, world: Sequence[WorldObject] = (), *, ignore_self: bool = False,
+        exhaustive: bool = False,
+    ) -> Tuple[Tuple[bool, bool], F64, F64]:
+        """MATLAB's checkCollision: ((self, world), sep_dist (K, K), witness (3K, 2K)), K = m + w + 1
+        over body_names, the world objects, then the base; NaN colliding, inf skipped."""
+    def distances(self, q: ArrayLike, world: Sequence[WorldObject] = ()) -> List[PairDistance]:
+        """Every checked pair: a, b (a body name or "world:<i>"), distance (negative: -depth), points."""
 
 class Constraint:
     """A generalized-IK constraint: its ``type`` and fields (attributes; None = the default)."""
@@ -341,12 +401,17 @@ class RigidBodyTree:
 
 def load(
     name_or_path: StrPath,
+    srdf: Optional[StrPath] = None,
     *,
     packages: Optional[Mapping[str, StrPath]] = None,
     xacro_args: Optional[Mapping[str, str]] = None,
     mesh_roots: Optional[Sequence[StrPath]] = None,
 ) -> Robot:
-    """A built-in robot ("mover6", "lab-task1"), a URDF file or a xacro file, compiled."""
+    """A built-in robot ("mover6", "lab-task1"), a URDF file or a xacro file, compiled; an SRDF's
+    disable_collisions pairs are skipped by its collision checks."""
+
+def load_scene(path: StrPath, *, base: Optional[str] = None) -> List[WorldObject]:
+    """The world objects of a MoveIt PlanningScene YAML file (world.collision_objects)."""
 
 def import_urdf(
     path: StrPath,

@@ -11,6 +11,8 @@
 //! - `dynamics.rs`: the dynamics methods of `Robot` (inverse and forward dynamics, mass matrix,
 //!   centre of mass, `external_force`, the batches).
 //! - `batch.rs`: the batches on rayon (`fk_many`, `ik_many`), free of Python.
+//! - `collision.rs`: the world-object classes (`CollisionBox`, ...), `load_scene`, and the
+//!   bodies of `Robot.check_collision` and `Robot.distances`.
 //! - `gik.rs`: the generalized IK's constraint objects and dicts.
 //! - `traj.rs`: the trajectory generators (`trapveltraj`, ..., `transformtraj`).
 //! - `arrays.rs`: the numpy boundary (float64 only, shapes checked and named).
@@ -22,6 +24,7 @@
 
 mod arrays;
 mod batch;
+mod collision;
 mod dynamics;
 mod errors;
 mod gik;
@@ -93,13 +96,16 @@ fn load_tree(
 /// `packages` ({name: folder}, the CLI's `--package NAME=DIR`) are found before the xacro
 /// file's own package and `ROS_PACKAGE_PATH`; `xacro_args` ({name: value}, `--xacro-arg`)
 /// override `xacro:arg` defaults; `mesh_roots` (`--mesh-root`) are further folders meshes may
-/// be read from. Importer warnings go to `warnings.warn`. Raises `UrdfError`
+/// be read from. `srdf` (a path) gives the pairs `check_collision` and `distances` never
+/// check (its `disable_collisions`); an SRDF naming unknown links raises `InputError` here.
+/// Importer warnings go to `warnings.warn`. Raises `UrdfError`
 /// (file:line:column) for a bad file and `InputError` for an unknown name or a bad option.
 #[pyfunction]
-#[pyo3(signature = (name_or_path, *, packages=None, xacro_args=None, mesh_roots=None))]
+#[pyo3(signature = (name_or_path, srdf=None, *, packages=None, xacro_args=None, mesh_roots=None))]
 fn load(
     py: Python<'_>,
     name_or_path: std::path::PathBuf,
+    srdf: Option<std::path::PathBuf>,
     packages: Option<std::collections::BTreeMap<String, std::path::PathBuf>>,
     xacro_args: Option<std::collections::BTreeMap<String, String>>,
     mesh_roots: Option<Vec<std::path::PathBuf>>,
@@ -107,7 +113,13 @@ fn load(
     let opts = load_options(packages, xacro_args, mesh_roots)?;
     let loaded = load_tree(py, &name_or_path.to_string_lossy(), &opts)?;
     let model = loaded.tree.compile().map_err(errors::core)?;
-    Ok(PyRobot::new(model, loaded.name))
+    match srdf {
+        Some(p) => {
+            let c = collision::Cache::with_srdf(py, &model, &p)?;
+            Ok(PyRobot::new(model, loaded.name).with_collision(c))
+        }
+        None => Ok(PyRobot::new(model, loaded.name)),
+    }
 }
 
 /// Imports a URDF or xacro file as an editable `RigidBodyTree` (the toolbox's
@@ -233,6 +245,7 @@ fn armlab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BUILTIN_ROBOTS", armlab::robots::BUILTIN_NAMES.to_vec())?;
     errors::register(m)?;
     gik::register(m)?;
+    collision::register(m)?;
     traj::register(m)?;
     m.add_class::<PyRobot>()?;
     m.add_class::<PyJoint>()?;

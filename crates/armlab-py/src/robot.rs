@@ -33,6 +33,7 @@ pub struct PyRobot {
     ws: Mutex<Workspace>,
     solvers: Mutex<Vec<CachedSolver>>,
     analytic: Mutex<Vec<(usize, Arc<AnalyticSolver>)>>,
+    collision: crate::collision::Cache,
 }
 
 /// A cached IK solver: its algorithm, the end-effector frame index it was made for (0 for the
@@ -206,7 +207,14 @@ impl PyRobot {
             ws: Mutex::new(ws),
             solvers: Mutex::new(Vec::new()),
             analytic: Mutex::new(Vec::new()),
+            collision: crate::collision::Cache::new(),
         }
+    }
+
+    /// The robot with this collision state (an SRDF's skipped pairs).
+    pub fn with_collision(mut self, c: crate::collision::Cache) -> Self {
+        self.collision = c;
+        self
     }
 
     fn config(&self, q: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
@@ -934,6 +942,44 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let names = ["Q", "QD", "TAU"];
         crate::dynamics::many(py, &self.model, true, names, Q, QD, TAU, threads)
+    }
+
+    // --- Collision checking (`crate::collision`; docs/collision.md). ---
+
+    /// MATLAB's `checkCollision(robot, q, world, IgnoreSelfCollision, Exhaustive)`:
+    /// `((self_colliding, world_colliding), sep_dist, witness)`. `sep_dist` is square of side
+    /// m + w + 1 over `body_names`, the w world objects, then the base, symmetric: the
+    /// distance of each checked pair (m), NaN where colliding, inf where skipped (adjacent
+    /// bodies, SRDF pairs, world-world, no geometry, or unchecked after the first collision
+    /// without `exhaustive`). `witness` (3K, 2K): block (i, j) holds the closest point on i
+    /// (column 0) and on j (column 1), base frame. `world` a sequence of `Collision*` objects.
+    #[pyo3(
+        signature = (q, world=None, *, ignore_self=false, exhaustive=false),
+        text_signature = "($self, q, world=(), *, ignore_self=False, exhaustive=False)"
+    )]
+    fn check_collision<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        world: Option<&Bound<'py, PyAny>>,
+        ignore_self: bool,
+        exhaustive: bool,
+    ) -> PyResult<crate::collision::CheckResult<'py>> {
+        let c = &self.collision;
+        crate::collision::check_collision(py, &self.model, c, q, world, ignore_self, exhaustive)
+    }
+
+    /// The distance of every checked pair at `q` (self pairs, then each body with geometry
+    /// against each world object): a list of dicts `a`, `b` (a body name or "world:<i>"),
+    /// `distance` (m, negative = minus the penetration depth), `point_a`, `point_b` (3,).
+    #[pyo3(signature = (q, world=None), text_signature = "($self, q, world=())")]
+    fn distances<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        world: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyList>> {
+        crate::collision::distances(py, &self.model, &self.collision, q, world)
     }
 
     fn __repr__(&self) -> String {
