@@ -41,7 +41,7 @@ fn checked(shape: CollisionShape, what: &str) -> PyResult<CollisionShape> {
     Ok(shape)
 }
 
-/// Generates the `pose` property, `__repr__` and the world object of a shape class.
+/// Generates the world object (the shape at its pose) of a shape class.
 macro_rules! shape_class {
     ($ty:ident) => {
         impl $ty {
