@@ -132,7 +132,8 @@ def test_help_is_useful():
     # function, class and Robot method has a docstring.
     import pydoc
     text = pydoc.render_doc(armlab.load, renderer=pydoc.plaintext)
-    assert "load(name_or_urdf_path)" in text and "mover6" in text and "UrdfError" in text
+    assert "load(name_or_path, srdf=None, *, packages=None" in text
+    assert "mover6" in text and "xacro" in text and "UrdfError" in text
     for name in dir(armlab):
         obj = getattr(armlab, name)
         if not name.startswith("_") and callable(obj):
