@@ -17,9 +17,14 @@
 //! JSON without `--all`: the nearest solution within the limits, with the shared report fields:
 //! `{"solver": "analytic", "config", "branch", "within_limits", "pose_error", "distance",
 //! "singularities", "may_miss_solutions", "iterations": 0, "num_random_restarts": 0,
-//! "pose_error_norm", "exit_flag": 0, "status": "success"}`.
+//! "pose_error_norm", "exit_flag": 0, "status": "success"}`. With no solution within the
+//! limits (out of reach, or every branch outside them) it answers as the numeric solvers do, exit
+//! status 0: a `warning:` line on stderr says why, and the answer is the best available one
+//! (the initial guess, clamped into the limits): `{"solver": "analytic", "config", "branch":
+//! null, "may_miss_solutions", "iterations", "num_random_restarts", "pose_error_norm",
+//! "exit_flag", "status": "best available"}`.
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, Result};
 use armlab::ik::analytic::{AnalyticSolver, Arrangement, Singularities, Solution, Solutions};
 use armlab::ik::{new_solver, Algorithm, IkParams, IkSolution, IkWarning};
 use armlab::spatial::Pose;
@@ -176,25 +181,57 @@ pub fn run_all(
     Ok(())
 }
 
+/// Why the closed form has no answer within the limits (for an answer without a branch).
+fn no_answer_reason(body: &str, sol: &IkSolution) -> String {
+    let outside = sol.warnings.iter().find_map(|w| match w {
+        IkWarning::NoClosedFormWithinLimits { outside_limits } => Some(*outside_limits),
+        _ => None,
+    });
+    match outside {
+        Some(0) | None if searched(sol) == Some(0) => format!(
+            "the general search found no solution for '{body}' (the pose may be out of reach; the search may miss solutions)"
+        ),
+        Some(0) | None => format!("the pose is out of reach of '{body}': no closed-form solution"),
+        Some(n) => format!(
+            "none of the {n} closed-form solutions is within the joint limits (use --all to see them)"
+        ),
+    }
+}
+
 /// Prints the closed form's answer (the nearest solution within the limits) for `body`, as
-/// text or JSON; no solution within the limits is an error here, as the CLI always had it.
+/// text or JSON. Where there is none (out of reach, or every branch outside the limits) it
+/// behaves as the numeric solvers do: the reason as a `warning:` line on stderr, then the best
+/// available answer (the initial guess, clamped into the limits) with status `best available`
+/// and its pose error norm, exit status 0 (JSON: the same keys with `"branch": null` and no
+/// `within_limits`, `pose_error`, `distance`, `singularities`).
 pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
     let found = searched(sol);
     let Some(s) = sol.branch.as_ref() else {
-        match sol.warnings.iter().find_map(|w| match w {
-            IkWarning::NoClosedFormWithinLimits { outside_limits } => Some(*outside_limits),
-            _ => None,
-        }) {
-            Some(0) | None if found == Some(0) => {
-                bail!("the general search found no solution for '{body}' (the pose may be out of reach; the search may miss solutions)")
-            }
-            Some(0) | None => {
-                bail!("the pose is out of reach of '{body}': no closed-form solution")
-            }
-            Some(n) => bail!(
-                "none of the {n} closed-form solutions is within the joint limits (use --all to see them)"
-            ),
+        let why = no_answer_reason(body, sol);
+        eprintln!("warning: {why}");
+        let r = &sol.report;
+        if json {
+            return crate::common::print_json(&json!({
+                "solver": "analytic",
+                "config": sol.config,
+                "branch": Value::Null,
+                "may_miss_solutions": found.is_some(),
+                "iterations": r.iterations,
+                "num_random_restarts": r.num_random_restarts,
+                "pose_error_norm": r.pose_error_norm,
+                "exit_flag": r.exit_flag.code(),
+                "status": r.status.as_str(),
+            }));
         }
+        println!("config: [{}]", fmt_config(&sol.config));
+        println!("branch: none ({why})");
+        println!(
+            "status: {}  pose error norm: {:.3e}  exit flag: {}",
+            r.status,
+            r.pose_error_norm,
+            r.exit_flag.code()
+        );
+        return Ok(());
     };
     if json {
         if let Some(v) = nearest_json(sol) {
@@ -297,10 +334,18 @@ mod tests {
             print_nearest("link6", &nearest(&model, &target, &home), json).unwrap();
             run_all(model.clone(), "link6", &target, &home, json).unwrap();
         }
-        // Out of reach: an error without --all, an empty list with it.
+        // Out of reach: the best available answer with its status (as the numeric solvers
+        // give), not an error; an empty list with --all.
         let far = armlab::spatial::pose_from_xyz_rpy([3.0, 0.0, 0.0], [0.0; 3]);
-        let e = print_nearest("link6", &nearest(&model, &far, &home), false).unwrap_err();
-        assert!(e.to_string().contains("out of reach"), "{e}");
+        let sol = nearest(&model, &far, &home);
+        assert!(no_answer_reason("link6", &sol).contains("out of reach"));
+        assert_eq!(sol.report.status, armlab::ik::IkStatus::BestAvailable);
+        // The best available answer is the initial guess (home is within the limits), and
+        // its pose error norm is the distance from FK(home) to the target.
+        assert_eq!(sol.config, home);
+        for json in [false, true] {
+            print_nearest("link6", &sol, json).unwrap();
+        }
         run_all(model.clone(), "link6", &far, &home, true).unwrap();
     }
 
