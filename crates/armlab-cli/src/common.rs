@@ -229,12 +229,27 @@ pub fn print_matrix<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<
                 format!("{v:>10.6}")
             })
             .collect();
-        println!("{}", row.join(" "));
+        outln!("{}", row.join(" "));
     }
 }
 
 /// Prints a JSON value on stdout.
 pub fn print_json(v: &serde_json::Value) -> Result<()> {
-    println!("{}", serde_json::to_string_pretty(v)?);
+    outln!("{}", serde_json::to_string_pretty(v)?);
     Ok(())
+}
+
+/// Writes `args` to stdout (what the `outln!` and `out!` macros expand to). A closed stdout (a broken
+/// pipe, as in `armlab fk mover6 | head -c1`) is the reader saying it has read enough: the
+/// process exits at once with status 0 and prints nothing, rather than panicking as `println!`
+/// does. Any other write error ends it with one `error:` line on stderr and status 1.
+pub fn write_stdout(args: std::fmt::Arguments) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
+    }
 }

@@ -4,6 +4,23 @@
 //! (schemas in `docs/cli-json.md`). Errors print one line on stderr and exit with status 1 (2 for
 //! usage errors).
 
+/// `println!` for the CLI's output: see [`common::write_stdout`] (a broken pipe exits quietly).
+macro_rules! outln {
+    () => {
+        $crate::common::write_stdout(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::common::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` for the CLI's output: see [`common::write_stdout`].
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::common::write_stdout(format_args!($($arg)*))
+    };
+}
+
 mod commands;
 mod common;
 

@@ -433,20 +433,20 @@ pub fn run(a: Args) -> Result<()> {
         }))
     } else {
         match &a.poses {
-            Some(p) => println!(
+            Some(p) => outln!(
                 "{samples} poses of '{body}' on {} from {}, solved from {}:",
                 a.robot,
                 p.display(),
                 a.initial_guess.name()
             ),
-            None => println!(
+            None => outln!(
                 "{samples} random reachable poses of '{body}' on {} (seed {}), solved from {}:",
                 a.robot,
                 a.seed,
                 a.initial_guess.name()
             ),
         }
-        println!(
+        outln!(
             "{:<8} {:>9} {:>11} {:>11} {:>10} {:>10} {:>10} {:>10} {:>12} {:>6} {:>6} {:>9}",
             "solver",
             "success",
@@ -462,7 +462,7 @@ pub fn run(a: Args) -> Result<()> {
             "restarts"
         );
         for r in &reports {
-            println!(
+            outln!(
                 "{:<8} {:>9} {:>10.3}% {:>10.3}% {:>8.2}us {:>8.2}us {:>8.2}us {:>8.2}us {:>12.3e} {:>6} {:>6} {:>9}",
                 r.solver,
                 r.successes,
@@ -479,12 +479,12 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
         if let Some(why) = &analytic_refused {
-            println!("analytic: not available for this chain ({why})");
+            outln!("analytic: not available for this chain ({why})");
         } else {
-            println!("analytic: all solutions per pose (time per pose), success = a solution within limits");
+            outln!("analytic: all solutions per pose (time per pose), success = a solution within limits");
         }
-        println!("forward kinematics: {fk_ns:.1} ns per call; Jacobian (after FK): {jacobian_ns:.1} ns per call");
-        println!(
+        outln!("forward kinematics: {fk_ns:.1} ns per call; Jacobian (after FK): {jacobian_ns:.1} ns per call");
+        outln!(
             "batches (armlab::batch) on {} threads against 1: FK {:.2}x ({:.0} rows/s on 1), BFGS IK {:.2}x ({:.0} rows/s on 1)",
             batch.threads,
             batch.fk_scaling,

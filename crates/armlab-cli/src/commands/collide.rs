@@ -115,7 +115,7 @@ pub fn run(a: Args) -> Result<()> {
         }));
     }
     let yes = |b: bool| if b { "yes" } else { "no" };
-    println!(
+    outln!(
         "self collision: {}   world collision: {}{}",
         yes(st.self_colliding),
         yes(st.world_colliding),
@@ -125,20 +125,20 @@ pub fn run(a: Args) -> Result<()> {
             "   (stopped at the first collision; --exhaustive checks every pair)"
         }
     );
-    println!(
+    outln!(
         "{} bodies, {} world objects, {} pairs checked",
         nb,
         world.len(),
         pairs.len()
     );
     for (i, j, d, _, _) in pairs.iter().filter(|p| p.2.is_nan()) {
-        println!("  colliding: {} - {}", names[*i], names[*j]);
+        outln!("  colliding: {} - {}", names[*i], names[*j]);
         let _ = d;
     }
     let mut near: Vec<_> = pairs.iter().filter(|p| !p.2.is_nan()).collect();
     near.sort_by(|x, y| x.2.total_cmp(&y.2));
     for (i, j, d, _, _) in near.iter().take(5) {
-        println!("  {:.4} m: {} - {}", d, names[*i], names[*j]);
+        outln!("  {:.4} m: {} - {}", d, names[*i], names[*j]);
     }
     Ok(())
 }

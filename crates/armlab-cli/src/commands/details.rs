@@ -25,7 +25,7 @@ pub fn run(a: Args) -> Result<()> {
         v["base"] = tree.base_name().into();
         common::print_json(&v)
     } else {
-        print!("{d}");
+        out!("{d}");
         Ok(())
     }
 }

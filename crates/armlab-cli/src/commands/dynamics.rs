@@ -141,7 +141,7 @@ pub fn run(a: Args) -> Result<()> {
             out.insert("mass_matrix".into(), json!(rows));
             return common::print_json(&out.into());
         }
-        println!(
+        outln!(
             "mass matrix (kg m^2, kg), rows and columns {}:",
             joints.join(" ")
         );
@@ -157,12 +157,12 @@ pub fn run(a: Args) -> Result<()> {
             out.insert("com_jacobian".into(), json!(rows));
             return common::print_json(&out.into());
         }
-        println!(
+        outln!(
             "centre of mass (m, base frame; total mass {} kg): {}",
             model.total_mass(),
             line(c.as_slice())
         );
-        println!("its Jacobian (rows x y z, columns {}):", joints.join(" "));
+        outln!("its Jacobian (rows x y z, columns {}):", joints.join(" "));
         common::print_matrix(j);
         return Ok(());
     }
@@ -177,11 +177,11 @@ pub fn run(a: Args) -> Result<()> {
             out.insert("qdd".into(), json!(qdd));
             return common::print_json(&out.into());
         }
-        println!(
+        outln!(
             "joint accelerations (rad/s^2 or m/s^2), {}:",
             joints.join(" ")
         );
-        println!("{}", line(qdd));
+        outln!("{}", line(qdd));
         return Ok(());
     }
     let t = model.inverse_dynamics(&mut ws, &q, qd.as_deref(), qdd.as_deref(), fext.as_deref())?;
@@ -193,8 +193,8 @@ pub fn run(a: Args) -> Result<()> {
         out.insert("tau".into(), json!(t));
         return common::print_json(&out.into());
     }
-    println!("joint torques (N m or N), {}:", joints.join(" "));
-    println!("{}", line(t));
+    outln!("joint torques (N m or N), {}:", joints.join(" "));
+    outln!("{}", line(t));
     Ok(())
 }
 
@@ -246,10 +246,10 @@ fn time(a: &Args, model: &Model, calls: usize) -> Result<()> {
             "inverse_dynamics_ns": id, "mass_matrix_ns": mm, "forward_dynamics_ns": fd,
         }));
     }
-    println!("{} ({n} joints), ns per call over {calls} calls:", a.robot);
-    println!("  inverse dynamics (RNEA) {id:.1}");
-    println!("  mass matrix (CRBA)      {mm:.1}");
-    println!("  forward dynamics (ABA)  {fd:.1}");
+    outln!("{} ({n} joints), ns per call over {calls} calls:", a.robot);
+    outln!("  inverse dynamics (RNEA) {id:.1}");
+    outln!("  mass matrix (CRBA)      {mm:.1}");
+    outln!("  forward dynamics (ABA)  {fd:.1}");
     std::hint::black_box(sink);
     Ok(())
 }
@@ -323,20 +323,26 @@ impl TrajTorques {
 
     /// Prints the torque table.
     pub fn print(&self) {
-        println!(
+        outln!(
             "joint torques (inverse dynamics, gravity {:?} m/s^2):",
             self.gravity
         );
-        println!(
+        outln!(
             "{:<12} {:>14} {:>12} {:>14}",
-            "joint", "peak |tau|", "at t (s)", "effort limit"
+            "joint",
+            "peak |tau|",
+            "at t (s)",
+            "effort limit"
         );
         for r in &self.report {
             let limit = r.limit.map_or("-".to_string(), |l| format!("{l}"));
             let flag = if r.samples_over > 0 { "  OVER" } else { "" };
-            println!(
+            outln!(
                 "{:<12} {:>14.6} {:>12.4} {:>14}{flag}",
-                r.joint, r.peak, r.peak_time, limit
+                r.joint,
+                r.peak,
+                r.peak_time,
+                limit
             );
         }
     }

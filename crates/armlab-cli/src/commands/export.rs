@@ -36,7 +36,7 @@ pub fn run(a: Args) -> Result<()> {
         eprintln!("warning: {w}");
     }
     match &a.out {
-        None => print!("{}", ex.urdf),
+        None => out!("{}", ex.urdf),
         Some(path) => {
             // Whole or not at all: a full disk leaves the previous file, not a truncated URDF.
             armlab_io::write_atomic(path, ex.urdf.as_bytes())?;
@@ -48,7 +48,7 @@ pub fn run(a: Args) -> Result<()> {
                     "warnings": ex.warnings,
                 }))?;
             } else {
-                println!("wrote {path}: robot '{name}', {links} links, {joints} joints");
+                outln!("wrote {path}: robot '{name}', {links} links, {joints} joints");
             }
         }
     }

@@ -46,7 +46,7 @@ pub fn run(a: Args) -> Result<()> {
             "quaternion": quat,
         }))
     } else {
-        println!("pose of '{body}' in '{target}':");
+        outln!("pose of '{body}' in '{target}':");
         common::print_matrix(&t);
         Ok(())
     }

@@ -349,15 +349,15 @@ pub fn run(a: Args) -> Result<()> {
             }
         }))
     } else {
-        println!("configuration ({}):", names.join(" "));
+        outln!("configuration ({}):", names.join(" "));
         let vals: Vec<String> = sol.config.iter().map(|v| format!("{v:.6}")).collect();
-        println!("  {}", vals.join(" "));
-        println!("status: {}", r.status);
-        println!("constraint violations:");
+        outln!("  {}", vals.join(" "));
+        outln!("status: {}", r.status);
+        outln!("constraint violations:");
         for (i, v) in violations.as_slice().iter().enumerate() {
-            println!("  [{i}] {:<18} {:.3e}", v.kind.as_str(), v.violation);
+            outln!("  [{i}] {:<18} {:.3e}", v.kind.as_str(), v.violation);
         }
-        println!(
+        outln!(
             "iterations: {}  random restarts: {}  exit flag: {} ({:?})",
             r.iterations,
             r.num_random_restarts,

@@ -162,12 +162,12 @@ pub fn run(a: Args) -> Result<()> {
             }
         }))
     } else {
-        println!("configuration of '{body}' ({}):", names.join(" "));
+        outln!("configuration of '{body}' ({}):", names.join(" "));
         let vals: Vec<String> = sol.config.iter().map(|v| format!("{v:.6}")).collect();
-        println!("  {}", vals.join(" "));
-        println!("status: {}", r.status);
-        println!("pose error norm: {:.3e}", r.pose_error_norm);
-        println!(
+        outln!("  {}", vals.join(" "));
+        outln!("status: {}", r.status);
+        outln!("pose error norm: {:.3e}", r.pose_error_norm);
+        outln!(
             "iterations: {}  random restarts: {}  exit flag: {} ({:?})",
             r.iterations,
             r.num_random_restarts,

@@ -133,20 +133,20 @@ pub fn run_all(
         return crate::common::print_json(&all_json(solver, &sols, initial_guess));
     }
     if let Some(why) = solver.closed_form_refusal() {
-        println!(
+        outln!(
             "no closed-form family ({why}): solved by the general search, which may miss solutions"
         );
     }
     if sols.is_empty() {
         if sols.may_miss_solutions() {
-            println!("no solution found for '{body}' (the pose may be out of reach)");
+            outln!("no solution found for '{body}' (the pose may be out of reach)");
         } else {
-            println!("no solution: the pose is out of reach of '{body}'");
+            outln!("no solution: the pose is out of reach of '{body}'");
         }
         return Ok(());
     }
     let inside = sols.within_limits().count();
-    println!(
+    outln!(
         "{} solutions for '{body}' ({inside} within the joint limits, {} outside); joints {}",
         sols.len(),
         sols.len() - inside,
@@ -154,7 +154,7 @@ pub fn run_all(
     );
     for (k, s) in sols.as_slice().iter().enumerate() {
         let sing = singularity_names(&s.singular);
-        println!(
+        outln!(
             "{:>2}. {}{}{}\n    config [{}]  pose error {:.2e}  distance {:.4}",
             k + 1,
             s.branch,
@@ -202,16 +202,16 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
         }
     }
     let r = &sol.report;
-    println!("config: [{}]", fmt_config(&sol.config));
-    println!("branch: {}", s.branch);
+    outln!("config: [{}]", fmt_config(&sol.config));
+    outln!("branch: {}", s.branch);
     if let Some(found) = found {
         // The warning's own text.
-        println!("{}", IkWarning::SearchMayMissSolutions { found });
+        outln!("{}", IkWarning::SearchMayMissSolutions { found });
     }
     if s.singular.any() {
-        println!("singular: {}", singularity_names(&s.singular).join(", "));
+        outln!("singular: {}", singularity_names(&s.singular).join(", "));
     }
-    println!(
+    outln!(
         "status: {}  pose error norm: {:.3e}  iterations: {}  restarts: {}  exit flag: {} ({})",
         r.status,
         r.pose_error_norm,

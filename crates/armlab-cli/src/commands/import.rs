@@ -63,7 +63,7 @@ pub fn run(a: Args) -> Result<()> {
         });
         common::print_json(&v)
     } else {
-        println!(
+        outln!(
             "{}: robot '{}', base '{}', {} bodies, {} joint variables",
             a.file,
             imp.robot.name,
@@ -72,10 +72,10 @@ pub fn run(a: Args) -> Result<()> {
             model.nq()
         );
         for w in &imp.warnings {
-            println!("warning: {}:{w}", w.file.as_deref().unwrap_or(&a.file));
+            outln!("warning: {}:{w}", w.file.as_deref().unwrap_or(&a.file));
         }
-        println!();
-        print!("{d}");
+        outln!();
+        out!("{d}");
         Ok(())
     }
 }

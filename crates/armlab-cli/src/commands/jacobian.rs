@@ -48,7 +48,7 @@ pub fn run(a: Args) -> Result<()> {
             "jacobian": rows,
         }))
     } else {
-        println!(
+        outln!(
             "Jacobian of '{body}' ({} frame), rows wx wy wz vx vy vz, columns {}:",
             if a.body_frame { "body" } else { "base" },
             model.config_joint_names().join(" ")

@@ -49,7 +49,7 @@ pub fn run(a: Args) -> Result<()> {
             "figures": out.figures.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
         }))
     } else {
-        println!(
+        outln!(
             "lab report written to {}/ (report.md, report.html, figures/: {} pictures as SVG and PNG)",
             out.dir.display().to_string().trim_end_matches('/'),
             out.figures.len() / 2

@@ -36,9 +36,9 @@ pub fn run(a: Args) -> Result<()> {
     let unit = if a.degrees { "deg" } else { "rad" };
     for (name, v) in model.config_joint_names().iter().zip(&q) {
         let v = if a.degrees { v.to_degrees() } else { *v };
-        println!("{name:>12} {v:>12.6} {unit}");
+        outln!("{name:>12} {v:>12.6} {unit}");
     }
     let csv: Vec<String> = q.iter().map(|v| format!("{v}")).collect();
-    println!("--config {}", csv.join(","));
+    outln!("--config {}", csv.join(","));
     Ok(())
 }

@@ -176,9 +176,9 @@ fn print_status(a: &Args, s: &ArmStatus) -> Result<()> {
         v["transport"] = a.transport.clone().into();
         return common::print_json(&v);
     }
-    println!("joint  position(deg)  raw ticks  enabled  referenced  errors");
+    outln!("joint  position(deg)  raw ticks  enabled  referenced  errors");
     for j in &s.joints {
-        println!(
+        outln!(
             "{:>5}  {:>13.3}  {:>9}  {:>7}  {:>10}  0x{:02X} {}",
             j.joint,
             j.position_rad.to_degrees(),
@@ -273,15 +273,17 @@ fn print_motion(a: &Args, target: &Joints, r: &MotionReport) -> Result<()> {
         .iter()
         .map(|x| format!("{:.3}", x.to_degrees()))
         .collect();
-    println!(
+    outln!(
         "arrived after {duration:.2} s ({} cycles); q = [{}] deg; largest joint error {:.4} deg",
         r.samples.len(),
         q.join(", "),
         max_err.to_degrees()
     );
-    println!(
+    outln!(
         "flange (link6) at [{:.4}, {:.4}, {:.4}] m",
-        p[0], p[1], p[2]
+        p[0],
+        p[1],
+        p[2]
     );
     Ok(())
 }

@@ -177,7 +177,7 @@ pub fn run(a: Args, flavour: Flavour) -> Result<()> {
                 LogLevel::Info => "info",
                 LogLevel::Warn => "warn",
             };
-            println!("{}", serde_json::json!({"level": l, "message": line}));
+            outln!("{}", serde_json::json!({"level": l, "message": line}));
         } else {
             armlab_ros::stderr_logger(level, line);
         }

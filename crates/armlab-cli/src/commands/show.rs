@@ -149,7 +149,7 @@ pub fn run(a: Args) -> Result<()> {
             "notes": scene.notes,
         }))
     } else {
-        println!("wrote {}", a.out.display());
+        outln!("wrote {}", a.out.display());
         Ok(())
     }
 }

@@ -383,7 +383,7 @@ pub fn run(a: Args) -> Result<()> {
         return common::print_json(&out);
     }
     let (t0, t1) = (tr.t[0], tr.t[tr.t.len() - 1]);
-    println!(
+    outln!(
         "{} trajectory: {} waypoints, {} samples from {} s to {} s ({} s)",
         kind_name(a.kind),
         wpts.ncols(),
@@ -392,9 +392,9 @@ pub fn run(a: Args) -> Result<()> {
         Short(t1),
         Short(t1 - t0)
     );
-    println!("{:<12} {:>14} {:>14}", "joint", "peak |qd|", "peak |qdd|");
+    outln!("{:<12} {:>14} {:>14}", "joint", "peak |qd|", "peak |qdd|");
     for (i, name) in names.iter().enumerate() {
-        println!(
+        outln!(
             "{name:<12} {:>14} {:>14}",
             Fixed(peak[i].0, 6).to_string(),
             Fixed(peak[i].1, 6).to_string()
@@ -405,7 +405,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     for (what, p) in [("csv", &a.csv), ("plot", &a.plot)] {
         if let Some(p) = p {
-            println!("wrote {what} {}", p.display());
+            outln!("wrote {what} {}", p.display());
         }
     }
     Ok(())

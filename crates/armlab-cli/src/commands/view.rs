@@ -65,7 +65,7 @@ pub fn run(a: Args) -> Result<()> {
         limits: armlab_view::ServerLimits::default(),
     };
     armlab_view::server::serve_until_ctrl_c(model, opts, |v: &Viewer| {
-        println!("{}", v.url());
+        outln!("{}", v.url());
         if !v.local_addr().ip().is_loopback() {
             eprintln!(
                 "note: serving on {} (not loopback): other machines can open the page",

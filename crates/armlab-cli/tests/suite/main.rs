@@ -1,6 +1,7 @@
 //! The integration tests of `armlab-cli`, one module per file, in one test binary (one link
 //! instead of one per file).
 
+mod broken_pipe;
 mod cli_core;
 mod collide;
 mod common;
