@@ -121,9 +121,17 @@ fn geometry(out: &mut String, tag: &str, g: &Geometry, with_material: bool) {
     let _ = writeln!(out, "    </{tag}>");
 }
 
-fn link(out_doc: &mut String, name: &str, body: Option<&RigidBody>, visuals: &[Geometry]) {
+/// Writes one `<link>`: `body`'s inertial (none for the base), then `visuals` and `collisions`
+/// (a body's own, or the tree's `base_visuals` and `base_collisions` for the root link).
+fn link(
+    out_doc: &mut String,
+    name: &str,
+    body: Option<&RigidBody>,
+    visuals: &[Geometry],
+    collisions: &[Geometry],
+) {
     let mut inner = String::new();
-    link_inner(&mut inner, body, visuals);
+    link_inner(&mut inner, body, visuals, collisions);
     if inner.is_empty() {
         let _ = writeln!(out_doc, "  <link name=\"{}\"/>", esc(name));
     } else {
@@ -133,7 +141,12 @@ fn link(out_doc: &mut String, name: &str, body: Option<&RigidBody>, visuals: &[G
     }
 }
 
-fn link_inner(out: &mut String, body: Option<&RigidBody>, visuals: &[Geometry]) {
+fn link_inner(
+    out: &mut String,
+    body: Option<&RigidBody>,
+    visuals: &[Geometry],
+    collisions: &[Geometry],
+) {
     if let Some(b) = body {
         let has_inertia = b.mass() != 0.0
             || b.inertia().iter().any(|v| *v != 0.0)
@@ -162,10 +175,8 @@ fn link_inner(out: &mut String, body: Option<&RigidBody>, visuals: &[Geometry]) 
     for g in visuals {
         geometry(out, "visual", g, true);
     }
-    if let Some(b) = body {
-        for g in &b.collisions {
-            geometry(out, "collision", g, false);
-        }
+    for g in collisions {
+        geometry(out, "collision", g, false);
     }
 }
 
@@ -175,7 +186,13 @@ pub fn to_urdf_string(tree: &RigidBodyTree, robot_name: &str) -> Exported {
     let mut warnings = Vec::new();
     out.push_str("<?xml version=\"1.0\"?>\n");
     let _ = writeln!(out, "<robot name=\"{}\">", esc(robot_name));
-    link(&mut out, tree.base_name(), None, &tree.base_visuals);
+    link(
+        &mut out,
+        tree.base_name(),
+        None,
+        &tree.base_visuals,
+        &tree.base_collisions,
+    );
     for (i, b) in tree.bodies().iter().enumerate() {
         let j = b.joint();
         let parent = tree.parent_name(i);
@@ -206,7 +223,7 @@ pub fn to_urdf_string(tree: &RigidBodyTree, robot_name: &str) -> Exported {
             JointType::Prismatic => "prismatic",
         };
         if split {
-            link(&mut out, &moved_link, None, &[]);
+            link(&mut out, &moved_link, None, &[], &[]);
         }
         let _ = writeln!(out, "  <joint name=\"{}\" type=\"{ty}\">", esc(j.name()));
         origin(&mut out, "    ", j.joint_to_parent());
@@ -256,7 +273,7 @@ pub fn to_urdf_string(tree: &RigidBodyTree, robot_name: &str) -> Exported {
             let _ = writeln!(out, "    <child link=\"{}\"/>", esc(b.name()));
             out.push_str("  </joint>\n");
         }
-        link(&mut out, b.name(), Some(b), &b.visuals);
+        link(&mut out, b.name(), Some(b), &b.visuals, &b.collisions);
     }
     out.push_str("</robot>\n");
     Exported {

@@ -1,6 +1,7 @@
 //! The integration tests of `armlab-urdf`, one module per file, in one test binary (one link
 //! instead of one per file).
 
+mod base_collisions;
 mod hardening;
 mod limits;
 mod mover6_meshes;
