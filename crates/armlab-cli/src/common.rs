@@ -109,21 +109,51 @@ pub fn body_or_last(model: &Model, body: Option<&str>) -> Result<String> {
 /// Parses `--config`: `home` or comma-separated numbers (radians, or degrees with `degrees`).
 /// Checks the length and finiteness, and warns on stderr for values outside the limits.
 pub fn parse_config(model: &Model, text: Option<&str>, degrees: bool) -> Result<Vec<f64>> {
+    parse_config_as(model, text, degrees, "--config")
+}
+
+/// [`parse_config`] for an option spelled `what` (`--q` for `collide` and `dynamics`, whose
+/// `--config` is an alias): its errors name `what`.
+pub fn parse_config_as(
+    model: &Model,
+    text: Option<&str>,
+    degrees: bool,
+    what: &str,
+) -> Result<Vec<f64>> {
     let q = match text.map(str::trim) {
         None | Some("home") => model.home_configuration(),
         Some(s) => {
-            let mut v = parse_numbers(s, "--config")?;
+            let mut v = parse_numbers(s, what)?;
             if degrees {
                 v.iter_mut().for_each(|x| *x = x.to_radians());
             }
             v
         }
     };
-    model.check_config(&q).context("--config")?;
+    model.check_config(&q).context(what.to_string())?;
     for w in model.limit_violations(&q) {
         eprintln!("warning: {w}");
     }
     Ok(q)
+}
+
+/// Which of `names` (an option and its aliases, `["--q", "--config"]`) the command line used,
+/// as `--name VALUE` or `--name=VALUE` before any `--`; `names[0]` if none, so that a message
+/// names the option as the user typed it.
+pub fn option_used(names: &[&'static str]) -> &'static str {
+    let args: Vec<String> = std::env::args_os()
+        .skip(1)
+        .filter_map(|a| a.into_string().ok())
+        .take_while(|a| a != "--")
+        .collect();
+    names
+        .iter()
+        .copied()
+        .find(|n| {
+            args.iter()
+                .any(|a| a == n || a.strip_prefix(n).is_some_and(|r| r.starts_with('=')))
+        })
+        .unwrap_or(names[0])
 }
 
 /// Parses comma-separated numbers, naming the option and the bad item in the error.

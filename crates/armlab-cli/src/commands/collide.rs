@@ -41,7 +41,12 @@ pub struct Args {
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot, &a.desc)?;
-    let q = common::parse_config(&model, a.q.as_deref(), a.degrees)?;
+    let q = common::parse_config_as(
+        &model,
+        a.q.as_deref(),
+        a.degrees,
+        common::option_used(&["--q", "--config"]),
+    )?;
     let mut gm = GeometryModel::new(&model, &UrdfMeshes)?;
     if let Some(p) = &a.srdf {
         let s = armlab_urdf::srdf::read_srdf(p)?;

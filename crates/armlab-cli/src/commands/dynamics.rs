@@ -120,7 +120,12 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(n) = a.time {
         return time(&a, &model, n);
     }
-    let q = common::parse_config(&model, a.q.as_deref(), false)?;
+    let q = common::parse_config_as(
+        &model,
+        a.q.as_deref(),
+        false,
+        common::option_used(&["--q", "--config"]),
+    )?;
     let qd = joint_vector(&model, a.qd.as_deref(), "--qd")?;
     let qdd = joint_vector(&model, a.qdd.as_deref(), "--qdd")?;
     let tau = joint_vector(&model, a.tau.as_deref(), "--tau")?;

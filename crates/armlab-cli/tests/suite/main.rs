@@ -5,6 +5,7 @@ mod broken_pipe;
 mod cli_core;
 mod collide;
 mod common;
+mod config_option;
 mod dynamics_cli;
 mod dynamics_pinocchio;
 mod hardening;
