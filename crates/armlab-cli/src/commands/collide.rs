@@ -41,7 +41,12 @@ pub struct Args {
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
     let model = common::load_model(&a.robot, &a.desc)?;
-    let q = common::parse_config(&model, a.q.as_deref(), a.degrees)?;
+    let q = common::parse_config_as(
+        &model,
+        a.q.as_deref(),
+        a.degrees,
+        common::option_used(&["--q", "--config"]),
+    )?;
     let mut gm = GeometryModel::new(&model, &UrdfMeshes)?;
     if let Some(p) = &a.srdf {
         let s = armlab_urdf::srdf::read_srdf(p)?;
@@ -115,7 +120,7 @@ pub fn run(a: Args) -> Result<()> {
         }));
     }
     let yes = |b: bool| if b { "yes" } else { "no" };
-    println!(
+    outln!(
         "self collision: {}   world collision: {}{}",
         yes(st.self_colliding),
         yes(st.world_colliding),
@@ -125,20 +130,20 @@ pub fn run(a: Args) -> Result<()> {
             "   (stopped at the first collision; --exhaustive checks every pair)"
         }
     );
-    println!(
+    outln!(
         "{} bodies, {} world objects, {} pairs checked",
         nb,
         world.len(),
         pairs.len()
     );
     for (i, j, d, _, _) in pairs.iter().filter(|p| p.2.is_nan()) {
-        println!("  colliding: {} - {}", names[*i], names[*j]);
+        outln!("  colliding: {} - {}", names[*i], names[*j]);
         let _ = d;
     }
     let mut near: Vec<_> = pairs.iter().filter(|p| !p.2.is_nan()).collect();
     near.sort_by(|x, y| x.2.total_cmp(&y.2));
     for (i, j, d, _, _) in near.iter().take(5) {
-        println!("  {:.4} m: {} - {}", d, names[*i], names[*j]);
+        outln!("  {:.4} m: {} - {}", d, names[*i], names[*j]);
     }
     Ok(())
 }
