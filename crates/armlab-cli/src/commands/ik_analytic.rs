@@ -223,9 +223,9 @@ pub fn print_nearest(body: &str, sol: &IkSolution, json: bool) -> Result<()> {
                 "status": r.status.as_str(),
             }));
         }
-        println!("config: [{}]", fmt_config(&sol.config));
-        println!("branch: none ({why})");
-        println!(
+        outln!("config: [{}]", fmt_config(&sol.config));
+        outln!("branch: none ({why})");
+        outln!(
             "status: {}  pose error norm: {:.3e}  exit flag: {}",
             r.status,
             r.pose_error_norm,
