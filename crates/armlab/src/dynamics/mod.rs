@@ -52,7 +52,9 @@
 //! use armlab::robots;
 //! let mut tree = robots::mover6()?;
 //! for b in tree.body_names().into_iter().map(String::from).collect::<Vec<_>>() {
-//!     tree.body_mut(&b)?.set_mass(1.0)?;
+//!     let mut body = tree.body_mut(&b)?;
+//!     body.set_mass(1.0)?;
+//!     body.set_inertia([0.01, 0.01, 0.01, 0.0, 0.0, 0.0])?; // about the body origin, kg m^2
 //! }
 //! tree.set_gravity([0.0, 0.0, -9.81])?;
 //! let model = tree.compile()?;
